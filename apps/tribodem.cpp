@@ -1,0 +1,58 @@
+// The command line: check, run, schema.
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "run/runner.hpp"
+#include "run/simulation.hpp"
+#include "scenario/scenario.hpp"
+#include "scenario/schema_doc.hpp"
+
+int main(int argc, char **argv) {
+  CLI::App app{"tribodem: DEM of granular flows with triboelectric charging"};
+  app.set_version_flag("--version", std::string(TRIBODEM_VERSION));
+  app.require_subcommand(1);
+
+  std::string scenario_file;
+  std::vector<std::string> sets;
+  auto *check = app.add_subcommand("check", "Validate a scenario and print its derived quantities and warnings");
+  check->add_option("scenario", scenario_file, "Scenario file (TOML)")->required();
+  check->add_option("--set", sets, "Override a key: --set simulation.duration=0.5");
+
+  tribo::RunOptions opt;
+  std::string out_dir;
+  auto *run = app.add_subcommand("run", "Run a scenario into a run folder");
+  run->add_option("scenario", scenario_file, "Scenario file (TOML)")->required();
+  run->add_option("--out", out_dir, "Run folder (created)")->required();
+  run->add_option("--set", sets, "Override a key: --set simulation.duration=0.5");
+  run->add_option("--threads", opt.threads, "OpenMP threads (default: the scenario's, else all cores)")->check(CLI::Range(1, 4096));
+  run->add_flag("--quiet,-q", opt.quiet, "No set-up report and no progress line");
+
+  auto *schema = app.add_subcommand("schema", "Print the scenario reference (docs/scenario.md) as Markdown");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (schema->parsed()) {
+      std::fputs(tribo::schema_markdown().c_str(), stdout);
+      return 0;
+    }
+    const tribo::Scenario sc = tribo::load_scenario(scenario_file, sets);
+    if (check->parsed()) {
+      std::fputs(tribo::describe_setup(sc).c_str(), stdout);
+      tribo::Simulation sim(sc);  // places the particles: a bed that does not fit fails here
+      std::printf("particles     %zu\nscenario OK\n", sim.particles().size());
+      return 0;
+    }
+    opt.out = out_dir;
+    return tribo::run_scenario(sc, opt);
+  } catch (const tribo::Error &e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception &e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 3;
+  }
+}

@@ -1,0 +1,38 @@
+// Hertz normal force with speed-independent restitution, Mindlin tangential
+// spring with history and Coulomb cap, optional constant rolling torque.
+// model.md section 1:
+//   F_n = 4/3 E* sqrt(R*) delta^3/2 - eta_n delta^1/4 (v.n),  eta_n = alpha sqrt(m* 4/3 E* sqrt(R*))
+//   k_t = 8 G* sqrt(R* delta),  F_t = -k_t xi - eta_t v_t,  eta_t = alpha sqrt(m* k_t),  |F_t| <= mu F_n
+#pragma once
+#include <cmath>
+
+#include "contact/laws/contact_geometry.hpp"
+#include "contact/laws/tangential.hpp"
+#include "contact/pair_material.hpp"
+
+namespace tribo {
+
+struct HertzMindlin {
+  static ContactForce force(const PairMaterial &pm, const ContactGeometry &g, ContactHistory &h, double dt) {
+    const double s = std::sqrt(g.r_star * g.delta);  // contact radius a
+    const double kn_eff = 4.0 / 3.0 * pm.e_star * s;  // F_el = kn_eff * delta
+    const double vn = dot(g.v_rel, g.n);
+    double fn = kn_eff * g.delta - pm.alpha * std::sqrt(g.m_star * kn_eff) * vn;
+    fn = fn > 0 ? fn : 0.0;
+    const double kt = 8.0 * pm.g_star * s;
+    const double eta_t = pm.alpha * std::sqrt(g.m_star * kt);
+    return tangential_and_rolling(pm, g, h, dt, fn, kt, eta_t);
+  }
+};
+
+struct LinearSpringDashpot {
+  static ContactForce force(const PairMaterial &pm, const ContactGeometry &g, ContactHistory &h, double dt) {
+    const double vn = dot(g.v_rel, g.n);
+    double fn = pm.kn * g.delta - pm.alpha * std::sqrt(g.m_star * pm.kn) * vn;
+    fn = fn > 0 ? fn : 0.0;
+    const double eta_t = pm.alpha * std::sqrt(g.m_star * pm.kt);
+    return tangential_and_rolling(pm, g, h, dt, fn, pm.kt, eta_t);
+  }
+};
+
+}  // namespace tribo

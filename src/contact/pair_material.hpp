@@ -1,0 +1,33 @@
+// Effective constants of one pair of materials, computed once at set-up
+// (model.md section 1): E*, G*, the calibrated damping alpha, friction.
+#pragma once
+#include <vector>
+
+#include "scenario/scenario.hpp"
+
+namespace tribo {
+
+struct PairMaterial {
+  double e_star = 0;          // Pa, from the mechanical moduli
+  double g_star = 0;          // Pa
+  double e_star_real = 0;     // Pa, from the real moduli (charging area)
+  double alpha = 0;           // damping coefficient giving the pair's restitution
+  double restitution = 0;
+  double friction = 0;
+  double rolling_friction = 0;
+  double kn = 0;              // N/m, linear model
+  double kt = 0;              // N/m, linear model
+};
+
+// Table indexed [a * n + b], symmetric; materials include the walls' ones.
+struct PairTable {
+  int n = 0;
+  std::vector<PairMaterial> pairs;
+  const PairMaterial &operator()(int a, int b) const { return pairs[static_cast<std::size_t>(a * n + b)]; }
+};
+
+PairTable make_pair_table(const Scenario &sc);
+double effective_modulus(const MaterialSpec &a, const MaterialSpec &b, bool real);
+double effective_shear_modulus(const MaterialSpec &a, const MaterialSpec &b);
+
+}  // namespace tribo

@@ -1,0 +1,25 @@
+#include "core/error.hpp"
+
+#include <fmt/format.h>
+
+namespace tribo {
+
+std::string SourcePlace::str() const {
+  if (file.empty()) return {};
+  if (line <= 0) return file;
+  if (column <= 0) return fmt::format("{}:{}", file, line);
+  return fmt::format("{}:{}:{}", file, line, column);
+}
+
+static std::string compose(const std::string &message, const SourcePlace &place) {
+  const std::string where = place.str();
+  return where.empty() ? message : where + ": " + message;
+}
+
+Error::Error(const std::string &message, SourcePlace place, std::string key)
+    : std::runtime_error(compose(message, place)),
+      place_(std::move(place)),
+      key_(std::move(key)),
+      message_(message) {}
+
+}  // namespace tribo

@@ -1,0 +1,29 @@
+// ParaView files: VTK XML PolyData (.vtp) of the particles (points with
+// radius, velocity, species, charge) and of the walls (quads), and the .pvd
+// time collections that tie the snapshots together.
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "particles/particles.hpp"
+#include "walls/wall.hpp"
+
+namespace tribo {
+
+std::string particles_vtp(const Particles &p);
+// Each wall drawn as a rectangle: container faces span the box, free planes a square of `extent`.
+std::string walls_vtp(const std::vector<Wall> &walls, const std::vector<Vec3> &points, Vec3 box_lo, Vec3 box_size,
+                      double extent);
+
+class PvdCollection {
+ public:
+  explicit PvdCollection(std::filesystem::path file) : file_(std::move(file)) {}
+  void add(double time, const std::string &relative_file);  // rewrites the .pvd atomically
+
+ private:
+  std::filesystem::path file_;
+  std::vector<std::pair<double, std::string>> entries_;
+};
+
+}  // namespace tribo

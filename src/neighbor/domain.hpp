@@ -1,0 +1,35 @@
+// The simulation box as the neighbour search and the pair kernel see it:
+// bounds, which directions are periodic, and the minimum-image convention.
+#pragma once
+#include <cmath>
+
+#include "core/vec3.hpp"
+
+namespace tribo {
+
+struct Domain {
+  Vec3 lo, hi;                 // periodic directions: the period is hi - lo
+  bool periodic[3] = {false, false, false};
+
+  double length(int k) const { return hi[k] - lo[k]; }
+  // Shortest separation vector under the periodic directions.
+  Vec3 minimum_image(Vec3 d) const {
+    for (int k = 0; k < 3; ++k)
+      if (periodic[k]) {
+        const double L = length(k);
+        d[k] -= L * std::nearbyint(d[k] / L);
+      }
+    return d;
+  }
+  void wrap(Vec3 &x) const {
+    for (int k = 0; k < 3; ++k)
+      if (periodic[k]) {
+        const double L = length(k);
+        x[k] -= L * std::floor((x[k] - lo[k]) / L);
+        if (x[k] >= hi[k]) x[k] = lo[k];  // round-off at the upper edge
+      }
+  }
+  bool any_periodic() const { return periodic[0] || periodic[1] || periodic[2]; }
+};
+
+}  // namespace tribo

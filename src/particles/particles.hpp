@@ -1,0 +1,48 @@
+// Particle data, one array per property (structure of arrays). The field table
+// `for_each_field` lists every per-particle array once, so growing, reordering,
+// checkpointing and migration walk the same list: adding a field is one line.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace tribo {
+
+struct Particles {
+  // state
+  std::vector<std::int64_t> id;
+  std::vector<int> species;
+  std::vector<int> material;
+  std::vector<Vec3> x, v, w;   // position (m), velocity (m/s), angular velocity (rad/s)
+  std::vector<double> radius;  // m
+  std::vector<double> mass;    // kg
+  std::vector<double> inertia; // kg m^2 (2/5 m R^2)
+  std::vector<double> charge;  // C
+  // per step, not state
+  std::vector<Vec3> f, t;      // force (N), torque (N m)
+
+  std::size_t size() const { return id.size(); }
+
+  // Calls fn(array) for every per-particle array, state first.
+  template <typename Fn>
+  void for_each_field(Fn &&fn) {
+    fn(id); fn(species); fn(material); fn(x); fn(v); fn(w);
+    fn(radius); fn(mass); fn(inertia); fn(charge); fn(f); fn(t);
+  }
+
+  void resize(std::size_t n) {
+    for_each_field([n](auto &a) { a.resize(n); });
+  }
+  void add(std::int64_t pid, int sp, int mat, Vec3 pos, Vec3 vel, double r, double density, double q) {
+    const std::size_t i = size();
+    resize(i + 1);
+    id[i] = pid; species[i] = sp; material[i] = mat; x[i] = pos; v[i] = vel;
+    radius[i] = r;
+    mass[i] = density * 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+    inertia[i] = 0.4 * mass[i] * r * r;
+    charge[i] = q;
+  }
+};
+
+}  // namespace tribo

@@ -1,0 +1,106 @@
+#include "particles/placement.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+
+namespace tribo {
+
+double draw_radius(const RadiusDistribution &d, Rng &rng) {
+  using K = RadiusDistribution::Kind;
+  switch (d.kind) {
+    case K::Fixed: return d.mean;
+    case K::Uniform: return rng.uniform(d.min, d.max);
+    case K::Normal:
+    case K::LogNormal:
+      // truncated by rejection; the range holds the mean, so this ends quickly
+      for (int tries = 0; tries < 100000; ++tries) {
+        double r;
+        if (d.kind == K::Normal) {
+          r = d.mean + d.std * rng.normal();
+        } else {
+          // a log-normal whose radius has the given mean and standard deviation
+          const double s2 = std::log(1 + (d.std * d.std) / (d.mean * d.mean));
+          r = std::exp(std::log(d.mean) - 0.5 * s2 + std::sqrt(s2) * rng.normal());
+        }
+        if (r >= d.min && r <= d.max) return r;
+      }
+      return d.mean;
+  }
+  return d.mean;
+}
+
+Particles place_particles(const Scenario &sc, Rng &rng) {
+  struct Draw {
+    int species;
+    double radius;
+  };
+  std::vector<Draw> draws;
+  for (std::size_t s = 0; s < sc.species.size(); ++s) {
+    const auto &sp = sc.species[s];
+    const double density = sc.materials[static_cast<std::size_t>(sp.material)].density;
+    if (sp.count) {
+      for (std::int64_t k = 0; k < *sp.count; ++k) draws.push_back({static_cast<int>(s), draw_radius(sp.radius, rng)});
+    } else {
+      double mass = 0;
+      while (mass < *sp.mass) {
+        const double r = draw_radius(sp.radius, rng);
+        draws.push_back({static_cast<int>(s), r});
+        mass += density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+      }
+    }
+  }
+  // mix the species: Fisher-Yates with the scenario's generator
+  for (std::size_t k = draws.size(); k > 1; --k) std::swap(draws[k - 1], draws[rng.below(k)]);
+
+  double rmax = 0;
+  for (const auto &d : draws) rmax = std::max(rmax, d.radius);
+  const auto &c = sc.container;
+  const double pitch = 2.0 * rmax * 1.05;
+  int nsite[2];
+  double step[2], start[2];
+  for (int k = 0; k < 2; ++k) {
+    if (c.periodic[k]) {
+      nsite[k] = std::max(1, static_cast<int>(std::floor(c.size[k] / pitch)));
+      step[k] = c.size[k] / nsite[k];
+      start[k] = c.origin[k] + 0.5 * step[k];
+    } else {
+      nsite[k] = std::max(0, static_cast<int>(std::floor((c.size[k] - 2 * 0.025 * rmax) / pitch)));
+      step[k] = pitch;
+      start[k] = c.origin[k] + 0.5 * (c.size[k] - nsite[k] * pitch) + 0.5 * pitch;
+    }
+  }
+  if (!draws.empty() && (nsite[0] == 0 || nsite[1] == 0))
+    throw Error(fmt::format("the container is too narrow for particles of radius {:g} m", rmax),
+                sc.place_of("container.size"), "container.size");
+  const std::size_t per_layer = static_cast<std::size_t>(nsite[0]) * static_cast<std::size_t>(nsite[1]);
+  const std::size_t layers = draws.empty() ? 0 : (draws.size() + per_layer - 1) / per_layer;
+  const double top = c.origin.z + 0.5 * pitch + static_cast<double>(layers) * pitch;
+  if (!c.open_top && top > c.origin.z + c.size.z)
+    throw Error(fmt::format("{} particles need {} layers ({:.4g} m) and do not fit under the closed top at {:.4g} m",
+                            draws.size(), layers, top - c.origin.z, c.size.z),
+                sc.place_of("container.size"), "container.size");
+
+  Particles p;
+  for (std::size_t k = 0; k < draws.size(); ++k) {
+    const std::size_t layer = k / per_layer, in_layer = k % per_layer;
+    const double r = draws[k].radius;
+    const double room = std::max(0.0, 0.5 * std::min(step[0], pitch) - r) * 0.9;
+    Vec3 pos{start[0] + static_cast<double>(in_layer % static_cast<std::size_t>(nsite[0])) * step[0],
+             start[1] + static_cast<double>(in_layer / static_cast<std::size_t>(nsite[0])) * step[1],
+             c.origin.z + 0.5 * pitch + static_cast<double>(layer) * pitch};
+    pos.x += rng.uniform(-room, room);
+    pos.y += rng.uniform(-room, room);
+    pos.z += rng.uniform(-room, room);
+    const double v0 = sc.initial_speed;
+    const Vec3 vel{rng.uniform(-v0, v0), rng.uniform(-v0, v0), rng.uniform(-v0, v0)};
+    const auto &sp = sc.species[static_cast<std::size_t>(draws[k].species)];
+    p.add(static_cast<std::int64_t>(k), draws[k].species, sp.material, pos, vel, r,
+          sc.materials[static_cast<std::size_t>(sp.material)].density, sp.initial_charge);
+  }
+  return p;
+}
+
+}  // namespace tribo

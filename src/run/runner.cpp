@@ -1,0 +1,186 @@
+#include "run/runner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "io/atomic_file.hpp"
+#include "run/outputs.hpp"
+#include "run/simulation.hpp"
+
+namespace tribo {
+namespace {
+
+std::int64_t every_steps(double every, double dt) {
+  if (every <= 0) return 0;
+  return std::max<std::int64_t>(1, std::llround(every / dt));
+}
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+std::string json_string(const std::string &s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') { out += '\\'; out += c; }
+    else if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", static_cast<int>(c));
+    else out += c;
+  }
+  return out + "\"";
+}
+
+struct RunRecord {
+  std::string status = "running", message;
+  double wall_s = 0, settle_wall_s = 0;
+  std::int64_t steps = 0;
+  int threads = 1;
+};
+
+void write_run_json(const std::filesystem::path &dir, const Simulation *sim, const Scenario &sc, const RunRecord &r) {
+  std::ostringstream resolved;
+  resolved << toml::json_formatter{sc.resolved};
+  char host[256] = "unknown";
+  gethostname(host, sizeof host - 1);
+  const double n = sim ? static_cast<double>(sim->particles().size()) : 0.0;
+  const double ns = (n > 0 && r.steps > 0) ? r.wall_s * 1e9 / (n * static_cast<double>(r.steps)) : 0.0;
+  std::string out = "{\n";
+  fmt::format_to(std::back_inserter(out), "  \"program\": \"tribodem\",\n  \"version\": \"{}\",\n", TRIBODEM_VERSION);
+  fmt::format_to(std::back_inserter(out), "  \"status\": {},\n  \"message\": {},\n", json_string(r.status), json_string(r.message));
+  fmt::format_to(std::back_inserter(out), "  \"scenario_file\": {},\n", json_string(sc.source_file));
+  fmt::format_to(std::back_inserter(out),
+                 "  \"machine\": {{\"hostname\": {}, \"cpu\": {}, \"hardware_threads\": {}}},\n",
+                 json_string(host), json_string(cpu_model()), std::thread::hardware_concurrency());
+  fmt::format_to(std::back_inserter(out), "  \"threads\": {},\n  \"particles\": {},\n  \"steps\": {},\n", r.threads,
+                 static_cast<std::int64_t>(n), r.steps);
+  if (sim) {
+    const auto &ts = sim->timestep_report();
+    fmt::format_to(std::back_inserter(out),
+                   "  \"dt_s\": {:.9g},\n  \"rayleigh_time_s\": {:.9g},\n  \"contact_time_s\": {:.9g},\n"
+                   "  \"gamma\": {:.6g},\n  \"simulated_time_s\": {:.9g},\n  \"neighbor_builds\": {},\n",
+                   sim->dt(), ts.rayleigh_time, ts.contact_time, sim->motion().gamma(sc.gravity), sim->time(),
+                   sim->neighbors().builds());
+  }
+  fmt::format_to(std::back_inserter(out),
+                 "  \"settle_wall_time_s\": {:.6g},\n  \"wall_time_s\": {:.6g},\n  \"ns_per_particle_step\": {:.6g},\n",
+                 r.settle_wall_s, r.wall_s, ns);
+  out += "  \"resolved_scenario\": " + resolved.str() + "\n}\n";
+  write_file_atomically(dir / "run.json", out);
+}
+
+std::string duration_text(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  if (s < 60) return fmt::format("{:.0f}s", s);
+  if (s < 3600) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
+  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
+}
+
+}  // namespace
+
+std::string describe_setup(const Scenario &sc) {
+  const ContainerMotion motion(sc.container.vibration);
+  const TimeStepReport ts = choose_time_step(sc, motion);
+  std::string out;
+  fmt::format_to(std::back_inserter(out), "scenario      {}\n", sc.source_file);
+  fmt::format_to(std::back_inserter(out), "Rayleigh time {:.4g} s (smallest radius, mechanical modulus)\n", ts.rayleigh_time);
+  fmt::format_to(std::back_inserter(out), "contact time  {:.4g} s (Hertz, at {:.3g} m/s expected impact speed)\n",
+                 ts.contact_time, ts.expected_speed);
+  fmt::format_to(std::back_inserter(out), "time step     {:.4g} s{} = {:.3f} T_R, t_c/dt = {:.1f}\n", ts.dt,
+                 ts.chosen ? " (chosen)" : "", ts.dt / ts.rayleigh_time, ts.contact_time / ts.dt);
+  if (motion.moves())
+    fmt::format_to(std::back_inserter(out), "vibration     Gamma = {:.3g}, peak speed {:.3g} m/s\n", motion.gamma(sc.gravity),
+                   motion.peak_speed());
+  const double steps = sc.steps ? static_cast<double>(*sc.steps) : std::ceil(sc.duration / ts.dt);
+  fmt::format_to(std::back_inserter(out), "steps         {:.0f} (+ {:.0f} settling)\n", steps, std::ceil(sc.settle / ts.dt));
+  for (const auto &w : ts.warnings) fmt::format_to(std::back_inserter(out), "warning: {}\n", w);
+  return out;
+}
+
+int run_scenario(const Scenario &sc, const RunOptions &opt) {
+  RunRecord rec;
+  const int threads = opt.threads > 0 ? opt.threads : (sc.threads > 0 ? sc.threads : omp_get_num_procs());
+  omp_set_num_threads(threads);
+  rec.threads = threads;
+  std::filesystem::create_directories(opt.out);
+  {
+    std::ostringstream resolved;
+    resolved << sc.resolved;
+    write_file_atomically(opt.out / "scenario.resolved.toml",
+                          "# The scenario as run: every key, SI units, defaults filled.\n" + resolved.str() + "\n");
+  }
+  std::unique_ptr<Simulation> sim;
+  const bool show = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
+  try {
+    sim = std::make_unique<Simulation>(sc);
+    if (!opt.quiet) {
+      std::fputs(describe_setup(sc).c_str(), stderr);
+      std::fprintf(stderr, "particles     %zu\n", sim->particles().size());
+    }
+    const auto t_settle = std::chrono::steady_clock::now();
+    if (sc.settle > 0) sim->settle(sc.settle);
+    rec.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_settle).count();
+
+    RunOutputs out(opt.out, *sim);
+    const std::int64_t total = sc.steps ? *sc.steps : static_cast<std::int64_t>(std::ceil(sc.duration / sim->dt() - 1e-9));
+    const std::int64_t k_series = every_steps(sc.series_every, sim->dt());
+    const std::int64_t k_csv = every_steps(sc.particles_csv_every, sim->dt());
+    const std::int64_t k_snap = every_steps(sc.snapshot_every, sim->dt());
+    auto outputs = [&](std::int64_t s, bool last) {
+      if (k_series && (s % k_series == 0 || last)) out.series_row(*sim);
+      if (k_csv && s % k_csv == 0) out.particles_csv(*sim);
+      if (k_snap && s % k_snap == 0) out.snapshot(*sim);
+    };
+    outputs(0, false);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto last_print = t0;
+    for (std::int64_t s = 1; s <= total; ++s) {
+      sim->step();
+      rec.steps = s;
+      outputs(s, s == total);
+      if (show && (s & 255) == 0) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_print > std::chrono::milliseconds(500)) {
+          last_print = now;
+          const double el = std::chrono::duration<double>(now - t0).count();
+          const double rate = static_cast<double>(s) / el;
+          std::fprintf(stderr, "\r  t = %.4g s / %.4g s   %.0f steps/s   ETA %s     ", sim->time(),
+                       static_cast<double>(total) * sim->dt(), rate,
+                       duration_text(static_cast<double>(total - s) / rate).c_str());
+        }
+      }
+    }
+    rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (show) std::fputs("\n", stderr);
+    rec.status = "completed";
+    write_run_json(opt.out, sim.get(), sc, rec);
+    if (!opt.quiet)
+      std::fprintf(stderr, "done: %lld steps in %.3g s, %.4g ns per particle-step; outputs in %s\n",
+                   static_cast<long long>(rec.steps), rec.wall_s,
+                   rec.steps ? rec.wall_s * 1e9 / (static_cast<double>(sim->particles().size()) * static_cast<double>(rec.steps)) : 0.0,
+                   opt.out.c_str());
+    return 0;
+  } catch (const Error &e) {
+    if (show) std::fputs("\n", stderr);
+    rec.status = "failed";
+    rec.message = e.what();
+    try {
+      write_run_json(opt.out, sim.get(), sc, rec);
+    } catch (const Error &) {
+    }
+    throw;
+  }
+}
+
+}  // namespace tribo

@@ -1,0 +1,183 @@
+#include "run/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "io/particles_csv.hpp"
+#include "particles/placement.hpp"
+
+namespace tribo {
+
+Simulation::Simulation(const Scenario &sc) : sc_(sc) {
+  Rng rng(sc.seed);
+  p_ = sc.from_csv.empty() ? place_particles(sc, rng) : read_particles_csv(sc, sc.from_csv);
+  init();
+}
+
+Simulation::Simulation(const Scenario &sc, Particles particles) : sc_(sc), p_(std::move(particles)) { init(); }
+
+void Simulation::init() {
+  pairs_ = make_pair_table(sc_);
+  walls_ = make_walls(sc_);
+  wall_states_.resize(walls_.size());
+  motion_ = ContainerMotion(sc_.container.vibration);
+  timestep_ = choose_time_step(sc_, motion_);
+  dt_ = timestep_.dt;
+  const auto &c = sc_.container;
+  domain_.lo = c.origin;
+  domain_.hi = c.origin + c.size;
+  for (int k = 0; k < 2; ++k) domain_.periodic[k] = c.periodic[k];
+  double dmin = 1e300, rmax = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    dmin = std::min(dmin, 2 * p_.radius[i]);
+    rmax = std::max(rmax, p_.radius[i]);
+  }
+  list_.set_skin(sc_.skin.value_or(p_.size() ? 0.1 * dmin : 0.0));
+  for (int k = 0; k < 2; ++k)
+    if (domain_.periodic[k] && domain_.length(k) <= 2 * (2 * rmax + list_.skin()))
+      throw Error(fmt::format("a periodic direction must be longer than twice the neighbour cut-off ({:.3g} m)",
+                              2 * (2 * rmax + list_.skin())),
+                  sc_.place_of("container.size"), "container.size");
+  // a particle this far outside the container is lost
+  const double span = std::max({c.size.x, c.size.y, c.size.z});
+  double amplitude = 0;
+  for (const auto &t : c.vibration) amplitude += t.amplitude;
+  lost_below_ = c.origin.z - span - amplitude;
+  lost_above_ = c.origin.z + c.size.z + 10 * span;
+  contacts_.configure(sc_.contact.model, &pairs_);
+  contacts_.resize_walls(p_.size(), walls_.size());
+  update_walls();
+  check_particles();
+  list_.build(p_, domain_);
+  compute_forces();
+}
+
+std::vector<Vec3> Simulation::wall_points() const {
+  std::vector<Vec3> pts;
+  for (const auto &s : wall_states_) pts.push_back(s.point);
+  return pts;
+}
+
+void Simulation::update_walls() {
+  const Vec3 offset = motion_.offset(container_moving_ ? time_ : 0.0);
+  const Vec3 vel = container_moving_ ? motion_.velocity(time_) : Vec3{};
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    wall_states_[w].point = walls_[w].point + (walls_[w].moves ? offset : Vec3{});
+    wall_states_[w].velocity = walls_[w].moves ? vel : Vec3{};
+  }
+}
+
+void Simulation::kick() {
+  const double h = 0.5 * dt_;
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    p_.v[i] += (h / p_.mass[i]) * p_.f[i];
+    p_.w[i] += (h / p_.inertia[i]) * p_.t[i];
+  }
+}
+
+void Simulation::drift() {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    p_.x[i] += dt_ * p_.v[i];
+  }
+}
+
+void Simulation::compute_forces() {
+  const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_);
+  const double g = sc_.gravity;
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < n; ++ii) p_.f[static_cast<std::size_t>(ii)].z -= p_.mass[static_cast<std::size_t>(ii)] * g;
+
+  if (stats.max_overlap_ratio > sc_.max_overlap) {
+    const auto i = static_cast<std::size_t>(stats.worst_particle);
+    throw Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} at ({:.4g}, {:.4g}, {:.4g}) m overlaps by "
+                            "{:.1f} % of its radius (limit simulation.max_overlap = {:.1f} %). The step dt = {:.3g} s "
+                            "is too large for the impact speeds here, or the modulus too soft: halve simulation.dt",
+                            time_, steps_, p_.id[i], p_.x[i].x, p_.x[i].y, p_.x[i].z, 100 * stats.max_overlap_ratio,
+                            100 * sc_.max_overlap, dt_),
+                sc_.place_of("simulation.dt"), "simulation.dt");
+  }
+  if (stats.through_wall_particle >= 0) {
+    const auto i = static_cast<std::size_t>(stats.through_wall_particle);
+    throw Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} passed through wall '{}' (centre at "
+                            "({:.4g}, {:.4g}, {:.4g}) m, behind the wall). Halve simulation.dt",
+                            time_, steps_, p_.id[i], walls_[static_cast<std::size_t>(stats.through_wall)].name, p_.x[i].x,
+                            p_.x[i].y, p_.x[i].z),
+                sc_.place_of("simulation.dt"), "simulation.dt");
+  }
+}
+
+void Simulation::check_particles() const {
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const Vec3 &x = p_.x[i], &v = p_.v[i];
+    if (!std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z + p_.w[i].x + p_.w[i].y + p_.w[i].z))
+      throw Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} has a non-finite position or velocity; "
+                              "halve simulation.dt",
+                              time_, steps_, p_.id[i]),
+                  sc_.place_of("simulation.dt"), "simulation.dt");
+    if (x.z < lost_below_ || x.z > lost_above_)
+      throw Error(fmt::format("particle {} left the container at t = {:.6g} s (step {}): now at z = {:.4g} m. "
+                              "If it was thrown out, close the top or lower the vibration; else halve simulation.dt",
+                              p_.id[i], time_, steps_, x.z),
+                  sc_.place_of("simulation.dt"), "simulation.dt");
+  }
+}
+
+void Simulation::step() {
+  kick();
+  drift();
+  time_ += dt_;
+  update_walls();
+  if (list_.needs_rebuild(p_)) {
+    check_particles();
+    list_.build(p_, domain_);
+  }
+  compute_forces();
+  kick();
+  ++steps_;
+}
+
+void Simulation::settle(double duration) {
+  container_moving_ = false;
+  const double t0 = time_;
+  update_walls();
+  const auto n = static_cast<std::int64_t>(std::ceil(duration / dt_ - 1e-9));
+  for (std::int64_t s = 0; s < n; ++s) step();
+  check_particles();
+  time_ = t0;
+  steps_ = 0;
+  container_moving_ = true;
+  update_walls();
+  compute_forces();
+}
+
+Observables Simulation::observe() const {
+  Observables o;
+  o.time = time_;
+  double mass = 0, mz = 0;
+  o.top_height = -1e300;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    o.ke_translational += 0.5 * p_.mass[i] * norm2(p_.v[i]);
+    o.ke_rotational += 0.5 * p_.inertia[i] * norm2(p_.w[i]);
+    mass += p_.mass[i];
+    mz += p_.mass[i] * p_.x[i].z;
+    o.top_height = std::max(o.top_height, p_.x[i].z + p_.radius[i]);
+  }
+  o.com_height = mass > 0 ? mz / mass : 0;
+  if (p_.size() == 0) o.top_height = 0;
+  for (const auto &h : list_.history_) o.contacts_particle += h.area > 0;
+  o.contacts_wall = contacts_.contacts_with_walls();
+  o.container_offset = motion_.offset(time_);
+  for (std::size_t w = 0; w < walls_.size(); ++w) o.wall_normal_force.push_back(0.0 - dot(contacts_.wall_force(w), walls_[w].normal) + 0.0);
+  return o;
+}
+
+}  // namespace tribo

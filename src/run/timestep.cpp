@@ -1,0 +1,79 @@
+#include "run/timestep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "contact/pair_material.hpp"
+
+namespace tribo {
+
+double rayleigh_time(double radius, double density, double youngs_modulus, double poisson) {
+  const double shear = youngs_modulus / (2 * (1 + poisson));
+  return std::numbers::pi * radius * std::sqrt(density / shear) / (0.1631 * poisson + 0.8766);
+}
+
+double hertz_contact_time(double m_star, double r_star, double e_star, double speed) {
+  return 2.87 * std::pow(m_star * m_star / (r_star * e_star * e_star * speed), 0.2);
+}
+
+TimeStepReport choose_time_step(const Scenario &sc, const ContainerMotion &motion) {
+  TimeStepReport rep;
+  rep.expected_speed = sc.expected_speed.value_or(
+      std::max(2 * motion.peak_speed(), std::sqrt(2 * std::max(sc.gravity, 1e-12) * sc.container.size.z)));
+  rep.expected_speed = std::max(rep.expected_speed, 1e-6);
+  rep.rayleigh_time = 1e300;
+  rep.contact_time = 1e300;
+  std::vector<int> wall_materials{sc.container.material};
+  for (const auto &w : sc.walls) wall_materials.push_back(w.material);
+  for (const auto &sp : sc.species) {
+    const auto &m = sc.materials[static_cast<std::size_t>(sp.material)];
+    const double r = sp.radius.min;
+    rep.rayleigh_time = std::min(rep.rayleigh_time, rayleigh_time(r, m.density, m.mechanical_youngs_modulus, m.poisson_ratio));
+    const double mass = m.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    for (const auto &other : sc.species) {
+      const auto &mo = sc.materials[static_cast<std::size_t>(other.material)];
+      const double ro = other.radius.min;
+      const double mo_mass = mo.density * 4.0 / 3.0 * std::numbers::pi * ro * ro * ro;
+      const double e = sc.contact.model == ContactModel::Linear ? 0 : effective_modulus(m, mo, false);
+      const double ms = mass * mo_mass / (mass + mo_mass), rs = r * ro / (r + ro);
+      const double tc = sc.contact.model == ContactModel::Linear
+                            ? std::numbers::pi * std::sqrt(ms / *sc.contact.stiffness)
+                            : hertz_contact_time(ms, rs, e, rep.expected_speed);
+      rep.contact_time = std::min(rep.contact_time, tc);
+    }
+    for (int wm : wall_materials) {
+      const double e = effective_modulus(m, sc.materials[static_cast<std::size_t>(wm)], false);
+      const double tc = sc.contact.model == ContactModel::Linear ? std::numbers::pi * std::sqrt(mass / *sc.contact.stiffness)
+                                                                 : hertz_contact_time(mass, r, e, rep.expected_speed);
+      rep.contact_time = std::min(rep.contact_time, tc);
+    }
+  }
+  if (sc.species.empty()) rep.rayleigh_time = rep.contact_time = 1.0;
+  const double by_contact = rep.contact_time / 30.0;
+  if (sc.dt) {
+    rep.dt = *sc.dt;
+  } else {
+    rep.dt = std::min(0.2 * rep.rayleigh_time, by_contact);
+    rep.chosen = true;
+  }
+  const double advice = std::min(0.2 * rep.rayleigh_time, by_contact);
+  const double ratio_r = rep.dt / rep.rayleigh_time, ratio_c = rep.contact_time / rep.dt;
+  if (ratio_r > 0.5 || ratio_c < 10)
+    throw Error(fmt::format("dt = {:.3g} s is beyond the stable range: it is {:.2f} Rayleigh times (T_R = {:.3g} s) "
+                            "and resolves a contact (t_c = {:.3g} s at {:.3g} m/s) in {:.1f} steps; use dt <= {:.3g} s",
+                            rep.dt, ratio_r, rep.rayleigh_time, rep.contact_time, rep.expected_speed, ratio_c, advice),
+                sc.place_of("simulation.dt"), "simulation.dt");
+  if (ratio_r > 0.2)
+    rep.warnings.push_back(fmt::format("dt = {:.3g} s is {:.2f} Rayleigh times; 0.2 or less ({:.3g} s) is safer",
+                                       rep.dt, ratio_r, 0.2 * rep.rayleigh_time));
+  if (ratio_c < 30)
+    rep.warnings.push_back(fmt::format("a contact at {:.3g} m/s lasts {:.3g} s = {:.1f} steps; 30 or more "
+                                       "(dt <= {:.3g} s) resolves it well",
+                                       rep.expected_speed, rep.contact_time, ratio_c, by_contact));
+  return rep;
+}
+
+}  // namespace tribo

@@ -1,0 +1,208 @@
+// Builds the typed Scenario from the resolved (validated, SI) table and checks
+// what the schema cannot: names that must exist, keys that exclude each other.
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "core/constants.hpp"
+#include "scenario/scenario.hpp"
+#include "scenario/validate.hpp"
+
+namespace tribo {
+namespace {
+
+double num(const toml::table &t, const char *k) { return t[k].value<double>().value(); }
+std::optional<double> opt_num(const toml::table &t, const char *k) { return t[k].value<double>(); }
+std::string str(const toml::table &t, const char *k) { return t[k].value<std::string>().value_or(""); }
+const toml::table &sub(const toml::table &t, const char *k) { return *t[k].as_table(); }
+Vec3 vec(const toml::table &t, const char *k) {
+  const auto &a = *t[k].as_array();
+  return {a[0].value<double>().value(), a[1].value<double>().value(), a[2].value<double>().value()};
+}
+template <typename F>
+void each(const toml::table &t, const char *k, F &&f) {
+  if (const auto *arr = t[k].as_array())
+    for (std::size_t i = 0; i < arr->size(); ++i) f(*arr->get(i)->as_table(), i);
+}
+
+Scenario build(Validated v, const std::string &file) {
+  Scenario sc;
+  sc.source_file = file;
+  sc.places = std::move(v.places);
+  sc.resolved = std::move(v.resolved);
+  const toml::table &r = sc.resolved;
+
+  const auto &sim = sub(r, "simulation");
+  sc.duration = num(sim, "duration");
+  sc.steps = sim["steps"].value<std::int64_t>();
+  sc.dt = opt_num(sim, "dt");
+  sc.seed = static_cast<std::uint64_t>(sim["seed"].value<std::int64_t>().value());
+  sc.gravity = num(sim, "gravity");
+  sc.threads = static_cast<int>(sim["threads"].value<std::int64_t>().value());
+  sc.max_overlap = num(sim, "max_overlap");
+  sc.expected_speed = opt_num(sim, "expected_speed");
+  sc.skin = opt_num(sub(r, "neighbor"), "skin");
+
+  each(r, "material", [&](const toml::table &m, std::size_t i) {
+    MaterialSpec mat;
+    mat.name = str(m, "name");
+    for (const auto &other : sc.materials)
+      if (other.name == mat.name)
+        throw Error(fmt::format("material '{}' is defined twice", mat.name),
+                    sc.place_of(fmt::format("material[{}].name", i)), "material.name");
+    mat.density = num(m, "density");
+    mat.youngs_modulus = num(m, "youngs_modulus");
+    mat.mechanical_youngs_modulus = opt_num(m, "mechanical_youngs_modulus").value_or(mat.youngs_modulus);
+    mat.poisson_ratio = num(m, "poisson_ratio");
+    mat.work_function = num(m, "work_function") / kElementaryCharge;
+    sc.materials.push_back(mat);
+  });
+
+  const auto &c = sub(r, "contact");
+  sc.contact.model = str(c, "model") == "linear" ? ContactModel::Linear : ContactModel::HertzMindlin;
+  sc.contact.restitution = num(c, "restitution");
+  sc.contact.friction = num(c, "friction");
+  sc.contact.rolling_friction = num(c, "rolling_friction");
+  sc.contact.stiffness = opt_num(c, "stiffness");
+  sc.contact.tangential_stiffness_ratio = num(c, "tangential_stiffness_ratio");
+  if (sc.contact.model == ContactModel::Linear && !sc.contact.stiffness)
+    throw Error("contact.model = \"linear\" needs contact.stiffness (N/m)", sc.place_of("contact.model"),
+                "contact.stiffness");
+  each(c, "pair", [&](const toml::table &p, std::size_t i) {
+    const std::string disp = fmt::format("contact.pair[{}].materials", i);
+    const auto &names = *p["materials"].as_array();
+    if (names.size() != 2) throw Error("'materials' wants two material names", sc.place_of(disp), disp);
+    PairOverride po;
+    po.a = sc.material_index(names[0].value<std::string>().value(), disp);
+    po.b = sc.material_index(names[1].value<std::string>().value(), disp);
+    po.restitution = opt_num(p, "restitution");
+    po.friction = opt_num(p, "friction");
+    po.rolling_friction = opt_num(p, "rolling_friction");
+    sc.contact.pairs.push_back(po);
+  });
+
+  const auto &box = sub(r, "container");
+  sc.container.size = vec(box, "size");
+  sc.container.origin = vec(box, "origin");
+  sc.container.open_top = box["open_top"].value<bool>().value();
+  for (const auto &d : *box["periodic"].as_array())
+    sc.container.periodic[d.value<std::string>().value() == "x" ? 0 : 1] = true;
+  sc.container.material = sc.material_index(str(box, "material"), "container.material");
+  const std::string el = str(box, "electrical");
+  sc.container.electrical = el == "grounded"     ? WallElectrical::Grounded
+                            : el == "insulating" ? WallElectrical::Insulating
+                                                 : WallElectrical::Inert;
+  each(box, "vibration", [&](const toml::table &t, std::size_t i) {
+    VibrationTerm term;
+    term.direction = vec(t, "direction");
+    const double len = norm(term.direction);
+    if (len == 0)
+      throw Error("a vibration direction must not be zero",
+                  sc.place_of(fmt::format("container.vibration[{}].direction", i)), "direction");
+    term.direction *= 1.0 / len;
+    term.amplitude = num(t, "amplitude");
+    term.frequency = num(t, "frequency");
+    term.phase = num(t, "phase");
+    sc.container.vibration.push_back(term);
+  });
+
+  each(r, "wall", [&](const toml::table &t, std::size_t i) {
+    WallSpec w;
+    w.name = str(t, "name");
+    w.point = vec(t, "point");
+    w.normal = vec(t, "normal");
+    const double len = norm(w.normal);
+    if (len == 0)
+      throw Error("a wall normal must not be zero", sc.place_of(fmt::format("wall[{}].normal", i)), "normal");
+    w.normal *= 1.0 / len;
+    w.material = sc.material_index(str(t, "material"), fmt::format("wall[{}].material", i));
+    w.moves_with_container = t["moves_with_container"].value<bool>().value();
+    sc.walls.push_back(w);
+  });
+
+  each(r, "species", [&](const toml::table &t, std::size_t i) {
+    SpeciesSpec s;
+    s.name = str(t, "name");
+    s.material = sc.material_index(str(t, "material"), fmt::format("species[{}].material", i));
+    s.count = t["count"].value<std::int64_t>();
+    s.mass = opt_num(t, "mass");
+    const std::string disp = fmt::format("species[{}]", i);
+    if (s.count.has_value() == s.mass.has_value() && sc.from_csv.empty() && !r["placement"]["from_csv"])
+      throw Error(fmt::format("species '{}' wants either 'count' or 'mass'", s.name), sc.place_of(disp), disp);
+    const auto &rd = sub(t, "radius");
+    const std::string kind = str(rd, "distribution");
+    using RK = RadiusDistribution::Kind;
+    s.radius.kind = kind == "fixed" ? RK::Fixed : kind == "uniform" ? RK::Uniform : kind == "normal" ? RK::Normal : RK::LogNormal;
+    s.radius.mean = num(rd, "mean");
+    s.radius.std = num(rd, "std");
+    s.radius.min = num(rd, "min");
+    s.radius.max = num(rd, "max");
+    s.initial_charge = num(t, "initial_charge");
+    sc.species.push_back(s);
+  });
+
+  const auto &pl = sub(r, "placement");
+  if (auto csv = pl["from_csv"].value<std::string>()) {
+    std::filesystem::path p(*csv);
+    if (p.is_relative() && file.find('/') != std::string::npos && !std::filesystem::exists(p))
+      p = std::filesystem::path(file).parent_path() / p;
+    sc.from_csv = p;
+  }
+  sc.settle = num(pl, "settle");
+  sc.initial_speed = num(pl, "initial_speed");
+
+  const auto &out = sub(r, "output");
+  sc.series_every = num(out, "series_every");
+  sc.snapshot_every = num(out, "snapshot_every");
+  sc.particles_csv_every = num(out, "particles_csv_every");
+  return sc;
+}
+
+Scenario parse_document(toml::table doc, const std::string &name, const std::vector<std::string> &overrides) {
+  std::map<std::string, SourcePlace> overridden;
+  for (const auto &o : overrides) {
+    const std::string display = apply_override(doc, o);
+    overridden[display] = SourcePlace{fmt::format("--set {}", o)};
+  }
+  return build(validate_scenario(doc, name, overridden), name);
+}
+
+toml::table parse_toml(std::string_view text, const std::string &name) {
+  try {
+    return toml::parse(text, name);
+  } catch (const toml::parse_error &e) {
+    const auto &src = e.source();
+    throw Error(fmt::format("not valid TOML: {}", e.description()),
+                SourcePlace{name, static_cast<int>(src.begin.line), static_cast<int>(src.begin.column)});
+  }
+}
+
+}  // namespace
+
+SourcePlace Scenario::place_of(const std::string &display_path) const {
+  if (auto it = places.find(display_path); it != places.end()) return it->second;
+  return SourcePlace{source_file};
+}
+
+int Scenario::material_index(const std::string &name, const std::string &display_path) const {
+  for (std::size_t i = 0; i < materials.size(); ++i)
+    if (materials[i].name == name) return static_cast<int>(i);
+  std::string known;
+  for (const auto &m : materials) known += (known.empty() ? "'" : ", '") + m.name + "'";
+  throw Error(fmt::format("no material named '{}' (known: {})", name, known), place_of(display_path), display_path);
+}
+
+Scenario parse_scenario(std::string_view text, const std::string &name, const std::vector<std::string> &overrides) {
+  return parse_document(parse_toml(text, name), name, overrides);
+}
+
+Scenario load_scenario(const std::filesystem::path &file, const std::vector<std::string> &overrides) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error("cannot open the scenario file", SourcePlace{file.string()});
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_document(parse_toml(text.str(), file.string()), file.string(), overrides);
+}
+
+}  // namespace tribo

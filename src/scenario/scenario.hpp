@@ -1,0 +1,119 @@
+// The scenario as the simulation sees it: typed, SI, defaults filled, names
+// resolved to indices. Built from a TOML file that the schema validated.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "core/error.hpp"
+#include "core/vec3.hpp"
+
+namespace tribo {
+
+struct MaterialSpec {
+  std::string name;
+  double density = 0;                    // kg/m^3
+  double youngs_modulus = 0;             // Pa, real
+  double mechanical_youngs_modulus = 0;  // Pa, used by the contact forces
+  double poisson_ratio = 0;
+  double work_function = 0;              // V (Phi / e)
+};
+
+enum class ContactModel { HertzMindlin, Linear };
+
+struct PairOverride {
+  int a = 0, b = 0;  // material indices
+  std::optional<double> restitution, friction, rolling_friction;
+};
+
+struct ContactSpec {
+  ContactModel model = ContactModel::HertzMindlin;
+  double restitution = 0.8, friction = 0.5, rolling_friction = 0.0;
+  std::optional<double> stiffness;  // N/m, linear model
+  double tangential_stiffness_ratio = 2.0 / 7.0;
+  std::vector<PairOverride> pairs;
+};
+
+struct VibrationTerm {
+  Vec3 direction{0, 0, 1};
+  double amplitude = 0, frequency = 0, phase = 0;  // m, Hz, rad
+};
+
+enum class WallElectrical { Grounded, Insulating, Inert };
+
+struct ContainerSpec {
+  Vec3 size, origin;
+  bool open_top = true;
+  bool periodic[3] = {false, false, false};
+  int material = 0;
+  WallElectrical electrical = WallElectrical::Grounded;
+  std::vector<VibrationTerm> vibration;
+};
+
+struct WallSpec {
+  std::string name;
+  Vec3 point, normal;
+  int material = 0;
+  bool moves_with_container = false;
+};
+
+struct RadiusDistribution {
+  enum class Kind { Fixed, Uniform, Normal, LogNormal } kind = Kind::Fixed;
+  double mean = 0, std = 0, min = 0, max = 0;  // m
+};
+
+struct SpeciesSpec {
+  std::string name;
+  int material = 0;
+  std::optional<std::int64_t> count;
+  std::optional<double> mass;  // kg
+  RadiusDistribution radius;
+  double initial_charge = 0;  // C
+};
+
+struct Scenario {
+  // simulation
+  double duration = 1.0;
+  std::optional<std::int64_t> steps;
+  std::optional<double> dt;
+  std::uint64_t seed = 42;
+  double gravity = 9.81;
+  int threads = 0;
+  double max_overlap = 0.1;
+  std::optional<double> expected_speed;
+  std::optional<double> skin;
+
+  std::vector<MaterialSpec> materials;
+  ContactSpec contact;
+  ContainerSpec container;
+  std::vector<WallSpec> walls;
+  std::vector<SpeciesSpec> species;
+
+  // placement
+  std::filesystem::path from_csv;
+  double settle = 0, initial_speed = 0;
+
+  // output
+  double series_every = 0.01, snapshot_every = 0.1, particles_csv_every = 0.1;
+
+  // where it came from
+  std::string source_file;
+  toml::table resolved;                        // every key, SI, defaults filled
+  std::map<std::string, SourcePlace> places;  // "species[1].radius" -> file:line:col
+
+  SourcePlace place_of(const std::string &display_path) const;
+  int material_index(const std::string &name, const std::string &display_path) const;
+};
+
+// Loads and validates a scenario. `overrides` are "key=value" strings (--set).
+Scenario load_scenario(const std::filesystem::path &file, const std::vector<std::string> &overrides = {});
+// The same from text, for tests; `name` stands for the file name in messages.
+Scenario parse_scenario(std::string_view text, const std::string &name,
+                        const std::vector<std::string> &overrides = {});
+
+}  // namespace tribo

@@ -1,0 +1,142 @@
+#include "scenario/schema.hpp"
+
+#include <limits>
+
+namespace tribo {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using K = KeyType;
+
+// key, type, dimension, default, required, min, max, choices, help
+const KeySpec kSchema[] = {
+    // simulation
+    {"simulation.duration", K::Quantity, "time", "1.0", false, 0, 1e7, "",
+     "Simulated time after settling."},
+    {"simulation.steps", K::Integer, "", "", false, 1, 1e12, "",
+     "Number of steps to run; overrides duration when given."},
+    {"simulation.dt", K::Quantity, "time", "", false, 1e-12, 1, "",
+     "Time step. Omit to take 0.2 of the Rayleigh time."},
+    {"simulation.seed", K::Integer, "", "42", false, 0, 9.2e18, "",
+     "Seed of the random generator (placement, size distributions)."},
+    {"simulation.gravity", K::Quantity, "acceleration", "9.81", false, 0, 1e4, "",
+     "Gravity, acting along -z."},
+    {"simulation.threads", K::Integer, "", "0", false, 0, 4096, "",
+     "OpenMP threads; 0 takes all cores. Results do not depend on it."},
+    {"simulation.max_overlap", K::Quantity, "dimensionless", "0.1", false, 1e-6, 0.9, "",
+     "Largest overlap, as a fraction of the smaller radius, before the run stops as unstable."},
+    {"simulation.expected_speed", K::Quantity, "velocity", "", false, 0, 1e4, "",
+     "Largest impact speed expected, for the contact-time check. Default: the larger of "
+     "twice the container's peak speed and the free-fall speed over the container height."},
+    // neighbour search
+    {"neighbor.skin", K::Quantity, "length", "", false, 0, 1, "",
+     "Verlet skin: the list holds pairs closer than r_i + r_j + skin and is rebuilt when a "
+     "particle moved skin/2. Default: 0.1 of the smallest diameter."},
+    // materials
+    {"material", K::TableArray, "", "", true, 0, 0, "", "A material; one [[material]] each."},
+    {"material[].name", K::String, "", "", true, 0, 0, "", "Name used by species and walls."},
+    {"material[].density", K::Quantity, "density", "", true, 1e-3, 1e6, "", "Density."},
+    {"material[].youngs_modulus", K::Quantity, "pressure", "", true, 1e3, 1e13, "",
+     "Real Young's modulus (used for the charging contact area)."},
+    {"material[].mechanical_youngs_modulus", K::Quantity, "pressure", "", false, 1e3, 1e13, "",
+     "Softened modulus used by the contact forces, for larger steps. Default: the real one."},
+    {"material[].poisson_ratio", K::Quantity, "dimensionless", "", true, -0.99, 0.4999, "",
+     "Poisson ratio."},
+    {"material[].work_function", K::Quantity, "energy", "4.5 eV", false, 0, 2e-18, "",
+     "Work function (charging)."},
+    // contact
+    {"contact.model", K::Choice, "", "\"hertz-mindlin\"", false, 0, 0, "hertz-mindlin|linear",
+     "Contact law: Hertz-Mindlin with history, or a linear spring-dashpot."},
+    {"contact.restitution", K::Quantity, "dimensionless", "0.8", false, 0.01, 1.0, "",
+     "Coefficient of normal restitution; the damping is calibrated so a collision shows it."},
+    {"contact.friction", K::Quantity, "dimensionless", "0.5", false, 0, 100, "",
+     "Coulomb friction coefficient."},
+    {"contact.rolling_friction", K::Quantity, "dimensionless", "0.0", false, 0, 10, "",
+     "Rolling resistance coefficient (constant torque mu_r R* |F_n|)."},
+    {"contact.stiffness", K::Quantity, "stiffness", "", false, 1e-6, 1e15, "",
+     "Normal spring constant of the linear model (required with model = \"linear\")."},
+    {"contact.tangential_stiffness_ratio", K::Quantity, "dimensionless", "0.2857142857142857",
+     false, 0, 10, "", "k_t / k_n of the linear model (2/7 by default)."},
+    {"contact.pair", K::TableArray, "", "", false, 0, 0, "",
+     "Overrides for one pair of materials."},
+    {"contact.pair[].materials", K::Strings, "", "", true, 0, 0, "", "The two material names."},
+    {"contact.pair[].restitution", K::Quantity, "dimensionless", "", false, 0.01, 1.0, "",
+     "Restitution of this pair."},
+    {"contact.pair[].friction", K::Quantity, "dimensionless", "", false, 0, 100, "",
+     "Friction of this pair."},
+    {"contact.pair[].rolling_friction", K::Quantity, "dimensionless", "", false, 0, 10, "",
+     "Rolling friction of this pair."},
+    // container
+    {"container.shape", K::Choice, "", "\"box\"", false, 0, 0, "box", "Container shape."},
+    {"container.size", K::Vector, "length", "", true, 1e-6, 1e3, "",
+     "Inner size of the box along x, y, z."},
+    {"container.origin", K::Vector, "length", "[0.0, 0.0, 0.0]", false, -1e3, 1e3, "",
+     "Position of the box's lower corner (at rest)."},
+    {"container.open_top", K::Boolean, "", "true", false, 0, 0, "", "No wall at the top."},
+    {"container.periodic", K::Strings, "", "[]", false, 0, 0, "x|y",
+     "Directions that are periodic instead of walled: a subset of [\"x\", \"y\"]."},
+    {"container.material", K::String, "", "", true, 0, 0, "", "Material of the walls."},
+    {"container.electrical", K::Choice, "", "\"grounded\"", false, 0, 0,
+     "grounded|insulating|inert", "Electrical kind of the walls (charging)."},
+    {"container.vibration", K::TableArray, "", "", false, 0, 0, "",
+     "A sinusoidal motion of the whole container; several add up."},
+    {"container.vibration[].direction", K::Vector, "dimensionless", "[0.0, 0.0, 1.0]", false,
+     -1e6, 1e6, "", "Direction of the motion (normalised)."},
+    {"container.vibration[].amplitude", K::Quantity, "length", "", true, 0, 10, "",
+     "Amplitude A of p(t) = A e sin(2 pi f t + phase)."},
+    {"container.vibration[].frequency", K::Quantity, "frequency", "", true, 0, 1e6, "",
+     "Frequency f."},
+    {"container.vibration[].phase", K::Quantity, "angle", "0.0", false, -1e3, 1e3, "",
+     "Phase (a plain number is radians)."},
+    // free walls
+    {"wall", K::TableArray, "", "", false, 0, 0, "", "A free plane wall."},
+    {"wall[].name", K::String, "", "", true, 0, 0, "", "Name, used in the series columns."},
+    {"wall[].point", K::Vector, "length", "", true, -1e3, 1e3, "", "A point on the plane."},
+    {"wall[].normal", K::Vector, "dimensionless", "", true, -1e6, 1e6, "",
+     "Normal pointing to the side where the particles are."},
+    {"wall[].material", K::String, "", "", true, 0, 0, "", "Material."},
+    {"wall[].moves_with_container", K::Boolean, "", "false", false, 0, 0, "",
+     "Whether the container's vibration moves this wall too."},
+    // species
+    {"species", K::TableArray, "", "", true, 0, 0, "", "A kind of particle."},
+    {"species[].name", K::String, "", "", true, 0, 0, "", "Name in the outputs."},
+    {"species[].material", K::String, "", "", true, 0, 0, "", "Material name."},
+    {"species[].count", K::Integer, "", "", false, 0, 1e9, "",
+     "Number of particles (give count or mass)."},
+    {"species[].mass", K::Quantity, "mass", "", false, 0, 1e6, "",
+     "Target total mass instead of a count."},
+    {"species[].radius", K::Distribution, "length", "", true, 1e-7, 1, "",
+     "Radius, or { distribution = \"fixed|uniform|normal|lognormal\", mean, std, min, max } "
+     "(normal and lognormal are truncated to [min, max])."},
+    {"species[].initial_charge", K::Quantity, "charge", "0.0", false, -1, 1, "",
+     "Charge of each particle at time zero."},
+    // placement
+    {"placement.region", K::Choice, "", "\"container\"", false, 0, 0, "container",
+     "Where particles are placed: the container, filled from the floor up."},
+    {"placement.from_csv", K::String, "", "", false, 0, 0, "",
+     "Load particles from a CSV (id,x,y,z,vx,vy,vz,radius,species,charge; wx,wy,wz optional) "
+     "instead of placing them; the species column is an index or a name."},
+    {"placement.settle", K::Quantity, "time", "0.0", false, 0, 1e4, "",
+     "Time to let the bed settle, container at rest, before time zero."},
+    {"placement.initial_speed", K::Quantity, "velocity", "0.0", false, 0, 1e3, "",
+     "Each velocity component is drawn uniformly in [-v, v]."},
+    // output
+    {"output.series_every", K::Quantity, "time", "0.01", false, 0, 1e7, "",
+     "Interval of series.csv rows (0: none)."},
+    {"output.snapshot_every", K::Quantity, "time", "0.1", false, 0, 1e7, "",
+     "Interval of ParaView snapshots (0: none)."},
+    {"output.particles_csv_every", K::Quantity, "time", "0.1", false, 0, 1e7, "",
+     "Interval of particles/NNNNNN.csv files (0: none)."},
+};
+
+}  // namespace
+
+std::span<const KeySpec> scenario_schema() { return kSchema; }
+
+const KeySpec *find_key(std::string_view path) {
+  for (const auto &k : kSchema)
+    if (k.path == path) return &k;
+  return nullptr;
+}
+
+}  // namespace tribo

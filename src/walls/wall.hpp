@@ -1,0 +1,26 @@
+// Plane walls: the box container's faces and free planes. A wall is a point
+// (at rest) and an inward normal; walls that belong to the container move
+// with it. A sphere touches a wall when its centre is closer than its radius.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "scenario/scenario.hpp"
+#include "walls/motion.hpp"
+
+namespace tribo {
+
+struct Wall {
+  std::string name;  // "z-", "x+", or the scenario's name
+  Vec3 point;        // a point of the plane at rest (m)
+  Vec3 normal;       // unit, towards the particles
+  int material = 0;
+  bool moves = false;  // with the container
+  bool container_face = false;
+  WallElectrical electrical = WallElectrical::Grounded;
+};
+
+// The container's faces (less the periodic ones and an open top), then the free walls.
+std::vector<Wall> make_walls(const Scenario &sc);
+
+}  // namespace tribo
