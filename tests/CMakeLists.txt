@@ -1,1 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+function(tribodem_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE tribodem_core GTest::gtest GTest::gtest_main tribodem_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+endfunction()
+
+tribodem_test(unit_tests unit/test_units.cpp unit/test_scenario.cpp unit/test_restitution.cpp unit/test_neighbor.cpp)
+tribodem_test(physics_tests physics/test_collision.cpp physics/test_friction.cpp physics/test_vibration.cpp
+              physics/test_conservation.cpp physics/test_determinism.cpp)
+
+# The whole program: outputs read back by a real VTK reader, and bad scenarios named by line.
+find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME cli_outputs_and_vtk
+         COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_outputs.py $<TARGET_FILE:tribodem>
+                 ${CMAKE_SOURCE_DIR}/examples/vibrated_bed/scenario.toml)
+add_test(NAME cli_bad_scenarios
+         COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_bad_scenarios.py $<TARGET_FILE:tribodem>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/reference/bad_scenarios)

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "contact/laws/hertz_mindlin.hpp"
+#include "core/parallel.hpp"
 
 namespace tribo {
 
@@ -22,7 +23,7 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
   const PairTable &table = *pairs_;
   double worst = 0;
   std::int64_t worst_k = -1;
-#pragma omp parallel
+#pragma omp parallel if (npairs > kParallelMin)
   {
     double my_worst = 0;
     std::int64_t my_k = -1;
@@ -79,7 +80,7 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
   std::int64_t worst_i = stats.worst_particle;
   std::int64_t behind = -1;
   int behind_wall = -1;
-#pragma omp parallel
+#pragma omp parallel if (n > kParallelMin)
   {
     double my_worst = 0;
     std::int64_t my_i = -1, my_behind = -1;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 
 namespace tribo {
 
@@ -12,7 +13,7 @@ bool NeighborList::needs_rebuild(const Particles &p) const {
   const double limit2 = 0.25 * skin_ * skin_;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   int moved = 0;
-#pragma omp parallel for reduction(| : moved) schedule(static)
+#pragma omp parallel for reduction(| : moved) schedule(static) if (n > kParallelMin)
   for (std::int64_t i = 0; i < n; ++i)
     moved |= norm2(p.x[static_cast<std::size_t>(i)] - x_at_build_[static_cast<std::size_t>(i)]) > limit2;
   return moved != 0;
@@ -120,7 +121,7 @@ void NeighborList::build(Particles &p, const Domain &domain) {
   };
 
   const std::int64_t sn = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (sn > kParallelMin)
   for (std::int64_t i = 0; i < sn; ++i) {
     std::int64_t cnt = 0;
     for_each_near(static_cast<std::size_t>(i), [&](int) { ++cnt; });
@@ -133,7 +134,7 @@ void NeighborList::build(Particles &p, const Domain &domain) {
   partner_.resize(npairs);
   owner_.resize(npairs);
   history_.assign(npairs, ContactHistory{});
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (sn > kParallelMin)
   for (std::int64_t i = 0; i < sn; ++i) {
     const std::size_t ui = static_cast<std::size_t>(i);
     std::int64_t k = first_[ui];

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "core/parallel.hpp"
 #include "io/particles_csv.hpp"
 #include "particles/placement.hpp"
 
@@ -72,7 +73,7 @@ void Simulation::update_walls() {
 void Simulation::kick() {
   const double h = 0.5 * dt_;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     p_.v[i] += (h / p_.mass[i]) * p_.f[i];
@@ -82,7 +83,7 @@ void Simulation::kick() {
 
 void Simulation::drift() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     p_.x[i] += dt_ * p_.v[i];
@@ -93,7 +94,7 @@ void Simulation::compute_forces() {
   const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_);
   const double g = sc_.gravity;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::int64_t ii = 0; ii < n; ++ii) p_.f[static_cast<std::size_t>(ii)].z -= p_.mass[static_cast<std::size_t>(ii)] * g;
 
   if (stats.max_overlap_ratio > sc_.max_overlap) {

@@ -42,7 +42,7 @@ const KeySpec kSchema[] = {
      "Softened modulus used by the contact forces, for larger steps. Default: the real one."},
     {"material[].poisson_ratio", K::Quantity, "dimensionless", "", true, -0.99, 0.4999, "",
      "Poisson ratio."},
-    {"material[].work_function", K::Quantity, "energy", "4.5 eV", false, 0, 2e-18, "",
+    {"material[].work_function", K::Quantity, "energy", "\"4.5 eV\"", false, 0, 2e-18, "",
      "Work function (charging)."},
     // contact
     {"contact.model", K::Choice, "", "\"hertz-mindlin\"", false, 0, 0, "hertz-mindlin|linear",

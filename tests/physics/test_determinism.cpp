@@ -1,0 +1,92 @@
+// Results are identical bit for bit for any thread count.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include <omp.h>
+
+#include "scenario/scenario.hpp"
+#include "run/simulation.hpp"
+
+using namespace tribo;
+
+namespace {
+
+const char *kBed = R"([simulation]
+dt = "1 us"
+seed = 9
+[[material]]
+name = "A"
+density = 1140
+youngs_modulus = 2.7e9
+poisson_ratio = 0.39
+[[material]]
+name = "B"
+density = 1200
+youngs_modulus = 2.4e9
+poisson_ratio = 0.37
+[contact]
+restitution = 0.7
+friction = 0.4
+rolling_friction = 0.02
+[[contact.pair]]
+materials = ["A", "B"]
+restitution = 0.6
+[container]
+size = ["24 mm", "24 mm", "60 mm"]
+material = "A"
+[[container.vibration]]
+amplitude = "0.4 mm"
+frequency = "60 Hz"
+[[container.vibration]]
+direction = [1, 0, 0]
+amplitude = "0.2 mm"
+frequency = "60 Hz"
+phase = "90 deg"
+[[species]]
+name = "a"
+material = "A"
+count = 250
+radius = { distribution = "uniform", min = "1.2 mm", max = "1.6 mm" }
+[[species]]
+name = "b"
+material = "B"
+count = 250
+radius = "1.4 mm"
+[placement]
+initial_speed = "0.1 m/s"
+)";
+
+std::vector<double> state_after(int threads, int steps) {
+  omp_set_num_threads(threads);
+  const Scenario sc = parse_scenario(kBed, "bed");
+  Simulation sim(sc);
+  for (int s = 0; s < steps; ++s) sim.step();
+  std::vector<double> out;
+  const auto &p = sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (const Vec3 *v : {&p.x[i], &p.v[i], &p.w[i]}) {
+      out.push_back(v->x);
+      out.push_back(v->y);
+      out.push_back(v->z);
+    }
+  return out;
+}
+
+}  // namespace
+
+TEST(Determinism, OneAndTwoThreadsAgreeBitForBit) {
+  const auto one = state_after(1, 6000);
+  const auto two = state_after(2, 6000);
+  ASSERT_EQ(one.size(), two.size());
+  EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(double)), 0);
+  omp_set_num_threads(2);
+}
+
+TEST(Determinism, SameSeedSameBedOtherSeedOtherBed) {
+  const Scenario a = parse_scenario(kBed, "bed");
+  const Scenario b = parse_scenario(kBed, "bed", {"simulation.seed=10"});
+  Simulation sa(a), sa2(a), sb(b);
+  EXPECT_EQ(sa.particles().x[17].x, sa2.particles().x[17].x);
+  EXPECT_NE(sa.particles().x[17].x, sb.particles().x[17].x);
+}

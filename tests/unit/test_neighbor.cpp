@@ -1,0 +1,87 @@
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/rng.hpp"
+#include "neighbor/neighbor_list.hpp"
+
+using namespace tribo;
+
+namespace {
+
+// All pairs closer than r_i + r_j + skin, by brute force.
+std::set<std::pair<int, int>> brute_force(const Particles &p, const Domain &d, double skin) {
+  std::set<std::pair<int, int>> out;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double cut = p.radius[i] + p.radius[j] + skin;
+      if (norm2(d.minimum_image(p.x[i] - p.x[j])) < cut * cut) out.insert({int(i), int(j)});
+    }
+  return out;
+}
+
+Particles random_particles(int n, Rng &rng, const Domain &d) {
+  Particles p;
+  for (int i = 0; i < n; ++i)
+    p.add(i, 0, 0, {rng.uniform(d.lo.x, d.hi.x), rng.uniform(d.lo.y, d.hi.y), rng.uniform(d.lo.z, d.hi.z)}, {},
+          rng.uniform(0.5e-3, 1.5e-3), 1000, 0);
+  return p;
+}
+
+}  // namespace
+
+class NeighborListTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(NeighborListTest, FindsExactlyThePairsWithinTheCutOff) {
+  Rng rng(7);
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = {0.03, 0.02, 0.02};
+  d.periodic[0] = d.periodic[1] = GetParam();
+  Particles p = random_particles(600, rng, d);
+  NeighborList list;
+  list.set_skin(0.3e-3);
+  list.build(p, d);
+  std::set<std::pair<int, int>> found;
+  for (std::size_t k = 0; k < list.pair_count(); ++k) {
+    const int i = list.owner_[k], j = list.partner_[k];
+    EXPECT_LT(i, j);
+    EXPECT_TRUE(found.insert({i, j}).second) << "pair listed twice";
+  }
+  EXPECT_EQ(found, brute_force(p, d, 0.3e-3));
+  // the transposed index lists every pair once under its partner
+  std::size_t total = 0;
+  for (std::size_t j = 0; j < p.size(); ++j)
+    for (auto m = list.by_partner_first_[j]; m < list.by_partner_first_[j + 1]; ++m) {
+      EXPECT_EQ(list.partner_[static_cast<std::size_t>(list.by_partner_[static_cast<std::size_t>(m)])], int(j));
+      ++total;
+    }
+  EXPECT_EQ(total, list.pair_count());
+}
+
+INSTANTIATE_TEST_SUITE_P(Periodic, NeighborListTest, ::testing::Values(false, true));
+
+TEST(NeighborList, HistorySurvivesARebuild) {
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = {0.02, 0.02, 0.02};
+  Particles p;
+  p.add(0, 0, 0, {0.01, 0.01, 0.01}, {}, 1e-3, 1000, 0);
+  p.add(1, 0, 0, {0.0119, 0.01, 0.01}, {}, 1e-3, 1000, 0);
+  p.add(2, 0, 0, {0.005, 0.005, 0.005}, {}, 1e-3, 1000, 0);
+  NeighborList list;
+  list.set_skin(0.2e-3);
+  list.build(p, d);
+  ASSERT_EQ(list.pair_count(), 1u);
+  list.history_[0].xi = {1e-6, 2e-6, 3e-6};
+  list.history_[0].area = 1e-9;
+  p.x[2] = {0.01095, 0.0119, 0.01};  // a third particle comes close: the list changes
+  EXPECT_TRUE(list.needs_rebuild(p));
+  list.build(p, d);
+  ASSERT_EQ(list.pair_count(), 3u);
+  for (std::size_t k = 0; k < list.pair_count(); ++k) {
+    const bool old_pair = list.owner_[k] == 0 && list.partner_[k] == 1;
+    EXPECT_EQ(list.history_[k].xi.y, old_pair ? 2e-6 : 0.0);
+    EXPECT_EQ(list.history_[k].area, old_pair ? 1e-9 : 0.0);
+  }
+}
