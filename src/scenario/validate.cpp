@@ -89,6 +89,7 @@ class Validator {
 
   Validated run(const toml::table &doc) {
     Validated out;
+    unknown_keys(doc, "", "");  // a misspelt key explains more than the missing key it causes
     table(doc, "", "", out.resolved);
     out.places = std::move(places_);
     return out;
@@ -103,6 +104,27 @@ class Validator {
 
   [[noreturn]] void fail(const toml::node &n, const std::string &display, const std::string &msg) const {
     throw Error(msg, place(n, display), display);
+  }
+
+  void unknown_keys(const toml::table &in, const std::string &prefix, const std::string &display) const {
+    for (auto &&[key, value] : in) {
+      const std::string k(key.str());
+      const std::string path = join(prefix, k);
+      const KeySpec *spec = find_key(path);
+      if (spec && spec->type == KeyType::TableArray) {
+        if (const auto *arr = value.as_array())
+          for (std::size_t i = 0; i < arr->size(); ++i)
+            if (const auto *t = arr->get(i)->as_table()) unknown_keys(*t, path + "[]", fmt::format("{}[{}]", join(display, k), i));
+      } else if (!spec && is_group(path) && value.is_table()) {
+        unknown_keys(*value.as_table(), path, join(display, k));
+      } else if (!spec) {
+        const auto where = prefix.empty() ? std::string("at the top level") : fmt::format("in [{}]", display);
+        throw Error(fmt::format("unknown key '{}' {}{}", k, where, did_you_mean(k, children_of(prefix))),
+                    SourcePlace{file_, static_cast<int>(key.source().begin.line),
+                                static_cast<int>(key.source().begin.column)},
+                    join(display, k));
+      }
+    }
   }
 
   void table(const toml::table &in, const std::string &prefix, const std::string &display,

@@ -1,0 +1,93 @@
+#!/usr/bin/python3
+"""Runs the bundled example briefly, on 1 and on 2 threads, and checks the run
+folder: every file a real VTK reader (python3-vtk9) can read, the series and
+particle CSVs consistent, and the two runs identical byte for byte."""
+import csv
+import filecmp
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import vtk
+from vtk.util.numpy_support import vtk_to_numpy
+
+exe, scenario = sys.argv[1], sys.argv[2]
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def run(out, threads):
+    cmd = [exe, "run", scenario, "--out", out, "--quiet", "--threads", str(threads),
+           "--set", "simulation.duration=0.004", "--set", "placement.settle=0.002",
+           "--set", "species.0.count=400", "--set", "output.snapshot_every=0.002",
+           "--set", "output.particles_csv_every=0.002", "--set", "output.series_every=0.001"]
+    subprocess.run(cmd, check=True)
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    a, b = os.path.join(tmp, "a"), os.path.join(tmp, "b")
+    run(a, 1)
+    run(b, 2)
+
+    # ParaView collection and snapshots, read back by VTK itself
+    reader = vtk.vtkXMLPolyDataReader()
+    snaps = sorted(f for f in os.listdir(os.path.join(a, "snapshots")) if f.startswith("particles_"))
+    check(len(snaps) == 3, f"3 particle snapshots, found {len(snaps)}")
+    for name in snaps:
+        reader.SetFileName(os.path.join(a, "snapshots", name))
+        reader.Update()
+        poly = reader.GetOutput()
+        check(poly.GetNumberOfPoints() == 400, f"{name}: 400 points, got {poly.GetNumberOfPoints()}")
+        pd = poly.GetPointData()
+        for field, comps in [("radius", 1), ("velocity", 3), ("species", 1), ("charge", 1), ("id", 1)]:
+            arr = pd.GetArray(field)
+            check(arr is not None and arr.GetNumberOfComponents() == comps, f"{name}: array {field}")
+        radius = vtk_to_numpy(pd.GetArray("radius"))
+        check(abs(radius.min() - 1.5e-3) < 1e-12 and abs(radius.max() - 1.5e-3) < 1e-12, f"{name}: radius 1.5 mm")
+    # the snapshot matches the particles CSV written at the same time
+    reader.SetFileName(os.path.join(a, "snapshots", snaps[-1]))
+    reader.Update()
+    pts = vtk_to_numpy(reader.GetOutput().GetPoints().GetData())
+    with open(os.path.join(a, "particles", "000002.csv")) as f:
+        rows = list(csv.DictReader(f))
+    check(len(rows) == 400, "400 rows in particles/000002.csv")
+    check(abs(float(rows[7]["x"]) - pts[7][0]) < 1e-15 and abs(float(rows[7]["z"]) - pts[7][2]) < 1e-15,
+          "CSV and VTK positions agree")
+    check(set(rows[0].keys()) == set("id,x,y,z,vx,vy,vz,wx,wy,wz,radius,species,charge".split(",")), "CSV columns")
+
+    walls = sorted(f for f in os.listdir(os.path.join(a, "snapshots")) if f.startswith("walls_"))
+    reader.SetFileName(os.path.join(a, "snapshots", walls[-1]))
+    reader.Update()
+    check(reader.GetOutput().GetNumberOfCells() == 5, "5 walls (open top box)")
+
+    for pvd in ["particles.pvd", "walls.pvd"]:
+        col = vtk.vtkXMLCollectionReader() if hasattr(vtk, "vtkXMLCollectionReader") else None
+        if col is not None:
+            col.SetFileName(os.path.join(a, pvd))
+            col.Update()
+            check(col.GetNumberOfOutputPorts() >= 1, f"{pvd} readable")
+        with open(os.path.join(a, pvd)) as f:
+            check(f.read().count("<DataSet") == 3, f"{pvd} lists 3 snapshots")
+
+    with open(os.path.join(a, "series.csv")) as f:
+        series = list(csv.DictReader(f))
+    check(len(series) == 5, f"5 series rows, got {len(series)}")
+    check("time_s" in series[0] and "force_z-_N" in series[0], "series columns with units")
+    with open(os.path.join(a, "run.json")) as f:
+        meta = json.load(f)
+    check(meta["status"] == "completed" and meta["ns_per_particle_step"] > 0, "run.json completed with a speed")
+    check(meta["resolved_scenario"]["simulation"]["duration"] == 0.004, "run.json holds the resolved scenario")
+
+    # 1 thread and 2 threads: the same files, byte for byte
+    for rel in ["series.csv", "particles/000000.csv", "particles/000002.csv", "snapshots/particles_000002.vtp"]:
+        check(filecmp.cmp(os.path.join(a, rel), os.path.join(b, rel), shallow=False), f"{rel} identical on 1 and 2 threads")
+
+print(f"{0 if failures else 1} passed, {len(failures)} failed")
+sys.exit(1 if failures else 0)
