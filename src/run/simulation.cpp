@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/parallel.hpp"
+#include "integrate/verlet.hpp"
 #include "io/particles_csv.hpp"
 #include "particles/placement.hpp"
 
@@ -70,26 +71,6 @@ void Simulation::update_walls() {
   }
 }
 
-void Simulation::kick() {
-  const double h = 0.5 * dt_;
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    p_.v[i] += (h / p_.mass[i]) * p_.f[i];
-    p_.w[i] += (h / p_.inertia[i]) * p_.t[i];
-  }
-}
-
-void Simulation::drift() {
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    p_.x[i] += dt_ * p_.v[i];
-  }
-}
-
 void Simulation::compute_forces() {
   const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_);
   const double g = sc_.gravity;
@@ -133,8 +114,8 @@ void Simulation::check_particles() const {
 }
 
 void Simulation::step() {
-  kick();
-  drift();
+  half_kick(p_, dt_);
+  drift(p_, dt_);
   time_ += dt_;
   update_walls();
   if (list_.needs_rebuild(p_)) {
@@ -142,7 +123,7 @@ void Simulation::step() {
     list_.build(p_, domain_);
   }
   compute_forces();
-  kick();
+  half_kick(p_, dt_);
   ++steps_;
 }
 

@@ -54,8 +54,6 @@ class Simulation {
   void init();
   void update_walls();
   void compute_forces();
-  void kick();
-  void drift();
   void check_particles() const;
 
   const Scenario &sc_;

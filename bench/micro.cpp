@@ -1,0 +1,118 @@
+// Micro-benchmarks of the step's parts, with counters in ns per item:
+// the contact kernel (per contact), the neighbour build (per particle),
+// the integration (per particle) and a whole step of a resting bed (per particle).
+#include <benchmark/benchmark.h>
+
+#include <fmt/format.h>
+
+#include "contact/laws/hertz_mindlin.hpp"
+#include "contact/restitution.hpp"
+#include "integrate/verlet.hpp"
+#include "run/simulation.hpp"
+#include "scenario/scenario.hpp"
+
+using namespace tribo;
+
+namespace {
+
+std::string bed_scenario(int n) {
+  return fmt::format(R"([simulation]
+dt = "1 us"
+[[material]]
+name = "grain"
+density = 1200
+youngs_modulus = 2.4e9
+poisson_ratio = 0.35
+[container]
+size = [{0}, {0}, 0.3]
+periodic = ["x", "y"]
+material = "grain"
+[[species]]
+name = "grain"
+material = "grain"
+count = {1}
+radius = 1.5e-3
+[neighbor]
+skin = 3e-4
+)", 0.04 * std::sqrt(n / 2000.0), n);
+}
+
+// A bed that has fallen and come to rest enough to have its contacts.
+struct Bed {
+  Scenario sc;
+  std::unique_ptr<Simulation> sim;
+  explicit Bed(int n) : sc(parse_scenario(bed_scenario(n), "bench")) {
+    sim = std::make_unique<Simulation>(sc);
+    sim->settle(0.03);
+  }
+};
+
+Bed &bed(int n) {
+  static std::map<int, std::unique_ptr<Bed>> beds;
+  auto &b = beds[n];
+  if (!b) b = std::make_unique<Bed>(n);
+  return *b;
+}
+
+
+// ns per item as a counter: Google Benchmark inverts the rate of (items * 1e-9) per second.
+void ns_per_item(benchmark::State &state, double items_per_iteration) {
+  state.SetItemsProcessed(static_cast<std::int64_t>(items_per_iteration) * state.iterations());
+  state.counters["ns_per_item"] = benchmark::Counter(items_per_iteration * 1e-9,
+                                                     benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+}  // namespace
+
+static void BM_HertzMindlinKernel(benchmark::State &state) {
+  PairMaterial pm;
+  pm.e_star = 1.37e9;
+  pm.g_star = 0.5e9;
+  pm.alpha = alpha_for_restitution(kHertzDamping, 0.8);
+  pm.friction = 0.5;
+  ContactGeometry g{1e-6, {0, 0, 1}, {0.01, 0.02, -0.1}, {1, 2, 3}, 7.5e-4, 8.5e-6};
+  ContactHistory h;
+  for (auto _ : state) {
+    for (int k = 0; k < 1000; ++k) {
+      g.delta = 1e-6 + 1e-9 * k;
+      const ContactForce f = HertzMindlin::force(pm, g, h, 1e-6);
+      benchmark::DoNotOptimize(f);
+    }
+  }
+  ns_per_item(state, 1000);
+}
+BENCHMARK(BM_HertzMindlinKernel);
+
+static void BM_NeighborBuild(benchmark::State &state) {
+  Bed &b = bed(static_cast<int>(state.range(0)));
+  NeighborList list;
+  list.set_skin(3e-4);
+  Domain d;
+  d.lo = b.sc.container.origin;
+  d.hi = b.sc.container.origin + b.sc.container.size;
+  d.periodic[0] = d.periodic[1] = true;
+  Particles p = b.sim->particles();
+  for (auto _ : state) list.build(p, d);
+  ns_per_item(state, static_cast<double>(state.range(0)));
+}
+BENCHMARK(BM_NeighborBuild)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond);
+
+static void BM_Integration(benchmark::State &state) {
+  Particles p = bed(static_cast<int>(state.range(0))).sim->particles();
+  for (auto _ : state) {
+    half_kick(p, 1e-9);
+    drift(p, 1e-9);
+    half_kick(p, 1e-9);
+  }
+  ns_per_item(state, static_cast<double>(state.range(0)));
+}
+BENCHMARK(BM_Integration)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond);
+
+static void BM_StepRestingBed(benchmark::State &state) {
+  Bed &b = bed(static_cast<int>(state.range(0)));
+  for (auto _ : state) b.sim->step();
+  ns_per_item(state, static_cast<double>(state.range(0)));
+}
+BENCHMARK(BM_StepRestingBed)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();

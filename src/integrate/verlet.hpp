@@ -1,0 +1,31 @@
+// Velocity Verlet, split into its two moves (model.md section 1):
+//   half kick  v += F/m dt/2, w += T/I dt/2;   drift  x += v dt.
+#pragma once
+#include <cstdint>
+
+#include "core/parallel.hpp"
+#include "particles/particles.hpp"
+
+namespace tribo {
+
+inline void half_kick(Particles &p, double dt) {
+  const double h = 0.5 * dt;
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    p.v[i] += (h / p.mass[i]) * p.f[i];
+    p.w[i] += (h / p.inertia[i]) * p.t[i];
+  }
+}
+
+inline void drift(Particles &p, double dt) {
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    p.x[i] += dt * p.v[i];
+  }
+}
+
+}  // namespace tribo
