@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 run = sys.argv[1]
 with open(f"{run}/series.csv") as f:
-    rows = list(csv.DictReader(f))
+    rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
 t = [float(r["time_s"]) for r in rows]
 col = lambda k: [float(r[k]) for r in rows]  # noqa: E731
 

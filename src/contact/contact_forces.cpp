@@ -2,29 +2,66 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
+
+#include <omp.h>
 
 #include "contact/laws/hertz_mindlin.hpp"
 #include "core/parallel.hpp"
 
 namespace tribo {
 
+void CollisionCounts::resize(int ns, int nw) {
+  n_species = ns;
+  n_walls = nw;
+  const std::size_t n = static_cast<std::size_t>(ns * ns + ns * nw);
+  started.assign(n, 0);
+  ended.assign(n, 0);
+  peak_area_sum.assign(n, 0);
+}
+
+void CollisionCounts::add(const CollisionCounts &o) {
+  for (std::size_t k = 0; k < started.size(); ++k) {
+    started[k] += o.started[k];
+    ended[k] += o.ended[k];
+    peak_area_sum[k] += o.peak_area_sum[k];
+  }
+}
+
+namespace {
+
+std::int64_t area_units(double a) { return std::llround(a / CollisionCounts::kAreaUnit); }
+
+}  // namespace
+
+void ContactForces::configure(ContactModel model, const PairTable *pairs, ChargingSetup charging, int n_species) {
+  model_ = model;
+  pairs_ = pairs;
+  charging_ = charging;
+  charging_allowed_ = charging.enabled;
+  n_species_ = std::max(1, n_species);
+}
+
 void ContactForces::resize_walls(std::size_t n_particles, std::size_t n_walls) {
   n_particles_ = n_particles;
   n_walls_ = n_walls;
   wall_history_.assign(n_particles * n_walls, ContactHistory{});
   wall_force_.assign(n_particles * n_walls, Vec3{});
+  wall_charge_.assign(n_particles * n_walls, 0.0);
+  collisions_.resize(n_species_, static_cast<int>(n_walls));
 }
 
-template <typename Law>
+template <typename Law, bool Charging>
 void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain, double dt, ContactStats &stats) {
   const std::int64_t npairs = static_cast<std::int64_t>(list.pair_count());
   result_.resize(static_cast<std::size_t>(npairs));
   const PairTable &table = *pairs_;
+  const ChargingLaw law = charging_.law;
+  const Vec3 e_uniform = charging_.uniform_field;
   double worst = 0;
   std::int64_t worst_k = -1;
 #pragma omp parallel if (npairs > kParallelMin)
   {
+    CollisionCounts &counts = per_thread_[static_cast<std::size_t>(omp_get_thread_num())];
     double my_worst = 0;
     std::int64_t my_k = -1;
 #pragma omp for schedule(static)
@@ -37,8 +74,22 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
       const double r2 = norm2(d);
       const double rsum = p.radius[i] + p.radius[j];
       if (r2 >= rsum * rsum) {
-        h = ContactHistory{};
-        result_[k] = PairResult{};
+        double dq = 0;
+        if (h.area > 0) {  // the contact ended this step
+          const int type = counts.pair_type(p.species[i], p.species[j]);
+          ++counts.ended[static_cast<std::size_t>(type)];
+          counts.peak_area_sum[static_cast<std::size_t>(type)] += area_units(h.area_peak);
+          if constexpr (Charging) {
+            if (law.rule == TransferRule::Reversible) {  // the area shrinks to zero: give back
+              const Vec3 n = d * (1.0 / std::sqrt(r2));
+              const double e_n = dot(e_uniform, n) + kCoulomb * (p.charge[j] / (p.radius[j] * p.radius[j]) -
+                                                                 p.charge[i] / (p.radius[i] * p.radius[i]));
+              dq = law.exchanged(-h.area, p.work_function[i], p.work_function[j], e_n);
+            }
+          }
+          h = ContactHistory{};
+        }
+        result_[k] = PairResult{{}, {}, {}, dq};
         continue;
       }
       const double r = std::sqrt(r2);
@@ -52,11 +103,24 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
       g.w_rel = p.w[i] - p.w[j];
       g.r_star = p.radius[i] * p.radius[j] / rsum;
       g.m_star = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-      const ContactForce cf = Law::force(table(p.material[i], p.material[j]), g, h, dt);
+      const PairMaterial &pm = table(p.material[i], p.material[j]);
+      const ContactForce cf = Law::force(pm, g, h, dt);
       const Vec3 c = cross(n, cf.tangential);
-      result_[k] = PairResult{cf.force, -li * c + cf.rolling, -lj * c - cf.rolling};
-      h.area = std::numbers::pi * g.r_star * delta;
-      h.area_peak = std::max(h.area_peak, h.area);
+
+      const double area = pm.area_factor * pair_contact_area(law.area, g.r_star, delta, r, p.radius[i], p.radius[j]);
+      if (h.area == 0) ++counts.started[static_cast<std::size_t>(counts.pair_type(p.species[i], p.species[j]))];
+      double dq = 0;
+      if constexpr (Charging) {
+        const double grow = law.effective_growth(area, h.area, h.area_peak);
+        if (grow != 0) {
+          // field at the contact point: uniform, plus the pair's own charges at their centres
+          const double e_n = dot(e_uniform, n) + kCoulomb * (p.charge[j] / (lj * lj) - p.charge[i] / (li * li));
+          dq = law.exchanged(grow, p.work_function[i], p.work_function[j], e_n);
+        }
+      }
+      h.area = area;
+      h.area_peak = std::max(h.area_peak, area);
+      result_[k] = PairResult{cf.force, -li * c + cf.rolling, -lj * c - cf.rolling, dq};
       const double ratio = delta / std::min(p.radius[i], p.radius[j]);
       if (ratio > my_worst) { my_worst = ratio; my_k = kk; }
     }
@@ -70,11 +134,13 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
   stats.worst_particle = worst_k >= 0 ? list.owner_[static_cast<std::size_t>(worst_k)] : -1;
 }
 
-template <typename Law>
+template <typename Law, bool Charging>
 void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, const std::vector<Wall> &walls,
                                         const std::vector<WallState> &ws, double dt, ContactStats &stats) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   const PairTable &table = *pairs_;
+  const ChargingLaw law = charging_.law;
+  const Vec3 e_uniform = charging_.uniform_field;
   const std::size_t nw = walls.size();
   double worst = stats.max_overlap_ratio;
   std::int64_t worst_i = stats.worst_particle;
@@ -82,21 +148,27 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
   int behind_wall = -1;
 #pragma omp parallel if (n > kParallelMin)
   {
+    CollisionCounts &counts = per_thread_[static_cast<std::size_t>(omp_get_thread_num())];
     double my_worst = 0;
     std::int64_t my_i = -1, my_behind = -1;
     int my_behind_wall = -1;
 #pragma omp for schedule(static)
     for (std::int64_t ii = 0; ii < n; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
+      const double q_i = p.charge[i];  // the field at a contact is the one of the step before
       Vec3 f, t;
+      double dq = 0;
       for (std::int64_t k = list.first_[i]; k < list.first_[i + 1]; ++k) {
-        f += result_[static_cast<std::size_t>(k)].f;
-        t += result_[static_cast<std::size_t>(k)].ti;
+        const auto &r = result_[static_cast<std::size_t>(k)];
+        f += r.f;
+        t += r.ti;
+        dq += r.dq;
       }
       for (std::int64_t m = list.by_partner_first_[i]; m < list.by_partner_first_[i + 1]; ++m) {
         const auto &r = result_[static_cast<std::size_t>(list.by_partner_[static_cast<std::size_t>(m)])];
         f -= r.f;
         t += r.tj;
+        dq -= r.dq;
       }
       for (std::size_t w = 0; w < nw; ++w) {
         const std::size_t slot = w * n_particles_ + i;
@@ -104,8 +176,24 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
         const Vec3 nrm = walls[w].normal;
         const double dist = dot(p.x[i] - ws[w].point, nrm);
         const double ri = p.radius[i];
+        const WallElectrical kind = walls[w].electrical;
         if (dist >= ri) {
-          if (h.area != 0) h = ContactHistory{};
+          if (h.area != 0) {
+            const int type = counts.wall_type(p.species[i], static_cast<int>(w));
+            ++counts.ended[static_cast<std::size_t>(type)];
+            counts.peak_area_sum[static_cast<std::size_t>(type)] += area_units(h.area_peak);
+            if constexpr (Charging) {
+              if (law.rule == TransferRule::Reversible && kind != WallElectrical::Inert) {
+                const double own = kCoulomb * q_i / (ri * ri) * (kind == WallElectrical::Grounded ? 2.0 : 1.0);
+                const double dqw = law.exchanged(-h.area, p.work_function[i],
+                                                 table.work_function[static_cast<std::size_t>(walls[w].material)],
+                                                 dot(e_uniform, nrm) - own);
+                dq += dqw;
+                wall_charge_[slot] -= dqw;
+              }
+            }
+            h = ContactHistory{};
+          }
           wall_force_[slot] = Vec3{};
           continue;
         }
@@ -118,16 +206,32 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
         g.w_rel = p.w[i];
         g.r_star = ri;
         g.m_star = p.mass[i];
-        const ContactForce cf = Law::force(table(p.material[i], walls[w].material), g, h, dt);
+        const PairMaterial &pm = table(p.material[i], walls[w].material);
+        const ContactForce cf = Law::force(pm, g, h, dt);
         f += cf.force;
         t += -dist * cross(nrm, cf.tangential) + cf.rolling;
         wall_force_[slot] = cf.force;
-        h.area = std::numbers::pi * ri * delta;
-        h.area_peak = std::max(h.area_peak, h.area);
+        const double area = pm.area_factor * wall_contact_area(law.area, ri, delta, dist);
+        if (h.area == 0) ++counts.started[static_cast<std::size_t>(counts.wall_type(p.species[i], static_cast<int>(w)))];
+        if constexpr (Charging) {
+          const double grow = law.effective_growth(area, h.area, h.area_peak);
+          if (grow != 0 && kind != WallElectrical::Inert) {
+            // the particle's own charge at the contact point, and its image in a grounded wall
+            const double own = kCoulomb * q_i / (dist * dist) * (kind == WallElectrical::Grounded ? 2.0 : 1.0);
+            const double dqw = law.exchanged(grow, p.work_function[i],
+                                             table.work_function[static_cast<std::size_t>(walls[w].material)],
+                                             dot(e_uniform, nrm) - own);
+            dq += dqw;
+            wall_charge_[slot] -= dqw;
+          }
+        }
+        h.area = area;
+        h.area_peak = std::max(h.area_peak, area);
         if (delta / ri > my_worst) { my_worst = delta / ri; my_i = ii; }
       }
       p.f[i] = f;
       p.t[i] = t;
+      if constexpr (Charging) p.charge[i] = q_i + dq;
     }
 #pragma omp critical
     {
@@ -141,17 +245,35 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
   stats.through_wall = behind_wall;
 }
 
+template <typename Law>
+ContactStats ContactForces::run(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
+                                const std::vector<WallState> &ws, double dt) {
+  ContactStats stats;
+  if (charging_.enabled) {
+    pairs<Law, true>(p, list, domain, dt, stats);
+    particles_and_walls<Law, true>(p, list, walls, ws, dt, stats);
+  } else {
+    pairs<Law, false>(p, list, domain, dt, stats);
+    particles_and_walls<Law, false>(p, list, walls, ws, dt, stats);
+  }
+  return stats;
+}
+
 ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Domain &domain,
                                     const std::vector<Wall> &walls, const std::vector<WallState> &wall_states,
                                     double dt) {
   if (n_particles_ != p.size() || n_walls_ != walls.size()) resize_walls(p.size(), walls.size());
-  ContactStats stats;
-  if (model_ == ContactModel::Linear) {
-    pairs<LinearSpringDashpot>(p, list, domain, dt, stats);
-    particles_and_walls<LinearSpringDashpot>(p, list, walls, wall_states, dt, stats);
-  } else {
-    pairs<HertzMindlin>(p, list, domain, dt, stats);
-    particles_and_walls<HertzMindlin>(p, list, walls, wall_states, dt, stats);
+  const std::size_t threads = static_cast<std::size_t>(omp_get_max_threads());
+  if (per_thread_.size() != threads) per_thread_.resize(threads);
+  for (auto &c : per_thread_)
+    if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
+  const ContactStats stats = model_ == ContactModel::Linear
+                                 ? run<LinearSpringDashpot>(p, list, domain, walls, wall_states, dt)
+                                 : run<HertzMindlin>(p, list, domain, walls, wall_states, dt);
+  // integer counts: the sum is the same in any order
+  for (auto &c : per_thread_) {
+    collisions_.add(c);
+    c.resize(collisions_.n_species, collisions_.n_walls);
   }
   return stats;
 }
@@ -159,6 +281,12 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
 Vec3 ContactForces::wall_force(std::size_t w) const {
   Vec3 sum;
   for (std::size_t i = 0; i < n_particles_; ++i) sum -= wall_force_[w * n_particles_ + i];
+  return sum;
+}
+
+double ContactForces::wall_charge(std::size_t w) const {
+  double sum = 0;
+  for (std::size_t i = 0; i < n_particles_; ++i) sum += wall_charge_[w * n_particles_ + i];
   return sum;
 }
 

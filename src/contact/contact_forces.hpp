@@ -1,11 +1,14 @@
-// The contact loops: particle pairs from the neighbour list, then walls.
-// The law (Hertz-Mindlin or linear) is a template parameter, chosen once per
-// step outside the loops. Pair results are written per pair and gathered per
-// particle in list order, which keeps the sums independent of thread count.
+// The contact loops: particle pairs from the neighbour list, then walls, with
+// the charging sub-law at each contact. The law (Hertz-Mindlin or linear) and
+// whether charge is exchanged are template parameters chosen once per step.
+// Pair results (force, torques, dq) are written per pair and gathered per
+// particle in list order, which keeps the sums independent of thread count and
+// makes dq_j = -dq_i hold by construction.
 #pragma once
 #include <cstdint>
 #include <vector>
 
+#include "charging/charging_law.hpp"
 #include "contact/laws/contact_geometry.hpp"
 #include "contact/pair_material.hpp"
 #include "neighbor/domain.hpp"
@@ -27,36 +30,70 @@ struct ContactStats {
   int through_wall = -1;
 };
 
+struct ChargingSetup {
+  bool enabled = false;
+  ChargingLaw law;
+  Vec3 uniform_field;  // V/m, acts at every contact
+};
+
+// Collisions by pair type: species a with species b (a <= b), then species s with wall w.
+struct CollisionCounts {
+  int n_species = 0, n_walls = 0;
+  std::vector<std::int64_t> started, ended;
+  std::vector<std::int64_t> peak_area_sum;  // of ended contacts, in units of kAreaUnit (exact, order-free)
+  static constexpr double kAreaUnit = 1e-18;  // m^2
+  int pair_type(int a, int b) const { return a <= b ? a * n_species + b : b * n_species + a; }
+  int wall_type(int s, int w) const { return n_species * n_species + s * n_walls + w; }
+  void resize(int ns, int nw);
+  void add(const CollisionCounts &o);
+};
+
 class ContactForces {
  public:
-  void configure(ContactModel model, const PairTable *pairs) { model_ = model; pairs_ = pairs; }
+  void configure(ContactModel model, const PairTable *pairs, ChargingSetup charging, int n_species);
   void resize_walls(std::size_t n_particles, std::size_t n_walls);
+  void set_charging(bool on) { charging_.enabled = on && charging_allowed_; }
 
-  // Fills p.f and p.t with the contact forces and torques (overwriting them).
+  // Fills p.f and p.t with the contact forces and torques (overwriting them) and
+  // adds the exchanged charges to p.charge.
   ContactStats compute(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                        const std::vector<WallState> &wall_states, double dt);
 
   std::int64_t contacts_with_walls() const;
-  Vec3 wall_force(std::size_t w) const;    // force on wall w (N), summed in particle order
+  Vec3 wall_force(std::size_t w) const;      // force on wall w (N), summed in particle order
+  double wall_charge(std::size_t w) const;   // charge wall w took from the particles so far (C)
+  const CollisionCounts &collisions() const { return collisions_; }
+  void reset_collisions() { collisions_.resize(collisions_.n_species, collisions_.n_walls); }
 
-  // per (wall, particle) history and last force on the particle, index w * n + i
+  // per (wall, particle), index w * n + i: history, last force on the particle,
+  // charge the wall took from that particle (cumulative)
   std::vector<ContactHistory> wall_history_;
   std::vector<Vec3> wall_force_;
+  std::vector<double> wall_charge_;
 
  private:
-  template <typename Law>
+  template <typename Law, bool Charging>
   void pairs(Particles &p, NeighborList &list, const Domain &domain, double dt, ContactStats &stats);
-  template <typename Law>
+  template <typename Law, bool Charging>
   void particles_and_walls(Particles &p, const NeighborList &list, const std::vector<Wall> &walls,
                            const std::vector<WallState> &ws, double dt, ContactStats &stats);
+  template <typename Law>
+  ContactStats run(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
+                   const std::vector<WallState> &ws, double dt);
 
   ContactModel model_ = ContactModel::HertzMindlin;
   const PairTable *pairs_ = nullptr;
+  ChargingSetup charging_;
+  bool charging_allowed_ = false;
   std::size_t n_particles_ = 0, n_walls_ = 0;
+  int n_species_ = 1;
   struct PairResult {
     Vec3 f, ti, tj;
+    double dq;  // charge gained by the owner i; the partner j gets -dq
   };
   std::vector<PairResult> result_;
+  CollisionCounts collisions_;
+  std::vector<CollisionCounts> per_thread_;
 };
 
 }  // namespace tribo

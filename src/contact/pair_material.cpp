@@ -1,5 +1,6 @@
 #include "contact/pair_material.hpp"
 
+#include "charging/charging_law.hpp"
 #include "contact/restitution.hpp"
 
 namespace tribo {
@@ -20,6 +21,7 @@ PairTable make_pair_table(const Scenario &sc) {
   PairTable t;
   t.n = static_cast<int>(sc.materials.size());
   t.pairs.resize(static_cast<std::size_t>(t.n * t.n));
+  for (const auto &m : sc.materials) t.work_function.push_back(m.work_function);
   const DampingLaw law = sc.contact.model == ContactModel::Linear ? kLinearDamping : kHertzDamping;
   for (int a = 0; a < t.n; ++a)
     for (int b = 0; b < t.n; ++b) {
@@ -41,6 +43,11 @@ PairTable make_pair_table(const Scenario &sc) {
       p.alpha = alpha_for_restitution(law, p.restitution);
       p.kn = sc.contact.stiffness.value_or(0.0);
       p.kt = p.kn * sc.contact.tangential_stiffness_ratio;
+      using C = ChargingSpec::Correction;
+      const auto corr = sc.charging.correction == C::Impact   ? AreaCorrection::Impact
+                        : sc.charging.correction == C::Static ? AreaCorrection::Static
+                                                              : AreaCorrection::None;
+      p.area_factor = area_correction_factor(corr, p.e_star_real, p.e_star);
       t.pairs[static_cast<std::size_t>(a * t.n + b)] = p;
     }
   return t;

@@ -17,12 +17,14 @@ struct PairMaterial {
   double rolling_friction = 0;
   double kn = 0;              // N/m, linear model
   double kt = 0;              // N/m, linear model
+  double area_factor = 1;     // charging area at the real modulus / area at the mechanical one
 };
 
 // Table indexed [a * n + b], symmetric; materials include the walls' ones.
 struct PairTable {
   int n = 0;
   std::vector<PairMaterial> pairs;
+  std::vector<double> work_function;  // V, per material
   const PairMaterial &operator()(int a, int b) const { return pairs[static_cast<std::size_t>(a * n + b)]; }
 };
 

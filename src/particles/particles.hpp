@@ -19,16 +19,20 @@ struct Particles {
   std::vector<double> mass;    // kg
   std::vector<double> inertia; // kg m^2 (2/5 m R^2)
   std::vector<double> charge;  // C
+  std::vector<double> work_function;  // V (Phi / e), the material's plus this grain's spread
+  std::vector<double> charge_sent_to_ground;  // C, by charge relaxation, cumulative
   // per step, not state
   std::vector<Vec3> f, t;      // force (N), torque (N m)
 
   std::size_t size() const { return id.size(); }
+  bool empty() const { return id.empty(); }
 
   // Calls fn(array) for every per-particle array, state first.
   template <typename Fn>
   void for_each_field(Fn &&fn) {
     fn(id); fn(species); fn(material); fn(x); fn(v); fn(w);
-    fn(radius); fn(mass); fn(inertia); fn(charge); fn(f); fn(t);
+    fn(radius); fn(mass); fn(inertia); fn(charge); fn(work_function); fn(charge_sent_to_ground);
+    fn(f); fn(t);
   }
 
   void resize(std::size_t n) {

@@ -97,8 +97,9 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
     const double v0 = sc.initial_speed;
     const Vec3 vel{rng.uniform(-v0, v0), rng.uniform(-v0, v0), rng.uniform(-v0, v0)};
     const auto &sp = sc.species[static_cast<std::size_t>(draws[k].species)];
+    const double q = sp.initial_charge + (sp.initial_charge_std > 0 ? sp.initial_charge_std * rng.normal() : 0.0);
     p.add(static_cast<std::int64_t>(k), draws[k].species, sp.material, pos, vel, r,
-          sc.materials[static_cast<std::size_t>(sp.material)].density, sp.initial_charge);
+          sc.materials[static_cast<std::size_t>(sp.material)].density, q);
   }
   return p;
 }

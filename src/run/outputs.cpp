@@ -1,6 +1,7 @@
 #include "run/outputs.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include <fmt/format.h>
 
@@ -13,20 +14,124 @@ RunOutputs::RunOutputs(std::filesystem::path dir, const Simulation &sim)
     : dir_(std::move(dir)), particles_pvd_(dir_ / "particles.pvd"), walls_pvd_(dir_ / "walls.pvd") {
   std::filesystem::create_directories(dir_ / "particles");
   std::filesystem::create_directories(dir_ / "snapshots");
-  series_ = "time_s,ke_translational_J,ke_rotational_J,com_height_m,top_height_m,contacts_particle,contacts_wall,"
-            "container_offset_z_m";
+  std::filesystem::create_directories(dir_ / "histograms");
+  const auto &sc = sim.scenario();
+  const std::string note = fmt::format("# tribodem {}; charging {}, speedup {:g} (every exchanged charge is multiplied by it)\n",
+                                       TRIBODEM_VERSION, sc.charging.enabled ? "on" : "off", sc.charging.speedup);
+  series_ = note + "time_s,ke_translational_J,ke_rotational_J,com_height_m,top_height_m,contacts_particle,contacts_wall,"
+                   "container_offset_z_m";
   for (const auto &w : sim.walls()) series_ += fmt::format(",force_{}_N", w.name);
-  series_ += "\n";
+  series_ += ",particle_charge_C";
+  for (const auto &w : sim.walls()) series_ += fmt::format(",charge_{}_C", w.name);
+  series_ += ",charge_to_ground_C,max_surface_field_V_per_m\n";
+  species_ = note + "time_s,species,count,mean_charge_C,charge_to_mass_nC_per_g,std_charge_C,min_charge_C,max_charge_C\n";
 }
 
-void RunOutputs::series_row(const Simulation &sim) {
+Observables RunOutputs::series_row(const Simulation &sim) {
   const Observables o = sim.observe();
   fmt::format_to(std::back_inserter(series_), "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{:.9g}", o.time,
                  o.ke_translational, o.ke_rotational, o.com_height, o.top_height, o.contacts_particle, o.contacts_wall,
                  o.container_offset.z);
   for (double f : o.wall_normal_force) fmt::format_to(std::back_inserter(series_), ",{:.9g}", f);
-  series_ += "\n";
+  fmt::format_to(std::back_inserter(series_), ",{:.9g}", o.particle_charge);
+  for (double q : o.wall_charge) fmt::format_to(std::back_inserter(series_), ",{:.9g}", q);
+  fmt::format_to(std::back_inserter(series_), ",{:.9g},{:.6g}\n", o.charge_to_ground, o.max_surface_field);
   write_file_atomically(dir_ / "series.csv", series_);
+  species_rows(sim);
+  collisions(sim);
+  return o;
+}
+
+void RunOutputs::species_rows(const Simulation &sim) {
+  const auto &p = sim.particles();
+  const auto &sc = sim.scenario();
+  for (std::size_t s = 0; s < sc.species.size(); ++s) {
+    std::int64_t count = 0;
+    double sum = 0, sum2 = 0, mass = 0, lo = 0, hi = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.species[i] != static_cast<int>(s)) continue;
+      const double q = p.charge[i];
+      lo = count == 0 ? q : std::min(lo, q);
+      hi = count == 0 ? q : std::max(hi, q);
+      ++count;
+      sum += q;
+      sum2 += q * q;
+      mass += p.mass[i];
+    }
+    const double mean = count ? sum / static_cast<double>(count) : 0.0;
+    const double var = count ? std::max(0.0, sum2 / static_cast<double>(count) - mean * mean) : 0.0;
+    // as a Faraday pail reports it: the species' total charge over its total mass, 1 C/kg = 1e6 nC/g
+    const double q_over_m = mass > 0 ? sum / mass * 1e6 : 0.0;
+    fmt::format_to(std::back_inserter(species_), "{:.9g},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", sim.time(),
+                   sc.species[s].name, count, mean, q_over_m, std::sqrt(var), lo, hi);
+  }
+  write_file_atomically(dir_ / "species.csv", species_);
+}
+
+void RunOutputs::collisions(const Simulation &sim) {
+  const auto &sc = sim.scenario();
+  const auto &c = sim.contacts().collisions();
+  std::vector<double> count(sc.species.size(), 0.0);
+  for (int s : sim.particles().species) count[static_cast<std::size_t>(s)] += 1;
+  const double t = sim.time();
+  std::string out =
+      "# collisions since time zero, by pair type; rates are per particle of each side per second\n"
+      "pair,first,second,collisions,rate_first_per_s,rate_second_per_s,mean_peak_contact_area_m2\n";
+  auto rate = [&](std::int64_t n, double particles, double share) {
+    return (t > 0 && particles > 0) ? share * static_cast<double>(n) / (particles * t) : 0.0;
+  };
+  auto mean_peak = [&](int k) {
+    const auto ended = c.ended[static_cast<std::size_t>(k)];
+    return ended ? static_cast<double>(c.peak_area_sum[static_cast<std::size_t>(k)]) * CollisionCounts::kAreaUnit /
+                       static_cast<double>(ended)
+                 : 0.0;
+  };
+  const int ns = static_cast<int>(sc.species.size());
+  for (int a = 0; a < ns; ++a)
+    for (int b = a; b < ns; ++b) {
+      const int k = c.pair_type(a, b);
+      const auto n = c.started[static_cast<std::size_t>(k)];
+      const auto &na = sc.species[static_cast<std::size_t>(a)].name, &nb = sc.species[static_cast<std::size_t>(b)].name;
+      const double share = a == b ? 2.0 : 1.0;  // a collision of two grains of one species counts for both
+      fmt::format_to(std::back_inserter(out), "{}-{},{},{},{},{:.6g},{:.6g},{:.6g}\n", na, nb, na, nb, n,
+                     rate(n, count[static_cast<std::size_t>(a)], share), rate(n, count[static_cast<std::size_t>(b)], share),
+                     mean_peak(k));
+    }
+  for (int a = 0; a < ns; ++a)
+    for (std::size_t w = 0; w < sim.walls().size(); ++w) {
+      const int k = c.wall_type(a, static_cast<int>(w));
+      const auto n = c.started[static_cast<std::size_t>(k)];
+      const auto &na = sc.species[static_cast<std::size_t>(a)].name;
+      const auto &wn = sim.walls()[w].name;
+      fmt::format_to(std::back_inserter(out), "{}-wall {},{},wall {},{},{:.6g},,{:.6g}\n", na, wn, na, wn, n,
+                     rate(n, count[static_cast<std::size_t>(a)], 1.0), mean_peak(k));
+    }
+  write_file_atomically(dir_ / "collisions.csv", out);
+}
+
+void RunOutputs::histogram(const Simulation &sim, int index) {
+  const auto &p = sim.particles();
+  const auto &sc = sim.scenario();
+  const int bins = sc.histogram_bins;
+  // one range for all species, so that their histograms can be laid over each other
+  double lo = 0, hi = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    lo = std::min(lo, p.charge[i]);
+    hi = std::max(hi, p.charge[i]);
+  }
+  if (hi - lo <= 0) { lo -= 1e-18; hi += 1e-18; }
+  const double width = (hi - lo) / bins;
+  std::vector<std::int64_t> counts(sc.species.size() * static_cast<std::size_t>(bins), 0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int b = std::clamp(static_cast<int>((p.charge[i] - lo) / width), 0, bins - 1);
+    ++counts[static_cast<std::size_t>(p.species[i] * bins + b)];
+  }
+  std::string out = fmt::format("# charge histogram at t = {:.9g} s\nspecies,bin_low_C,bin_high_C,count\n", sim.time());
+  for (std::size_t s = 0; s < sc.species.size(); ++s)
+    for (int b = 0; b < bins; ++b)
+      fmt::format_to(std::back_inserter(out), "{},{:.9g},{:.9g},{}\n", sc.species[s].name, lo + b * width,
+                     lo + (b + 1) * width, counts[s * static_cast<std::size_t>(bins) + static_cast<std::size_t>(b)]);
+  write_file_atomically(dir_ / "histograms" / fmt::format("{:06d}.csv", index), out);
 }
 
 void RunOutputs::particles_csv(const Simulation &sim) {
@@ -37,6 +142,7 @@ void RunOutputs::particles_csv(const Simulation &sim) {
 void RunOutputs::snapshot(const Simulation &sim) {
   const std::string pname = fmt::format("snapshots/particles_{:06d}.vtp", snapshot_count_);
   const std::string wname = fmt::format("snapshots/walls_{:06d}.vtp", snapshot_count_);
+  histogram(sim, snapshot_count_);
   ++snapshot_count_;
   write_file_atomically(dir_ / pname, particles_vtp(sim.particles()));
   const auto &c = sim.scenario().container;

@@ -69,9 +69,10 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
     const auto &ts = sim->timestep_report();
     fmt::format_to(std::back_inserter(out),
                    "  \"dt_s\": {:.9g},\n  \"rayleigh_time_s\": {:.9g},\n  \"contact_time_s\": {:.9g},\n"
-                   "  \"gamma\": {:.6g},\n  \"simulated_time_s\": {:.9g},\n  \"neighbor_builds\": {},\n",
+                   "  \"gamma\": {:.6g},\n  \"simulated_time_s\": {:.9g},\n  \"neighbor_builds\": {},\n"
+                   "  \"charging\": {},\n  \"charging_speedup\": {:g},\n",
                    sim->dt(), ts.rayleigh_time, ts.contact_time, sim->motion().gamma(sc.gravity), sim->time(),
-                   sim->neighbors().builds());
+                   sim->neighbors().builds(), sc.charging.enabled ? "true" : "false", sc.charging.speedup);
   }
   fmt::format_to(std::back_inserter(out),
                  "  \"settle_wall_time_s\": {:.6g},\n  \"wall_time_s\": {:.6g},\n  \"ns_per_particle_step\": {:.6g},\n",
@@ -137,8 +138,17 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
     const std::int64_t k_series = every_steps(sc.series_every, sim->dt());
     const std::int64_t k_csv = every_steps(sc.particles_csv_every, sim->dt());
     const std::int64_t k_snap = every_steps(sc.snapshot_every, sim->dt());
+    bool warned_field = false;
     auto outputs = [&](std::int64_t s, bool last) {
-      if (k_series && (s % k_series == 0 || last)) out.series_row(*sim);
+      if (k_series && (s % k_series == 0 || last)) {
+        sim->check_charge_conservation();
+        const Observables o = out.series_row(*sim);
+        if (!warned_field && o.max_surface_field > 3e6) {
+          warned_field = true;
+          std::fprintf(stderr, "\nwarning: at t = %.4g s a grain's surface field is %.3g MV/m, past air breakdown "
+                               "(3 MV/m): real grains would discharge there\n", o.time, o.max_surface_field / 1e6);
+        }
+      }
       if (k_csv && s % k_csv == 0) out.particles_csv(*sim);
       if (k_snap && s % k_snap == 0) out.snapshot(*sim);
     };

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "charging/charging_law.hpp"
+#include "core/constants.hpp"
 #include "core/parallel.hpp"
 #include "integrate/verlet.hpp"
 #include "io/particles_csv.hpp"
@@ -48,7 +50,28 @@ void Simulation::init() {
   for (const auto &t : c.vibration) amplitude += t.amplitude;
   lost_below_ = c.origin.z - span - amplitude;
   lost_above_ = c.origin.z + c.size.z + 10 * span;
-  contacts_.configure(sc_.contact.model, &pairs_);
+  ChargingSetup charging;
+  charging.enabled = sc_.charging.enabled;
+  charging.law.cutoff = sc_.charging.cutoff;
+  charging.law.eps_over_cutoff = kVacuumPermittivity / sc_.charging.cutoff * sc_.charging.speedup;
+  using T = ChargingSpec::Transfer;
+  charging.law.rule = sc_.charging.transfer == T::Growing   ? TransferRule::Growing
+                      : sc_.charging.transfer == T::NewArea ? TransferRule::NewArea
+                                                            : TransferRule::Reversible;
+  charging.law.area = sc_.charging.geometric_area ? AreaModel::Geometric : AreaModel::Hertz;
+  charging.uniform_field = sc_.uniform_field;
+  contacts_.configure(sc_.contact.model, &pairs_, charging, static_cast<int>(sc_.species.size()));
+  // each grain's work function: its material's, plus a seeded normal spread
+  Rng spread(sc_.seed ^ 0x5eed5eed5eedULL);
+  relaxing_ = false;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const auto &m = sc_.materials[static_cast<std::size_t>(p_.material[i])];
+    p_.work_function[i] = m.work_function + (m.work_function_spread > 0 ? m.work_function_spread * spread.normal() : 0.0);
+    relaxing_ = relaxing_ || m.charge_relaxation_time.has_value();
+  }
+  for (const auto &m : sc_.materials)
+    relax_factor_.push_back(m.charge_relaxation_time ? std::exp(-dt_ / *m.charge_relaxation_time) : 1.0);
+  initial_charge_ = total_charge();
   contacts_.resize_walls(p_.size(), walls_.size());
   update_walls();
   check_particles();
@@ -73,10 +96,16 @@ void Simulation::update_walls() {
 
 void Simulation::compute_forces() {
   const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_);
+  // body forces: gravity along -z and the uniform field on each charge
   const double g = sc_.gravity;
+  const Vec3 e = sc_.uniform_field;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::int64_t ii = 0; ii < n; ++ii) p_.f[static_cast<std::size_t>(ii)].z -= p_.mass[static_cast<std::size_t>(ii)] * g;
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    p_.f[i].z -= p_.mass[i] * g;
+    p_.f[i] += p_.charge[i] * e;
+  }
 
   if (stats.max_overlap_ratio > sc_.max_overlap) {
     const auto i = static_cast<std::size_t>(stats.worst_particle);
@@ -123,12 +152,46 @@ void Simulation::step() {
     list_.build(p_, domain_);
   }
   compute_forces();
+  if (relaxing_) relax_charges();
   half_kick(p_, dt_);
   ++steps_;
 }
 
+void Simulation::relax_charges() {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const double q = p_.charge[i];
+    const double kept = q * relax_factor_[static_cast<std::size_t>(p_.material[i])];
+    p_.charge_sent_to_ground[i] += q - kept;
+    p_.charge[i] = kept;
+  }
+}
+
+double Simulation::total_charge() const {
+  double sum = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) sum += p_.charge[i] + p_.charge_sent_to_ground[i];
+  for (std::size_t w = 0; w < walls_.size(); ++w) sum += contacts_.wall_charge(w);
+  return sum;
+}
+
+void Simulation::check_charge_conservation() const {
+  double scale = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) scale += std::fabs(p_.charge[i]) + std::fabs(p_.charge_sent_to_ground[i]);
+  for (std::size_t w = 0; w < walls_.size(); ++w) scale += std::fabs(contacts_.wall_charge(w));
+  const double drift = total_charge() - initial_charge_;
+  if (std::fabs(drift) > 1e-12 * scale + 1e-30)
+    throw Error(fmt::format("charge is not conserved at t = {:.6g} s: particles, walls and ground hold {:.6g} C, "
+                            "{:.3g} C more than at the start (scale {:.3g} C). This is a bug: please report it "
+                            "with the scenario",
+                            time_, total_charge(), drift, scale));
+}
+
 void Simulation::settle(double duration) {
+  // the bed comes to rest with the container still and no charge exchanged
   container_moving_ = false;
+  contacts_.set_charging(false);
   const double t0 = time_;
   update_walls();
   const auto n = static_cast<std::int64_t>(std::ceil(duration / dt_ - 1e-9));
@@ -137,6 +200,8 @@ void Simulation::settle(double duration) {
   time_ = t0;
   steps_ = 0;
   container_moving_ = true;
+  contacts_.set_charging(true);
+  contacts_.reset_collisions();  // count from time zero
   update_walls();
   compute_forces();
 }
@@ -158,7 +223,17 @@ Observables Simulation::observe() const {
   for (const auto &h : list_.history_) o.contacts_particle += h.area > 0;
   o.contacts_wall = contacts_.contacts_with_walls();
   o.container_offset = motion_.offset(time_);
-  for (std::size_t w = 0; w < walls_.size(); ++w) o.wall_normal_force.push_back(0.0 - dot(contacts_.wall_force(w), walls_[w].normal) + 0.0);
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    o.wall_normal_force.push_back(0.0 - dot(contacts_.wall_force(w), walls_[w].normal) + 0.0);
+    o.wall_charge.push_back(contacts_.wall_charge(w) + 0.0);
+  }
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    o.particle_charge += p_.charge[i];
+    o.charge_to_ground += p_.charge_sent_to_ground[i];
+    // the surface field of a grain from its own charge, plus the uniform field
+    o.max_surface_field = std::max(o.max_surface_field, std::fabs(p_.charge[i]) * kCoulomb / (p_.radius[i] * p_.radius[i]));
+  }
+  if (!p_.empty()) o.max_surface_field += norm(sc_.uniform_field);
   return o;
 }
 

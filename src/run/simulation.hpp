@@ -24,6 +24,10 @@ struct Observables {
   std::int64_t contacts_particle = 0, contacts_wall = 0;
   Vec3 container_offset;
   std::vector<double> wall_normal_force;  // N, pushing on each wall
+  std::vector<double> wall_charge;        // C, taken by each wall from the particles so far
+  double particle_charge = 0;             // C, sum over the particles
+  double charge_to_ground = 0;            // C, lost by charge relaxation so far
+  double max_surface_field = 0;           // V/m, largest |q| / (4 pi eps0 R^2) + |E_uniform|
 };
 
 class Simulation {
@@ -49,12 +53,18 @@ class Simulation {
   const Scenario &scenario() const { return sc_; }
   const PairTable &pair_table() const { return pairs_; }
   Observables observe() const;
+  const ContactForces &contacts() const { return contacts_; }
+  // Particles, walls and ground together hold the charge they held at the start;
+  // throws Error when that drifts past round-off.
+  void check_charge_conservation() const;
+  double total_charge() const;
 
  private:
   void init();
   void update_walls();
   void compute_forces();
   void check_particles() const;
+  void relax_charges();
 
   const Scenario &sc_;
   Particles p_;
@@ -70,6 +80,9 @@ class Simulation {
   std::int64_t steps_ = 0;
   bool container_moving_ = true;
   double lost_below_ = 0, lost_above_ = 0;
+  bool relaxing_ = false;
+  std::vector<double> relax_factor_;  // per material, exp(-dt / tau)
+  double initial_charge_ = 0;
 };
 
 }  // namespace tribo

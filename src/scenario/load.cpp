@@ -26,6 +26,10 @@ void each(const toml::table &t, const char *k, F &&f) {
     for (std::size_t i = 0; i < arr->size(); ++i) f(*arr->get(i)->as_table(), i);
 }
 
+WallElectrical electrical(const std::string &kind) {
+  return kind == "grounded" ? WallElectrical::Grounded : kind == "insulating" ? WallElectrical::Insulating : WallElectrical::Inert;
+}
+
 Scenario build(Validated v, const std::string &file) {
   Scenario sc;
   sc.source_file = file;
@@ -56,6 +60,8 @@ Scenario build(Validated v, const std::string &file) {
     mat.mechanical_youngs_modulus = opt_num(m, "mechanical_youngs_modulus").value_or(mat.youngs_modulus);
     mat.poisson_ratio = num(m, "poisson_ratio");
     mat.work_function = num(m, "work_function") / kElementaryCharge;
+    mat.work_function_spread = num(m, "work_function_spread") / kElementaryCharge;
+    mat.charge_relaxation_time = opt_num(m, "charge_relaxation_time");
     sc.materials.push_back(mat);
   });
 
@@ -89,10 +95,7 @@ Scenario build(Validated v, const std::string &file) {
   for (const auto &d : *box["periodic"].as_array())
     sc.container.periodic[d.value<std::string>().value() == "x" ? 0 : 1] = true;
   sc.container.material = sc.material_index(str(box, "material"), "container.material");
-  const std::string el = str(box, "electrical");
-  sc.container.electrical = el == "grounded"     ? WallElectrical::Grounded
-                            : el == "insulating" ? WallElectrical::Insulating
-                                                 : WallElectrical::Inert;
+  sc.container.electrical = electrical(str(box, "electrical"));
   each(box, "vibration", [&](const toml::table &t, std::size_t i) {
     VibrationTerm term;
     term.direction = vec(t, "direction");
@@ -118,6 +121,7 @@ Scenario build(Validated v, const std::string &file) {
     w.normal *= 1.0 / len;
     w.material = sc.material_index(str(t, "material"), fmt::format("wall[{}].material", i));
     w.moves_with_container = t["moves_with_container"].value<bool>().value();
+    if (auto el = t["electrical"].value<std::string>()) w.electrical = electrical(*el);
     sc.walls.push_back(w);
   });
 
@@ -139,6 +143,7 @@ Scenario build(Validated v, const std::string &file) {
     s.radius.min = num(rd, "min");
     s.radius.max = num(rd, "max");
     s.initial_charge = num(t, "initial_charge");
+    s.initial_charge_std = num(t, "initial_charge_std");
     sc.species.push_back(s);
   });
 
@@ -152,10 +157,24 @@ Scenario build(Validated v, const std::string &file) {
   sc.settle = num(pl, "settle");
   sc.initial_speed = num(pl, "initial_speed");
 
+  const auto &ch = sub(r, "charging");
+  sc.charging.enabled = ch["enabled"].value<bool>().value();
+  sc.charging.cutoff = num(ch, "cutoff_distance");
+  sc.charging.geometric_area = str(ch, "contact_area") == "geometric";
+  const std::string rule = str(ch, "transfer");
+  using T = ChargingSpec::Transfer;
+  sc.charging.transfer = rule == "growing" ? T::Growing : rule == "new-area" ? T::NewArea : T::Reversible;
+  const std::string corr = str(ch, "area_correction");
+  using C = ChargingSpec::Correction;
+  sc.charging.correction = corr == "impact" ? C::Impact : corr == "static" ? C::Static : C::None;
+  sc.charging.speedup = num(ch, "speedup");
+  sc.uniform_field = vec(sub(r, "field"), "uniform");
+
   const auto &out = sub(r, "output");
   sc.series_every = num(out, "series_every");
   sc.snapshot_every = num(out, "snapshot_every");
   sc.particles_csv_every = num(out, "particles_csv_every");
+  sc.histogram_bins = static_cast<int>(out["histogram_bins"].value<std::int64_t>().value());
   return sc;
 }
 

@@ -22,6 +22,8 @@ struct MaterialSpec {
   double mechanical_youngs_modulus = 0;  // Pa, used by the contact forces
   double poisson_ratio = 0;
   double work_function = 0;              // V (Phi / e)
+  double work_function_spread = 0;       // V, standard deviation per particle
+  std::optional<double> charge_relaxation_time;  // s
 };
 
 enum class ContactModel { HertzMindlin, Linear };
@@ -60,6 +62,7 @@ struct WallSpec {
   Vec3 point, normal;
   int material = 0;
   bool moves_with_container = false;
+  std::optional<WallElectrical> electrical;
 };
 
 struct RadiusDistribution {
@@ -73,7 +76,17 @@ struct SpeciesSpec {
   std::optional<std::int64_t> count;
   std::optional<double> mass;  // kg
   RadiusDistribution radius;
-  double initial_charge = 0;  // C
+  double initial_charge = 0;      // C
+  double initial_charge_std = 0;  // C
+};
+
+struct ChargingSpec {
+  bool enabled = false;
+  double cutoff = 5e-7;  // m
+  bool geometric_area = false;
+  enum class Transfer { Growing, NewArea, Reversible } transfer = Transfer::Growing;
+  enum class Correction { Impact, Static, None } correction = Correction::Impact;
+  double speedup = 1.0;
 };
 
 struct Scenario {
@@ -93,6 +106,8 @@ struct Scenario {
   ContainerSpec container;
   std::vector<WallSpec> walls;
   std::vector<SpeciesSpec> species;
+  ChargingSpec charging;
+  Vec3 uniform_field;  // V/m
 
   // placement
   std::filesystem::path from_csv;
@@ -100,6 +115,7 @@ struct Scenario {
 
   // output
   double series_every = 0.01, snapshot_every = 0.1, particles_csv_every = 0.1;
+  int histogram_bins = 40;
 
   // where it came from
   std::string source_file;

@@ -43,7 +43,12 @@ const KeySpec kSchema[] = {
     {"material[].poisson_ratio", K::Quantity, "dimensionless", "", true, -0.99, 0.4999, "",
      "Poisson ratio."},
     {"material[].work_function", K::Quantity, "energy", "\"4.5 eV\"", false, 0, 2e-18, "",
-     "Work function (charging)."},
+     "Work function Phi (charging); electrons go to the higher one."},
+    {"material[].work_function_spread", K::Quantity, "energy", "0.0", false, 0, 2e-18, "",
+     "Standard deviation of a per-particle normal spread of the work function (seeded), so that "
+     "grains of one material charge each other."},
+    {"material[].charge_relaxation_time", K::Quantity, "time", "", false, 1e-9, 1e12, "",
+     "Charge relaxation time (humidity): q decays as exp(-t / tau) to ground. Default: none."},
     // contact
     {"contact.model", K::Choice, "", "\"hertz-mindlin\"", false, 0, 0, "hertz-mindlin|linear",
      "Contact law: Hertz-Mindlin with history, or a linear spring-dashpot."},
@@ -97,6 +102,8 @@ const KeySpec kSchema[] = {
     {"wall[].material", K::String, "", "", true, 0, 0, "", "Material."},
     {"wall[].moves_with_container", K::Boolean, "", "false", false, 0, 0, "",
      "Whether the container's vibration moves this wall too."},
+    {"wall[].electrical", K::Choice, "", "", false, 0, 0, "grounded|insulating|inert",
+     "Electrical kind of this wall. Default: the container's."},
     // species
     {"species", K::TableArray, "", "", true, 0, 0, "", "A kind of particle."},
     {"species[].name", K::String, "", "", true, 0, 0, "", "Name in the outputs."},
@@ -109,7 +116,9 @@ const KeySpec kSchema[] = {
      "Radius, or { distribution = \"fixed|uniform|normal|lognormal\", mean, std, min, max } "
      "(normal and lognormal are truncated to [min, max])."},
     {"species[].initial_charge", K::Quantity, "charge", "0.0", false, -1, 1, "",
-     "Charge of each particle at time zero."},
+     "Mean charge of a particle at time zero."},
+    {"species[].initial_charge_std", K::Quantity, "charge", "0.0", false, 0, 1, "",
+     "Standard deviation of the initial charge (normal, seeded)."},
     // placement
     {"placement.region", K::Choice, "", "\"container\"", false, 0, 0, "container",
      "Where particles are placed: the container, filled from the floor up."},
@@ -120,6 +129,26 @@ const KeySpec kSchema[] = {
      "Time to let the bed settle, container at rest, before time zero."},
     {"placement.initial_speed", K::Quantity, "velocity", "0.0", false, 0, 1e3, "",
      "Each velocity component is drawn uniformly in [-v, v]."},
+    // charging
+    {"charging.enabled", K::Boolean, "", "false", false, 0, 0, "", "Exchange charge at contacts."},
+    {"charging.cutoff_distance", K::Quantity, "length", "5e-7", false, 1e-12, 1e-3, "",
+     "Cut-off distance delta_c of charge transfer."},
+    {"charging.contact_area", K::Choice, "", "\"hertz\"", false, 0, 0, "hertz|geometric",
+     "Contact area: Hertz a^2 = R* delta, or the circle where the undeformed spheres intersect."},
+    {"charging.transfer", K::Choice, "", "\"growing\"", false, 0, 0, "growing|new-area|reversible",
+     "Which area changes exchange charge: growth only; only area beyond the contact's largest so far; "
+     "or growth and shrinkage (the seed's eq. 2 read literally)."},
+    {"charging.area_correction", K::Choice, "", "\"impact\"", false, 0, 0, "impact|static|none",
+     "With a softened mechanical modulus: scale the charging area to the real modulus as at a "
+     "given impact speed (a ~ E^-1/5) or a given load (a ~ E^-1/3), or not at all."},
+    {"charging.speedup", K::Quantity, "dimensionless", "1.0", false, 1e-6, 1e9, "",
+     "Multiplies every exchanged charge, to reach saturation in fewer collisions; reported with the results."},
+    // field
+    {"field.solver", K::Choice, "", "\"none\"", false, 0, 0, "none",
+     "Particle-particle field: none (only the uniform field, the pair's own charges and wall images "
+     "act at contacts)."},
+    {"field.uniform", K::Vector, "electric field", "[0.0, 0.0, 0.0]", false, -1e9, 1e9, "",
+     "A uniform external field; it acts on every charge (q E) and at every contact."},
     // output
     {"output.series_every", K::Quantity, "time", "0.01", false, 0, 1e7, "",
      "Interval of series.csv rows (0: none)."},
@@ -127,6 +156,8 @@ const KeySpec kSchema[] = {
      "Interval of ParaView snapshots (0: none)."},
     {"output.particles_csv_every", K::Quantity, "time", "0.1", false, 0, 1e7, "",
      "Interval of particles/NNNNNN.csv files (0: none)."},
+    {"output.histogram_bins", K::Integer, "", "40", false, 1, 100000, "",
+     "Bins of the charge histogram of each species, written at snapshot times."},
 };
 
 }  // namespace

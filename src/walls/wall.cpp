@@ -31,7 +31,7 @@ std::vector<Wall> make_walls(const Scenario &sc) {
     w.normal = f.normal;
     w.material = f.material;
     w.moves = f.moves_with_container;
-    w.electrical = c.electrical;
+    w.electrical = f.electrical.value_or(c.electrical);
     walls.push_back(w);
   }
   return walls;

@@ -77,7 +77,7 @@ with tempfile.TemporaryDirectory() as tmp:
             check(f.read().count("<DataSet") == 3, f"{pvd} lists 3 snapshots")
 
     with open(os.path.join(a, "series.csv")) as f:
-        series = list(csv.DictReader(f))
+        series = list(csv.DictReader(line for line in f if not line.startswith("#")))
     check(len(series) == 5, f"5 series rows, got {len(series)}")
     check("time_s" in series[0] and "force_z-_N" in series[0], "series columns with units")
     with open(os.path.join(a, "run.json")) as f:
