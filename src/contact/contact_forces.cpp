@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <omp.h>
 
 #include "contact/laws/hertz_mindlin.hpp"
 #include "core/parallel.hpp"
@@ -57,15 +56,11 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
   const PairTable &table = *pairs_;
   const ChargingLaw law = charging_.law;
   const Vec3 e_uniform = charging_.uniform_field;
-  double worst = 0;
-  std::int64_t worst_k = -1;
-#pragma omp parallel if (npairs > kParallelMin)
-  {
-    CollisionCounts &counts = per_thread_[static_cast<std::size_t>(omp_get_thread_num())];
+  const int used = for_each_range(npairs, [&](std::int64_t begin, std::int64_t end, int thread) {
+    CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
     double my_worst = 0;
     std::int64_t my_k = -1;
-#pragma omp for schedule(static)
-    for (std::int64_t kk = 0; kk < npairs; ++kk) {
+    for (std::int64_t kk = begin; kk < end; ++kk) {
       const std::size_t k = static_cast<std::size_t>(kk);
       const std::size_t i = static_cast<std::size_t>(list.owner_[k]);
       const std::size_t j = static_cast<std::size_t>(list.partner_[k]);
@@ -124,12 +119,16 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
       const double ratio = delta / std::min(p.radius[i], p.radius[j]);
       if (ratio > my_worst) { my_worst = ratio; my_k = kk; }
     }
-#pragma omp critical
-    if (my_worst > worst || (my_worst == worst && my_k >= 0 && (worst_k < 0 || my_k < worst_k))) {
-      worst = my_worst;
-      worst_k = my_k;
+    scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_k, -1, -1};
+  });
+  // merged in thread order: the largest overlap, the first pair that has it
+  double worst = 0;
+  std::int64_t worst_k = -1;
+  for (int t = 0; t < used; ++t)
+    if (scratch_[static_cast<std::size_t>(t)].worst > worst) {
+      worst = scratch_[static_cast<std::size_t>(t)].worst;
+      worst_k = scratch_[static_cast<std::size_t>(t)].worst_index;
     }
-  }
   stats.max_overlap_ratio = worst;
   stats.worst_particle = worst_k >= 0 ? list.owner_[static_cast<std::size_t>(worst_k)] : -1;
 }
@@ -142,18 +141,12 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
   const ChargingLaw law = charging_.law;
   const Vec3 e_uniform = charging_.uniform_field;
   const std::size_t nw = walls.size();
-  double worst = stats.max_overlap_ratio;
-  std::int64_t worst_i = stats.worst_particle;
-  std::int64_t behind = -1;
-  int behind_wall = -1;
-#pragma omp parallel if (n > kParallelMin)
-  {
-    CollisionCounts &counts = per_thread_[static_cast<std::size_t>(omp_get_thread_num())];
+  const int used = for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
+    CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
     double my_worst = 0;
     std::int64_t my_i = -1, my_behind = -1;
     int my_behind_wall = -1;
-#pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < n; ++ii) {
+    for (std::int64_t ii = begin; ii < end; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       const double q_i = p.charge[i];  // the field at a contact is the one of the step before
       Vec3 f, t;
@@ -233,11 +226,16 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
       p.t[i] = t;
       if constexpr (Charging) p.charge[i] = q_i + dq;
     }
-#pragma omp critical
-    {
-      if (my_worst > worst) { worst = my_worst; worst_i = my_i; }
-      if (my_behind >= 0 && (behind < 0 || my_behind < behind)) { behind = my_behind; behind_wall = my_behind_wall; }
-    }
+    scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_i, my_behind, my_behind_wall};
+  });
+  double worst = stats.max_overlap_ratio;
+  std::int64_t worst_i = stats.worst_particle;
+  std::int64_t behind = -1;
+  int behind_wall = -1;
+  for (int t = 0; t < used; ++t) {
+    const Scratch &sc = scratch_[static_cast<std::size_t>(t)];
+    if (sc.worst > worst) { worst = sc.worst; worst_i = sc.worst_index; }
+    if (sc.behind >= 0 && behind < 0) { behind = sc.behind; behind_wall = sc.behind_wall; }
   }
   stats.max_overlap_ratio = worst;
   stats.worst_particle = worst_i;
@@ -265,6 +263,7 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   if (n_particles_ != p.size() || n_walls_ != walls.size()) resize_walls(p.size(), walls.size());
   const std::size_t threads = static_cast<std::size_t>(omp_get_max_threads());
   if (per_thread_.size() != threads) per_thread_.resize(threads);
+  scratch_.resize(threads);
   for (auto &c : per_thread_)
     if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
   const ContactStats stats = model_ == ContactModel::Linear

@@ -6,6 +6,8 @@
 // makes dq_j = -dq_i hold by construction.
 #pragma once
 #include <cstdint>
+
+#include <omp.h>
 #include <vector>
 
 #include "charging/charging_law.hpp"
@@ -94,6 +96,13 @@ class ContactForces {
   std::vector<PairResult> result_;
   CollisionCounts collisions_;
   std::vector<CollisionCounts> per_thread_;
+  struct Scratch {
+    double worst;              // largest overlap ratio in this thread's range
+    std::int64_t worst_index;  // pair (pair loop) or particle (wall loop) that has it
+    std::int64_t behind;       // first particle behind a wall, or -1
+    int behind_wall;
+  };
+  std::vector<Scratch> scratch_;
 };
 
 }  // namespace tribo

@@ -1,8 +1,49 @@
-// Below this many items a loop runs on one thread: a parallel region costs
-// microseconds, more than the work of a few hundred particles.
+// Loops over particles or pairs, on OpenMP threads when there is enough work.
+// A parallel region costs system calls even when it runs on one thread
+// (libgomp), so small loops and one-thread runs do not open one at all.
+// Each thread gets one contiguous static range; what a loop writes depends only
+// on the index, never on the thread, so results do not depend on the count.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 
+#include <omp.h>
+
 namespace tribo {
+
 inline constexpr std::int64_t kParallelMin = 256;
+
+inline bool worth_threads(std::int64_t n) { return n > kParallelMin && omp_get_max_threads() > 1; }
+
+// fn(i) for i in [0, n).
+template <typename Fn>
+void for_each_index(std::int64_t n, Fn &&fn) {
+  if (!worth_threads(n)) {
+    for (std::int64_t i = 0; i < n; ++i) fn(i);
+    return;
+  }
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) fn(i);
 }
+
+// fn(begin, end, thread) once per thread over contiguous ranges covering [0, n);
+// returns the number of threads used (per-thread results are indexed 0 .. that - 1).
+template <typename Fn>
+int for_each_range(std::int64_t n, Fn &&fn) {
+  if (!worth_threads(n)) {
+    fn(std::int64_t{0}, n, 0);
+    return 1;
+  }
+  int used = 1;
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const std::int64_t chunk = (n + nt - 1) / nt;
+    const std::int64_t b = std::min(n, chunk * t), e = std::min(n, b + chunk);
+    fn(b, e, t);
+    if (t == 0) used = nt;
+  }
+  return used;
+}
+
+}  // namespace tribo

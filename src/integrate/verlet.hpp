@@ -11,21 +11,19 @@ namespace tribo {
 inline void half_kick(Particles &p, double dt) {
   const double h = 0.5 * dt;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
+  for_each_index(n, [&](std::int64_t ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     p.v[i] += (h / p.mass[i]) * p.f[i];
     p.w[i] += (h / p.inertia[i]) * p.t[i];
-  }
+  });
 }
 
 inline void drift(Particles &p, double dt) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
+  for_each_index(n, [&](std::int64_t ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     p.x[i] += dt * p.v[i];
-  }
+  });
 }
 
 }  // namespace tribo

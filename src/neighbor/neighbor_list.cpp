@@ -12,11 +12,16 @@ bool NeighborList::needs_rebuild(const Particles &p) const {
   if (x_at_build_.size() != p.size()) return true;
   const double limit2 = 0.25 * skin_ * skin_;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-  int moved = 0;
-#pragma omp parallel for reduction(| : moved) schedule(static) if (n > kParallelMin)
-  for (std::int64_t i = 0; i < n; ++i)
-    moved |= norm2(p.x[static_cast<std::size_t>(i)] - x_at_build_[static_cast<std::size_t>(i)]) > limit2;
-  return moved != 0;
+  // each thread scans its range and stops at the first particle that moved too far
+  int moved[256] = {};
+  const int used = for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
+    for (std::int64_t i = begin; i < end; ++i)
+      if (norm2(p.x[static_cast<std::size_t>(i)] - x_at_build_[static_cast<std::size_t>(i)]) > limit2) {
+        moved[thread & 255] = 1;
+        break;
+      }
+  });
+  return std::any_of(moved, moved + std::min(used, 256), [](int m) { return m != 0; });
 }
 
 void NeighborList::bin(const Particles &p, const Domain &domain) {
@@ -121,12 +126,11 @@ void NeighborList::build(Particles &p, const Domain &domain) {
   };
 
   const std::int64_t sn = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static) if (sn > kParallelMin)
-  for (std::int64_t i = 0; i < sn; ++i) {
+  for_each_index(sn, [&](std::int64_t i) {
     std::int64_t cnt = 0;
     for_each_near(static_cast<std::size_t>(i), [&](int) { ++cnt; });
     count_[static_cast<std::size_t>(i) + 1] = cnt;
-  }
+  });
   first_.resize(n + 1);
   first_[0] = 0;
   for (std::size_t i = 0; i < n; ++i) first_[i + 1] = first_[i] + count_[i + 1];
@@ -134,8 +138,7 @@ void NeighborList::build(Particles &p, const Domain &domain) {
   partner_.resize(npairs);
   owner_.resize(npairs);
   history_.assign(npairs, ContactHistory{});
-#pragma omp parallel for schedule(static) if (sn > kParallelMin)
-  for (std::int64_t i = 0; i < sn; ++i) {
+  for_each_index(sn, [&](std::int64_t i) {
     const std::size_t ui = static_cast<std::size_t>(i);
     std::int64_t k = first_[ui];
     for_each_near(ui, [&](int j) {
@@ -149,7 +152,7 @@ void NeighborList::build(Particles &p, const Domain &domain) {
           }
       ++k;
     });
-  }
+  });
   // A pair that was in contact must still be in the list: the skin guarantees it.
   // transposed index
   by_partner_first_.assign(n + 1, 0);

@@ -100,12 +100,11 @@ void Simulation::compute_forces() {
   const double g = sc_.gravity;
   const Vec3 e = sc_.uniform_field;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
+  for_each_index(n, [&](std::int64_t ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     p_.f[i].z -= p_.mass[i] * g;
     p_.f[i] += p_.charge[i] * e;
-  }
+  });
 
   if (stats.max_overlap_ratio > sc_.max_overlap) {
     const auto i = static_cast<std::size_t>(stats.worst_particle);
@@ -159,14 +158,13 @@ void Simulation::step() {
 
 void Simulation::relax_charges() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
+  for_each_index(n, [&](std::int64_t ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const double q = p_.charge[i];
     const double kept = q * relax_factor_[static_cast<std::size_t>(p_.material[i])];
     p_.charge_sent_to_ground[i] += q - kept;
     p_.charge[i] = kept;
-  }
+  });
 }
 
 double Simulation::total_charge() const {
