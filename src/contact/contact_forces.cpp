@@ -85,7 +85,7 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
           h = ContactHistory{};
         }
         result_[k] = PairResult{{}, {}, {}, dq};
-        continue;
+        continue;  // (a pair never in contact keeps its zero history untouched)
       }
       const double r = std::sqrt(r2);
       const Vec3 n = d * (1.0 / r);

@@ -51,14 +51,34 @@ double alpha_for_restitution(DampingLaw law, double e) {
     std::lock_guard lock(mutex);
     if (auto it = cache.find({law.p, e}); it != cache.end()) return it->second;
   }
-  // restitution falls monotonically with alpha: bracket, then bisect.
+  // restitution falls monotonically and smoothly with alpha: bracket, then
+  // false position with the Illinois rule (a few collisions instead of ~40 bisections)
   double lo = 0.0, hi = 1.0;
-  while (restitution_for_alpha(law, hi) > e && hi < 1e4) hi *= 2;
-  for (int it = 0; it < 48 && hi - lo > 1e-9 * hi; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (restitution_for_alpha(law, mid) > e ? lo : hi) = mid;
+  double f_lo = 1.0 - e, f_hi = restitution_for_alpha(law, hi) - e;
+  while (f_hi > 0 && hi < 1e4) {
+    lo = hi;
+    f_lo = f_hi;
+    hi *= 2;
+    f_hi = restitution_for_alpha(law, hi) - e;
   }
-  const double alpha = 0.5 * (lo + hi);
+  double alpha = hi;
+  int side = 0;
+  for (int it = 0; it < 100; ++it) {
+    alpha = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+    const double f = restitution_for_alpha(law, alpha) - e;
+    if (std::fabs(f) < 1e-10 || hi - lo < 1e-12 * hi) break;
+    if (f > 0) {
+      lo = alpha;
+      f_lo = f;
+      if (side == -1) f_hi *= 0.5;
+      side = -1;
+    } else {
+      hi = alpha;
+      f_hi = f;
+      if (side == 1) f_lo *= 0.5;
+      side = 1;
+    }
+  }
   std::lock_guard lock(mutex);
   cache[{law.p, e}] = alpha;
   return alpha;

@@ -12,12 +12,15 @@ struct Domain {
   bool periodic[3] = {false, false, false};
 
   double length(int k) const { return hi[k] - lo[k]; }
-  // Shortest separation vector under the periodic directions.
+  // Shortest separation vector under the periodic directions. Positions are
+  // wrapped at every neighbour build and drift less than the skin between
+  // builds, so |d| < 1.5 L and one shift is enough (no libm call in the pair loop).
   Vec3 minimum_image(Vec3 d) const {
     for (int k = 0; k < 3; ++k)
       if (periodic[k]) {
         const double L = length(k);
-        d[k] -= L * std::nearbyint(d[k] / L);
+        if (d[k] > 0.5 * L) d[k] -= L;
+        else if (d[k] < -0.5 * L) d[k] += L;
       }
     return d;
   }
