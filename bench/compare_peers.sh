@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Side-by-side speed benchmark: tribodem vs LIGGGHTS 3.8 on the same settled vibrated bed, single core.
+# Side-by-side speed benchmark: tribodem vs LIGGGHTS 3.8 on the same settled vibrated bed,
+# tribodem on THREADS OpenMP threads against LIGGGHTS on as many MPI ranks.
 #
 # usage: bench/compare_peers.sh [N ...]        (default N = 2000 20000; 200000 only if asked)
 # env:   REPS=3          repetitions, run alternately tribodem, LIGGGHTS, tribodem, LIGGGHTS, ...
@@ -7,12 +8,14 @@
 #        RUNDIR=dir      output folder (default runs/compare_peers_<date>); an existing bed_N is reused
 #        TRIBODEM=path   tribodem executable (default build/tribodem)
 #        PIN_CPU=k       pin every timed run (both codes) to CPU k with taskset
+#        THREADS=1       tribodem threads = LIGGGHTS MPI ranks
 # Box per N (periodic x,y, min corner at 0,0; z to 0.15 m): 2000: 40x40 mm, 20000: 200x80 mm, 200000: 400x400 mm.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 py=/usr/bin/python3
 reps=${REPS:-3}
+threads=${THREADS:-1}
 steps=${STEPS:-20000}
 tribodem=${TRIBODEM:-build/tribodem}
 rundir=${RUNDIR:-runs/compare_peers_$(date +%Y%m%d_%H%M%S)}
@@ -66,13 +69,13 @@ for n in "${sizes[@]}"; do
     for ((r = 1; r <= reps; r++)); do
         out=$rundir/ours_${n}_$r
         rm -rf "$out"
-        ${pin[@]+"${pin[@]}"} "$tribodem" run bench/bed/vibrate.toml --out "$out" --quiet --threads 1 \
+        ${pin[@]+"${pin[@]}"} "$tribodem" run bench/bed/vibrate.toml --out "$out" --quiet --threads "$threads" \
             --set "placement.from_csv=$bed" --set "container.size=$size" --set "simulation.steps=$steps"
         ns=$(json_ns "$out/run.json")
         echo "$n,$r,tribodem,$ns," >>"$results"
         echo "   N=$n rep $r tribodem ns_per_particle_step=$ns" >&2
 
-        line=$(BOX_X0=0 BOX_X1=$lx BOX_Y0=0 BOX_Y1=$ly LIGGGHTS_LOG=$rundir/liggghts_${n}_$r.log \
+        line=$(RANKS=$threads BOX_X0=0 BOX_X1=$lx BOX_Y0=0 BOX_Y1=$ly LIGGGHTS_LOG=$rundir/liggghts_${n}_$r.log \
             bench/liggghts/run_liggghts.sh "$bed" "$steps")
         ns=$(sed -n 's/.*ns_per_particle_step=\([^ ]*\).*/\1/p' <<<"$line")
         loop=$(sed -n 's/.*loop_s=\([^ ]*\).*/\1/p' <<<"$line")
@@ -82,7 +85,7 @@ for n in "${sizes[@]}"; do
 done
 
 {
-    echo "# tribodem vs LIGGGHTS 3.8, single core, $steps steps, dt = 1e-6 s, $reps alternating repetitions"
+    echo "# tribodem ($threads threads) vs LIGGGHTS 3.8 ($threads MPI ranks), $steps steps, dt = 1e-6 s, $reps alternating repetitions"
     echo "# date: $(date -u '+%Y-%m-%d %H:%M:%S UTC')   host: $(hostname)   cpu: $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1)${PIN_CPU:+   pinned to CPU $PIN_CPU}"
     "$py" - "$results" <<'PY'
 import csv, statistics as st, sys

@@ -8,6 +8,7 @@
 #        BOX_Z0 BOX_Z1                 z extent in m (default -0.002 0.15; the floor moves between 0 and 2 mm)
 #        LIGGGHTS_LOG=path             keep a copy of the LIGGGHTS log there
 #        PIN_CPU=k                     run under taskset -c k
+#        RANKS=n                       MPI ranks (default 1: no mpirun)
 set -euo pipefail
 
 if [[ $# -ne 2 ]]; then
@@ -36,8 +37,11 @@ export OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM
 pin=()
 [[ -n ${PIN_CPU:-} ]] && pin=(taskset -c "$PIN_CPU")
 # LIGGGHTS dies silently (MPI_ABORT before flushing) when stdout is a pipe or file: unbuffer it and read the log.
+ranks=${RANKS:-1}
+mpi=()
+[[ $ranks -gt 1 ]] && mpi=(mpirun --oversubscribe -np "$ranks")
 rc=0
-(cd "$tmp" && stdbuf -o0 -e0 ${pin[@]+"${pin[@]}"} liggghts -in "$here/in.vib.liggghts" \
+(cd "$tmp" && stdbuf -o0 -e0 ${pin[@]+"${pin[@]}"} ${mpi[@]+"${mpi[@]}"} liggghts -in "$here/in.vib.liggghts" \
     -var data bed.data -var stl floor.stl -var nsteps "$nsteps" -log log.liggghts >screen.txt 2>&1) || rc=$?
 [[ -n ${LIGGGHTS_LOG:-} ]] && cp "$tmp/log.liggghts" "$LIGGGHTS_LOG" 2>/dev/null || true
 
@@ -57,4 +61,4 @@ if [[ -n $dang && $dang != 0 ]]; then
     echo "run_liggghts.sh: WARNING: $dang dangerous neighbour builds" >&2
 fi
 ns=$("$py" -c "import sys; print('%.4g' % (float(sys.argv[1]) * 1e9 / (int(sys.argv[2]) * int(sys.argv[3]))))" "$loop_s" "$n" "$steps")
-echo "liggghts ns_per_particle_step=$ns loop_s=$loop_s n=$n steps=$steps"
+echo "liggghts ns_per_particle_step=$ns loop_s=$loop_s n=$n steps=$steps ranks=$procs"

@@ -16,7 +16,8 @@ bool NeighborList::needs_rebuild(const Particles &p) const {
   int moved[256] = {};
   const int used = for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
     for (std::int64_t i = begin; i < end; ++i)
-      if (norm2(p.x[static_cast<std::size_t>(i)] - x_at_build_[static_cast<std::size_t>(i)]) > limit2) {
+      // written so that a non-finite position also asks for a rebuild, where it is caught
+      if (!(norm2(p.x[static_cast<std::size_t>(i)] - x_at_build_[static_cast<std::size_t>(i)]) <= limit2)) {
         moved[thread & 255] = 1;
         break;
       }
