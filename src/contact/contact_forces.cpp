@@ -55,7 +55,8 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
   result_.resize(static_cast<std::size_t>(npairs));
   const PairTable &table = *pairs_;
   const ChargingLaw law = charging_.law;
-  const Vec3 e_uniform = charging_.uniform_field;
+  const Vec3 e_uniform = charging_.external_field;
+  const bool particle_field = charging_.particle_field;
   const int used = for_each_range(npairs, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
     double my_worst = 0;
@@ -109,7 +110,13 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
         const double grow = law.effective_growth(area, h.area, h.area_peak);
         if (grow != 0) {
           // field at the contact point: uniform, plus the pair's own charges at their centres
-          const double e_n = dot(e_uniform, n) + kCoulomb * (p.charge[j] / (lj * lj) - p.charge[i] / (li * li));
+          double e_n = dot(e_uniform, n) + kCoulomb * (p.charge[j] / (lj * lj) - p.charge[i] / (li * li));
+          if (particle_field) {
+            // the other charges' field at the contact point: the mean of the two centres' fields,
+            // each without the partner's own contribution (k q n / r^2)
+            const Vec3 others = 0.5 * (p.efield[i] + p.efield[j]) + (0.5 * kCoulomb * (p.charge[i] - p.charge[j]) / r2) * n;
+            e_n += dot(others, n);
+          }
           dq = law.exchanged(grow, p.work_function[i], p.work_function[j], e_n);
         }
       }
@@ -139,7 +146,8 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   const PairTable &table = *pairs_;
   const ChargingLaw law = charging_.law;
-  const Vec3 e_uniform = charging_.uniform_field;
+  const Vec3 e_uniform = charging_.external_field;
+  const bool particle_field = charging_.particle_field;
   const std::size_t nw = walls.size();
   const int used = for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
@@ -211,9 +219,14 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
           if (grow != 0 && kind != WallElectrical::Inert) {
             // the particle's own charge at the contact point, and its image in a grounded wall
             const double own = kCoulomb * q_i / (dist * dist) * (kind == WallElectrical::Grounded ? 2.0 : 1.0);
+            double e_n = dot(e_uniform, nrm) - own;
+            if (particle_field) {
+              // the other charges at the centre, less this wall's image of the particle (counted in `own`)
+              const double image = walls[w].imaged ? kCoulomb * q_i / (4 * dist * dist) : 0.0;
+              e_n += dot(p.efield[i], nrm) + image;
+            }
             const double dqw = law.exchanged(grow, p.work_function[i],
-                                             table.work_function[static_cast<std::size_t>(walls[w].material)],
-                                             dot(e_uniform, nrm) - own);
+                                             table.work_function[static_cast<std::size_t>(walls[w].material)], e_n);
             dq += dqw;
             wall_charge_[slot] -= dqw;
           }

@@ -35,7 +35,8 @@ struct ContactStats {
 struct ChargingSetup {
   bool enabled = false;
   ChargingLaw law;
-  Vec3 uniform_field;  // V/m, acts at every contact
+  Vec3 external_field;         // V/m, electrodes and uniform field, at every contact this step
+  bool particle_field = false; // use Particles::efield (the other charges and images) at contacts
 };
 
 // Collisions by pair type: species a with species b (a <= b), then species s with wall w.
@@ -55,6 +56,7 @@ class ContactForces {
   void configure(ContactModel model, const PairTable *pairs, ChargingSetup charging, int n_species);
   void resize_walls(std::size_t n_particles, std::size_t n_walls);
   void set_charging(bool on) { charging_.enabled = on && charging_allowed_; }
+  void set_external_field(Vec3 e) { charging_.external_field = e; }
 
   // Fills p.f and p.t with the contact forces and torques (overwriting them) and
   // adds the exchanged charges to p.charge.

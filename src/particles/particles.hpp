@@ -23,6 +23,7 @@ struct Particles {
   std::vector<double> charge_sent_to_ground;  // C, by charge relaxation, cumulative
   // per step, not state
   std::vector<Vec3> f, t;      // force (N), torque (N m)
+  std::vector<Vec3> efield;    // field of the other charges and the images at the centre (V/m)
 
   std::size_t size() const { return id.size(); }
   bool empty() const { return id.empty(); }
@@ -32,7 +33,7 @@ struct Particles {
   void for_each_field(Fn &&fn) {
     fn(id); fn(species); fn(material); fn(x); fn(v); fn(w);
     fn(radius); fn(mass); fn(inertia); fn(charge); fn(work_function); fn(charge_sent_to_ground);
-    fn(f); fn(t);
+    fn(f); fn(t); fn(efield);
   }
 
   void resize(std::size_t n) {

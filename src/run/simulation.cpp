@@ -59,7 +59,16 @@ void Simulation::init() {
                       : sc_.charging.transfer == T::NewArea ? TransferRule::NewArea
                                                             : TransferRule::Reversible;
   charging.law.area = sc_.charging.geometric_area ? AreaModel::Geometric : AreaModel::Hertz;
-  charging.uniform_field = sc_.uniform_field;
+  external_ = ExternalField(sc_);
+  charging.external_field = external_.at({}, 0.0);
+  charging.particle_field = sc_.field_solver != FieldSolverKind::None;
+  if (sc_.field_solver == FieldSolverKind::Direct) {
+    if (domain_.any_periodic())
+      throw Error("field.solver = \"direct\" sums in free space and cannot take periodic directions",
+                  sc_.place_of("field.solver"), "field.solver");
+    solver_ = make_direct_solver(sc_.field_images ? sc_.image_order : 0);
+    for (auto &w : walls_) w.imaged = sc_.field_images && w.container_face && w.electrical == WallElectrical::Grounded;
+  }
   contacts_.configure(sc_.contact.model, &pairs_, charging, static_cast<int>(sc_.species.size()));
   // each grain's work function: its material's, plus a seeded normal spread
   Rng spread(sc_.seed ^ 0x5eed5eed5eedULL);
@@ -94,16 +103,28 @@ void Simulation::update_walls() {
   }
 }
 
+void Simulation::update_field() {
+  // the conducting faces where they are now: the images move with the container
+  planes_.clear();
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    if (walls_[w].imaged) planes_.push_back({wall_states_[w].point, walls_[w].normal});
+  field_energy_ = solver_->compute(p_, planes_, p_.efield);
+}
+
 void Simulation::compute_forces() {
+  // the field of the charges as they are before this step's exchange
+  if (solver_ && steps_ % sc_.field_update_interval == 0) update_field();
+  const Vec3 e = external_.at({}, time_);  // uniform in the electrode layouts solved here
+  contacts_.set_external_field(e);
   const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_);
-  // body forces: gravity along -z and the uniform field on each charge
+  // body forces: gravity along -z, and q E on each charge
   const double g = sc_.gravity;
-  const Vec3 e = sc_.uniform_field;
+  const bool with_field = solver_ != nullptr;
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   for_each_index(n, [&](std::int64_t ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     p_.f[i].z -= p_.mass[i] * g;
-    p_.f[i] += p_.charge[i] * e;
+    p_.f[i] += p_.charge[i] * (with_field ? e + p_.efield[i] : e);
   });
 
   if (stats.max_overlap_ratio > sc_.max_overlap) {
@@ -229,9 +250,11 @@ Observables Simulation::observe() const {
     o.particle_charge += p_.charge[i];
     o.charge_to_ground += p_.charge_sent_to_ground[i];
     // the surface field of a grain from its own charge, plus the uniform field
-    o.max_surface_field = std::max(o.max_surface_field, std::fabs(p_.charge[i]) * kCoulomb / (p_.radius[i] * p_.radius[i]));
+    const Vec3 around = external_.at(p_.x[i], time_) + (solver_ ? p_.efield[i] : Vec3{});
+    o.max_surface_field = std::max(o.max_surface_field,
+                                   std::fabs(p_.charge[i]) * kCoulomb / (p_.radius[i] * p_.radius[i]) + norm(around));
   }
-  if (!p_.empty()) o.max_surface_field += norm(sc_.uniform_field);
+  o.field_energy = field_energy_;
   return o;
 }
 

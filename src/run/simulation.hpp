@@ -6,6 +6,8 @@
 
 #include "contact/contact_forces.hpp"
 #include "contact/pair_material.hpp"
+#include "field/electrodes.hpp"
+#include "field/field_solver.hpp"
 #include "neighbor/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/particles.hpp"
@@ -27,7 +29,8 @@ struct Observables {
   std::vector<double> wall_charge;        // C, taken by each wall from the particles so far
   double particle_charge = 0;             // C, sum over the particles
   double charge_to_ground = 0;            // C, lost by charge relaxation so far
-  double max_surface_field = 0;           // V/m, largest |q| / (4 pi eps0 R^2) + |E_uniform|
+  double max_surface_field = 0;           // V/m, largest |q| / (4 pi eps0 R^2) + |E at the centre|
+  double field_energy = 0;                // J, of the charges in each other's and the images' field
 };
 
 class Simulation {
@@ -54,6 +57,8 @@ class Simulation {
   const PairTable &pair_table() const { return pairs_; }
   Observables observe() const;
   const ContactForces &contacts() const { return contacts_; }
+  // The external field (electrodes, uniform) at x now.
+  Vec3 external_field(const Vec3 &x) const { return external_.at(x, time_); }
   // Particles, walls and ground together hold the charge they held at the start;
   // throws Error when that drifts past round-off.
   void check_charge_conservation() const;
@@ -65,6 +70,7 @@ class Simulation {
   void compute_forces();
   void check_particles() const;
   void relax_charges();
+  void update_field();
 
   const Scenario &sc_;
   Particles p_;
@@ -83,6 +89,10 @@ class Simulation {
   bool relaxing_ = false;
   std::vector<double> relax_factor_;  // per material, exp(-dt / tau)
   double initial_charge_ = 0;
+  ExternalField external_;
+  std::unique_ptr<FieldSolver> solver_;
+  std::vector<ConductingPlane> planes_;
+  double field_energy_ = 0;
 };
 
 }  // namespace tribo

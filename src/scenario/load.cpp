@@ -96,6 +96,7 @@ Scenario build(Validated v, const std::string &file) {
     sc.container.periodic[d.value<std::string>().value() == "x" ? 0 : 1] = true;
   sc.container.material = sc.material_index(str(box, "material"), "container.material");
   sc.container.electrical = electrical(str(box, "electrical"));
+  sc.container.side_electrical = box["side_electrical"] ? electrical(str(box, "side_electrical")) : sc.container.electrical;
   each(box, "vibration", [&](const toml::table &t, std::size_t i) {
     VibrationTerm term;
     term.direction = vec(t, "direction");
@@ -168,7 +169,32 @@ Scenario build(Validated v, const std::string &file) {
   using C = ChargingSpec::Correction;
   sc.charging.correction = corr == "impact" ? C::Impact : corr == "static" ? C::Static : C::None;
   sc.charging.speedup = num(ch, "speedup");
-  sc.uniform_field = vec(sub(r, "field"), "uniform");
+  const auto &fld = sub(r, "field");
+  sc.uniform_field = vec(fld, "uniform");
+  sc.field_solver = str(fld, "solver") == "direct" ? FieldSolverKind::Direct : FieldSolverKind::None;
+  sc.field_images = fld["images"].value<bool>().value();
+  sc.image_order = static_cast<int>(fld["image_order"].value<std::int64_t>().value());
+  sc.field_update_interval = static_cast<int>(fld["update_interval"].value<std::int64_t>().value());
+  each(fld, "electrode", [&](const toml::table &t, std::size_t i) {
+    ElectrodeSpec e;
+    const std::string face = str(t, "face");
+    e.axis = face[0] - 'x';
+    e.side = face[1] == '+' ? 1 : 0;
+    for (const auto &other : sc.electrodes)
+      if (other.axis == e.axis && other.side == e.side)
+        throw Error(fmt::format("face {} has two electrodes", face), sc.place_of(fmt::format("field.electrode[{}].face", i)),
+                    "field.electrode.face");
+    const auto &pot = sub(t, "potential");
+    const std::string wave = str(pot, "waveform");
+    using W = PotentialSpec::Waveform;
+    e.potential.waveform = wave == "sine" ? W::Sine : wave == "ramp" ? W::Ramp : W::Constant;
+    e.potential.offset = num(pot, "offset");
+    e.potential.amplitude = num(pot, "amplitude");
+    e.potential.frequency = num(pot, "frequency");
+    e.potential.phase = num(pot, "phase");
+    e.potential.rate = num(pot, "rate");
+    sc.electrodes.push_back(e);
+  });
 
   const auto &out = sub(r, "output");
   sc.series_every = num(out, "series_every");

@@ -48,12 +48,25 @@ struct VibrationTerm {
 
 enum class WallElectrical { Grounded, Insulating, Inert };
 
+struct PotentialSpec {
+  enum class Waveform { Constant, Sine, Ramp } waveform = Waveform::Constant;
+  double offset = 0, amplitude = 0, frequency = 0, phase = 0, rate = 0;  // V, V, Hz, rad, V/s
+};
+
+struct ElectrodeSpec {
+  int axis = 2, side = 1;  // face: x- is (0, 0), z+ is (2, 1)
+  PotentialSpec potential;
+};
+
+enum class FieldSolverKind { None, Direct };
+
 struct ContainerSpec {
   Vec3 size, origin;
   bool open_top = true;
   bool periodic[3] = {false, false, false};
   int material = 0;
   WallElectrical electrical = WallElectrical::Grounded;
+  WallElectrical side_electrical = WallElectrical::Grounded;
   std::vector<VibrationTerm> vibration;
 };
 
@@ -108,6 +121,11 @@ struct Scenario {
   std::vector<SpeciesSpec> species;
   ChargingSpec charging;
   Vec3 uniform_field;  // V/m
+  FieldSolverKind field_solver = FieldSolverKind::None;
+  bool field_images = true;
+  int image_order = 1;
+  int field_update_interval = 1;
+  std::vector<ElectrodeSpec> electrodes;
 
   // placement
   std::filesystem::path from_csv;

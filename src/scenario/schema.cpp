@@ -82,7 +82,10 @@ const KeySpec kSchema[] = {
      "Directions that are periodic instead of walled: a subset of [\"x\", \"y\"]."},
     {"container.material", K::String, "", "", true, 0, 0, "", "Material of the walls."},
     {"container.electrical", K::Choice, "", "\"grounded\"", false, 0, 0,
-     "grounded|insulating|inert", "Electrical kind of the walls (charging)."},
+     "grounded|insulating|inert", "Electrical kind of the walls: grounded conductors (charge passes to "
+     "ground; images in the field), insulators, or inert (exchange no charge)."},
+    {"container.side_electrical", K::Choice, "", "", false, 0, 0, "grounded|insulating|inert",
+     "Electrical kind of the side faces (x-, x+, y-, y+). Default: container.electrical."},
     {"container.vibration", K::TableArray, "", "", false, 0, 0, "",
      "A sinusoidal motion of the whole container; several add up."},
     {"container.vibration[].direction", K::Vector, "dimensionless", "[0.0, 0.0, 1.0]", false,
@@ -144,9 +147,20 @@ const KeySpec kSchema[] = {
     {"charging.speedup", K::Quantity, "dimensionless", "1.0", false, 1e-6, 1e9, "",
      "Multiplies every exchanged charge, to reach saturation in fewer collisions; reported with the results."},
     // field
-    {"field.solver", K::Choice, "", "\"none\"", false, 0, 0, "none",
-     "Particle-particle field: none (only the uniform field, the pair's own charges and wall images "
-     "act at contacts)."},
+    {"field.solver", K::Choice, "", "\"none\"", false, 0, 0, "none|direct",
+     "Field of the granules' charges: none (only electrodes, the uniform field, the pair's own charges "
+     "and wall images act at contacts), or direct (exact pairwise sum, O(N^2))."},
+    {"field.images", K::Boolean, "", "true", false, 0, 0, "",
+     "Include the images of the grounded container faces and electrodes in the field."},
+    {"field.image_order", K::Integer, "", "1", false, 0, 200, "",
+     "Reflections of each charge across the conducting faces (1: one image per face)."},
+    {"field.update_interval", K::Integer, "", "1", false, 1, 1e6, "",
+     "Steps between refreshes of the granules' field (the pair's own term at contacts is evaluated every step)."},
+    {"field.electrode", K::TableArray, "", "", false, 0, 0, "", "A face of the box held at a potential."},
+    {"field.electrode[].face", K::Choice, "", "", true, 0, 0, "x-|x+|y-|y+|z-|z+", "Which face of the box."},
+    {"field.electrode[].potential", K::Waveform, "voltage", "", true, -1e8, 1e8, "",
+     "Potential: a voltage (\"10 kV\"), or { waveform = \"sine\", amplitude, frequency, phase, offset } or "
+     "{ waveform = \"ramp\", offset, rate } (rate in V/s, a plain number)."},
     {"field.uniform", K::Vector, "electric field", "[0.0, 0.0, 0.0]", false, -1e9, 1e9, "",
      "A uniform external field; it acts on every charge (q E) and at every contact."},
     // output

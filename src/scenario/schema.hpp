@@ -16,6 +16,7 @@ enum class KeyType {
   Vector,        // three quantities of one dimension
   Strings,       // a list of strings
   Distribution,  // a quantity, or { distribution = "...", mean, std, min, max }
+  Waveform,      // a voltage, or { waveform = "constant|sine|ramp", offset, amplitude, frequency, phase, rate }
   TableArray,    // [[name]]: each entry's keys are listed as name[].key
 };
 

@@ -27,10 +27,12 @@ std::string schema_markdown() {
       case KeyType::Vector: type = "[x, y, z]"; break;
       case KeyType::Strings: type = k.choices.empty() ? "list of strings" : fmt::format("list of `{}`", k.choices); break;
       case KeyType::Distribution: type = "number or distribution table"; break;
+      case KeyType::Waveform: type = "number or waveform table"; break;
       case KeyType::TableArray: type = "list of tables"; break;
     }
     if (!k.dimension.empty() && k.dimension != "dimensionless") unit = fmt::format("{} (\"{}\")", k.dimension, dimension_named(k.dimension).example);
-    if (k.type == KeyType::Quantity || k.type == KeyType::Integer || k.type == KeyType::Vector || k.type == KeyType::Distribution)
+    if (k.type == KeyType::Quantity || k.type == KeyType::Integer || k.type == KeyType::Vector || k.type == KeyType::Distribution ||
+        k.type == KeyType::Waveform)
       range = fmt::format("{:g} .. {:g}", k.min, k.max);
     std::string fallback = k.required ? "required" : (k.fallback.empty() ? "-" : fmt::format("`{}`", k.fallback));
     std::string help(k.help);

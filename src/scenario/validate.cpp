@@ -275,6 +275,8 @@ class Validator {
       }
       case KeyType::Distribution:
         return distribution(spec, v, k, disp);
+      case KeyType::Waveform:
+        return waveform(spec, v, k, disp);
       case KeyType::TableArray:
         break;
     }
@@ -331,6 +333,42 @@ class Validator {
     out->insert("std", s);
     out->insert("min", a);
     out->insert("max", b);
+    return out;
+  }
+
+  std::unique_ptr<toml::node> waveform(const KeySpec &spec, const toml::node &v, const std::string &k,
+                                       const std::string &disp) {
+    auto out = std::make_unique<toml::table>();
+    for (const char *f : {"offset", "amplitude", "frequency", "phase", "rate"}) out->insert(f, 0.0);
+    const auto *t = v.as_table();
+    if (!t) {
+      out->insert_or_assign("waveform", "constant");
+      out->insert_or_assign("offset", quantity(spec, v, k, disp, spec.dimension));
+      return out;
+    }
+    static const std::vector<std::string> kFields = {"waveform", "offset", "amplitude", "frequency", "phase", "rate"};
+    for (auto &&[key, value] : *t)
+      if (std::find(kFields.begin(), kFields.end(), std::string(key.str())) == kFields.end())
+        throw Error(fmt::format("unknown key '{}' in '{}'{}", key.str(), k, did_you_mean(std::string(key.str()), kFields)),
+                    place(value, disp), disp);
+    const auto *kind = t->get("waveform");
+    const std::string_view kinds = "constant|sine|ramp";
+    if (!kind || !kind->is_string() || !in_choices(kinds, kind->as_string()->get()))
+      fail(kind ? *kind : v, disp, fmt::format("'{}.waveform' wants one of {}", k, list_choices(kinds)));
+    out->insert_or_assign("waveform", kind->as_string()->get());
+    const KeySpec frequency{"", KeyType::Quantity, "frequency", "", false, 0, 1e9, "", ""};
+    const KeySpec angle{"", KeyType::Quantity, "angle", "", false, -1e3, 1e3, "", ""};
+    const KeySpec rate{"", KeyType::Quantity, "dimensionless", "", false, -1e12, 1e12, "", ""};
+    for (auto &&[key, value] : *t) {
+      const std::string f(key.str());
+      if (f == "waveform") continue;
+      const std::string name = fmt::format("{}.{}", k, f);
+      const double x = f == "frequency" ? quantity(frequency, value, name, disp, "frequency")
+                       : f == "phase"   ? quantity(angle, value, name, disp, "angle")
+                       : f == "rate"    ? quantity(rate, value, name, disp, "dimensionless")
+                                        : quantity(spec, value, name, disp, spec.dimension);
+      out->insert_or_assign(f, x);
+    }
     return out;
   }
 

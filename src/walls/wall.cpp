@@ -20,7 +20,12 @@ std::vector<Wall> make_walls(const Scenario &sc) {
       w.material = c.material;
       w.moves = true;
       w.container_face = true;
-      w.electrical = c.electrical;
+      w.electrical = k < 2 ? c.side_electrical : c.electrical;
+      for (const auto &e : sc.electrodes)
+        if (e.axis == k && e.side == side) {
+          w.electrode = true;
+          w.electrical = WallElectrical::Grounded;  // a conductor: charge goes to the supply, images form
+        }
       walls.push_back(w);
     }
   }

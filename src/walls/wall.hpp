@@ -18,6 +18,8 @@ struct Wall {
   bool moves = false;  // with the container
   bool container_face = false;
   WallElectrical electrical = WallElectrical::Grounded;
+  bool electrode = false;  // held at a potential (a conductor)
+  bool imaged = false;     // the field solver includes the images of charges in this wall
 };
 
 // The container's faces (less the periodic ones and an open top), then the free walls.

@@ -1,0 +1,39 @@
+// The field of the granules' own charges (model.md section 3), behind one
+// interface that the force loop and the charging law both use: it fills, for
+// every particle, the field at its centre from all other charges and from the
+// images in conducting planes (its own image included; its own charge not).
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "core/vec3.hpp"
+#include "particles/particles.hpp"
+
+namespace tribo {
+
+// A grounded conducting plane: a point on it and its unit normal.
+struct ConductingPlane {
+  Vec3 point, normal;
+};
+
+class FieldSolver {
+ public:
+  virtual ~FieldSolver() = default;
+  // e[i] = field at particle i's centre (V/m); returns the electrostatic energy (J)
+  // of the charges in their images' field and each other's.
+  virtual double compute(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e) = 0;
+};
+
+// Exact O(N^2) Coulomb sum in free space plus the images of the given planes,
+// reflected up to `image_order` times (charges of sign (-1)^order).
+std::unique_ptr<FieldSolver> make_direct_solver(int image_order);
+
+// The image charges of a point charge at x (charge multipliers +1 / -1), in
+// reflection order up to `order`, without repeats.
+struct Image {
+  Vec3 x;
+  double sign;
+};
+std::vector<Image> images_of(const Vec3 &x, const std::vector<ConductingPlane> &planes, int order);
+
+}  // namespace tribo

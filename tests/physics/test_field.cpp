@@ -1,0 +1,152 @@
+// model.md section 5, checks 7 and 8, and the field at contacts: parallel-plate
+// electrodes, the image force of a grounded plane, two grounded plates against
+// their image series, Newton's third law of the direct sum, and a third
+// particle's field changing what a contact exchanges.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "charging/charging_law.hpp"
+#include "helpers.hpp"
+
+using namespace tribo;
+
+namespace {
+
+const double kEps0 = 8.8541878128e-12, kR = 1.5e-3;
+
+// A box 20 mm high, grounded floor (and lid when closed), insulating sides; `extra` adds keys.
+std::string plates(const std::string &extra, bool closed = true, const std::string &solver = "direct") {
+  return "[simulation]\ngravity = 0.0\ndt = 1e-6\n"
+         "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
+         "[container]\nsize = [0.2, 0.2, 0.02]\norigin = [-0.1, -0.1, 0.0]\nmaterial = \"M\"\n"
+         "electrical = \"grounded\"\nside_electrical = \"insulating\"\nopen_top = " +
+         std::string(closed ? "false" : "true") +
+         "\n[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 1.5e-3\n"
+         "[field]\nsolver = \"" + solver + "\"\n" + extra;
+}
+
+Particles one_charge(double z, double q, Vec3 v = {}) {
+  Particles p;
+  p.add(0, 0, 0, {0, 0, z}, v, kR, 1200, q);
+  return p;
+}
+
+}  // namespace
+
+TEST(Field, ParallelPlatesGiveVOverD) {
+  const double V = 1e4, d = 0.02, q = 1e-11;
+  const Scenario sc = parse_scenario(plates("[[field.electrode]]\nface = \"z+\"\npotential = \"10 kV\"\n", true, "none"), "t");
+  Simulation sim(sc, one_charge(0.01, q));
+  EXPECT_NEAR(sim.external_field({0, 0, 0.01}).z / (-V / d), 1.0, 1e-12);
+  EXPECT_EQ(sim.external_field({0, 0, 0.01}).x, 0.0);
+  // a charge between them accelerates at q E / m
+  const double m = sim.particles().mass[0];
+  while (sim.time() < 2e-3 - 1e-12) sim.step();
+  EXPECT_NEAR(sim.particles().v[0].z / (q * (-V / d) / m * sim.time()), 1.0, 1e-6);
+  // both plates as electrodes, and a potential that changes in time
+  const Scenario sine = parse_scenario(
+      plates("[[field.electrode]]\nface = \"z-\"\npotential = \"2 kV\"\n"
+             "[[field.electrode]]\nface = \"z+\"\npotential = { waveform = \"sine\", amplitude = \"10 kV\", frequency = \"50 Hz\" }\n",
+             true, "none"),
+      "t");
+  Simulation s2(sine, one_charge(0.01, q));
+  while (s2.time() < 5e-3 - 1e-12) s2.step();  // a quarter period: the lid is at 10 kV
+  EXPECT_NEAR(s2.external_field({}).z / ((2e3 - 1e4) / d), 1.0, 1e-9);
+}
+
+TEST(Field, ElectrodeLayoutsItCannotSolveAreRefused) {
+  // grounded side walls make the field between the plates non-uniform: not solved in this version
+  std::string text = plates("[[field.electrode]]\nface = \"z+\"\npotential = \"10 kV\"\n", true, "none");
+  text.replace(text.find("side_electrical = \"insulating\""), 30, "side_electrical = \"grounded\"");
+  try {
+    const Scenario sc = parse_scenario(text, "t.toml");
+    Simulation sim(sc, one_charge(0.01, 1e-12));
+    FAIL() << "expected an error";
+  } catch (const Error &e) {
+    EXPECT_NE(std::string(e.what()).find("t.toml:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("side faces must be insulating"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Field, ImageForceOfAGroundedPlane) {
+  const double q = 1e-11;
+  for (double z : {1.05 * kR, 2 * kR, 5 * kR, 10 * kR}) {
+    const Scenario sc = parse_scenario(plates("", false), "t");
+    Simulation sim(sc, one_charge(z, q));
+    const double expected = -q * q / (16 * M_PI * kEps0 * z * z);  // towards the plane
+    EXPECT_NEAR(sim.particles().f[0].z / expected, 1.0, 0.01) << "z = " << z;
+    EXPECT_NEAR(sim.particles().f[0].x, 0.0, 1e-9 * std::fabs(expected));
+  }
+}
+
+TEST(Field, ChargeBetweenTwoGroundedPlatesMatchesTheImageSeries) {
+  const double q = 1e-11, d = 0.02;
+  // the image series of two plates at 0 and d: +q at 2nd + z0, -q at 2nd - z0, n in Z
+  auto series = [&](double z0) {
+    double f = 0;
+    for (int n = -4000; n <= 4000; ++n) {
+      const double zp = 2 * n * d + z0, zm = 2 * n * d - z0;
+      if (n != 0) f += q * q / (4 * M_PI * kEps0) * (z0 - zp) / std::pow(std::fabs(z0 - zp), 3);
+      f -= q * q / (4 * M_PI * kEps0) * (z0 - zm) / std::pow(std::fabs(z0 - zm), 3);
+    }
+    return f;
+  };
+  for (double z0 : {0.003, 0.006}) {
+    const Scenario sc = parse_scenario(plates("image_order = 200\n"), "t");
+    Simulation sim(sc, one_charge(z0, q));
+    EXPECT_NEAR(sim.particles().f[0].z / series(z0), 1.0, 0.01) << z0;
+  }
+  // midway the pulls of the two plates cancel
+  const Scenario sc = parse_scenario(plates("image_order = 200\n"), "t");
+  Simulation mid(sc, one_charge(d / 2, q));
+  EXPECT_LT(std::fabs(mid.particles().f[0].z), 1e-6 * q * q / (16 * M_PI * kEps0 * std::pow(d / 2, 2)));
+}
+
+TEST(Field, DirectSumKeepsNewtonsThirdLaw) {
+  const Scenario sc = parse_scenario(plates("images = false\n"), "t");
+  Particles p;
+  for (int k = 0; k < 40; ++k)
+    p.add(k, 0, 0, {0.005 * std::cos(k * 1.3), 0.005 * std::sin(k * 2.1), 0.004 + 0.0003 * k}, {}, 0.1e-3, 1200,
+          (k % 3 - 1) * 1e-12 + 1e-13 * k);
+  Simulation sim(sc, std::move(p));
+  Vec3 total;
+  double scale = 0;
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) {
+    total += sim.particles().f[i];
+    scale += norm(sim.particles().f[i]);
+  }
+  EXPECT_LT(norm(total), 1e-13 * scale);
+  EXPECT_GT(scale, 0);
+}
+
+TEST(Field, AThirdChargeShiftsWhatAContactExchanges) {
+  // PA at -x and PC at +x collide at the origin; a charge Q far out at x = -D makes a field
+  // k Q / D^2 along +x at the contact. It must change the exchange as a uniform field of that size does.
+  const std::string materials =
+      "[simulation]\ngravity = 0.0\ndt = 2.5e-8\n"
+      "[[material]]\nname = \"PA\"\ndensity = 1140\nyoungs_modulus = 2.7e9\npoisson_ratio = 0.39\nwork_function = \"4.3 eV\"\n"
+      "[[material]]\nname = \"PC\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.37\nwork_function = \"4.8 eV\"\n"
+      "[contact]\nrestitution = 1.0\nfriction = 0.0\n"
+      "[container]\nsize = [1.0, 1.0, 1.0]\norigin = [-0.5, -0.5, -0.5]\nmaterial = \"PA\"\nelectrical = \"insulating\"\n"
+      "[[species]]\nname = \"PA\"\nmaterial = \"PA\"\ncount = 0\nradius = 1.5e-3\n"
+      "[[species]]\nname = \"PC\"\nmaterial = \"PC\"\ncount = 0\nradius = 1.5e-3\n"
+      "[charging]\nenabled = true\n";
+  const double D = 40 * kR, Q = 1e-7;
+  const double e_at_contact = kCoulomb * Q / (D * D);
+  auto collide = [&](const Scenario &sc, bool with_q) {
+    Particles p;
+    p.add(0, 0, 0, {-kR - 5e-8, 0, 0}, {0.5, 0, 0}, kR, 1140, 0);
+    p.add(1, 1, 1, {kR + 5e-8, 0, 0}, {-0.5, 0, 0}, kR, 1200, 0);
+    if (with_q) p.add(2, 0, 0, {-D, 0, 0}, {}, kR, 1e6, Q);  // heavy: it stays put
+    Simulation sim(sc, std::move(p));
+    for (int s = 0; s < 4000; ++s) sim.step();
+    return sim.particles().charge[0];
+  };
+  const double by_charge = collide(parse_scenario(materials + "[field]\nsolver = \"direct\"\n", "t"), true);
+  const double by_uniform = collide(
+      parse_scenario(materials + "[field]\nuniform = [" + test::num(e_at_contact) + ", 0, 0]\n", "t"), false);
+  const double alone = collide(parse_scenario(materials, "t"), false);
+  EXPECT_GT(std::fabs(by_uniform / alone - 1), 0.05);  // the field matters here
+  EXPECT_NEAR(by_charge / by_uniform, 1.0, 0.005);
+}
