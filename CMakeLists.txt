@@ -15,6 +15,8 @@ find_package(OpenMP REQUIRED)
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 
 add_library(tribodem_warnings INTERFACE)
 target_compile_options(tribodem_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -29,7 +31,7 @@ file(GLOB_RECURSE TRIBODEM_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(tribodem_core STATIC ${TRIBODEM_SOURCES})
 target_include_directories(tribodem_core PUBLIC src)
 target_compile_definitions(tribodem_core PUBLIC TRIBODEM_VERSION="${PROJECT_VERSION}")
-target_link_libraries(tribodem_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus
+target_link_libraries(tribodem_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus PkgConfig::FFTW3
                       PRIVATE tribodem_warnings)
 
 add_executable(tribodem apps/tribodem.cpp)

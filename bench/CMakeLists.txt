@@ -1,3 +1,5 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_micro micro.cpp)
 target_link_libraries(bench_micro PRIVATE tribodem_core benchmark::benchmark tribodem_warnings)
+add_executable(bench_field field_bench.cpp)
+target_link_libraries(bench_field PRIVATE tribodem_core tribodem_warnings)

@@ -9,6 +9,7 @@
 #include "core/constants.hpp"
 #include "core/parallel.hpp"
 #include "integrate/verlet.hpp"
+#include "field/mesh_solver.hpp"
 #include "io/particles_csv.hpp"
 #include "particles/placement.hpp"
 
@@ -68,6 +69,10 @@ void Simulation::init() {
                   sc_.place_of("field.solver"), "field.solver");
     solver_ = make_direct_solver(sc_.field_images ? sc_.image_order : 0);
     for (auto &w : walls_) w.imaged = sc_.field_images && w.container_face && w.electrical == WallElectrical::Grounded;
+  } else if (sc_.field_solver == FieldSolverKind::Mesh) {
+    // the mesh takes the box's conducting faces as boundary conditions, and their near images
+    solver_ = make_mesh_solver(sc_, rmax);
+    for (auto &w : walls_) w.imaged = w.container_face && w.electrical == WallElectrical::Grounded;
   }
   contacts_.configure(sc_.contact.model, &pairs_, charging, static_cast<int>(sc_.species.size()));
   // each grain's work function: its material's, plus a seeded normal spread

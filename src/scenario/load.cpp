@@ -171,7 +171,10 @@ Scenario build(Validated v, const std::string &file) {
   sc.charging.speedup = num(ch, "speedup");
   const auto &fld = sub(r, "field");
   sc.uniform_field = vec(fld, "uniform");
-  sc.field_solver = str(fld, "solver") == "direct" ? FieldSolverKind::Direct : FieldSolverKind::None;
+  const std::string solver = str(fld, "solver");
+  sc.field_solver = solver == "direct" ? FieldSolverKind::Direct : solver == "mesh" ? FieldSolverKind::Mesh : FieldSolverKind::None;
+  sc.field_accuracy = num(fld, "accuracy");
+  sc.field_cutoff = num(fld, "cutoff");
   sc.field_images = fld["images"].value<bool>().value();
   sc.image_order = static_cast<int>(fld["image_order"].value<std::int64_t>().value());
   sc.field_update_interval = static_cast<int>(fld["update_interval"].value<std::int64_t>().value());

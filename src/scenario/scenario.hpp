@@ -58,7 +58,7 @@ struct ElectrodeSpec {
   PotentialSpec potential;
 };
 
-enum class FieldSolverKind { None, Direct };
+enum class FieldSolverKind { None, Direct, Mesh };
 
 struct ContainerSpec {
   Vec3 size, origin;
@@ -125,6 +125,8 @@ struct Scenario {
   bool field_images = true;
   int image_order = 1;
   int field_update_interval = 1;
+  double field_accuracy = 1e-4;
+  double field_cutoff = 0;  // m; 0: chosen from the particle size
   std::vector<ElectrodeSpec> electrodes;
 
   // placement

@@ -147,9 +147,14 @@ const KeySpec kSchema[] = {
     {"charging.speedup", K::Quantity, "dimensionless", "1.0", false, 1e-6, 1e9, "",
      "Multiplies every exchanged charge, to reach saturation in fewer collisions; reported with the results."},
     // field
-    {"field.solver", K::Choice, "", "\"none\"", false, 0, 0, "none|direct",
+    {"field.solver", K::Choice, "", "\"none\"", false, 0, 0, "none|direct|mesh",
      "Field of the granules' charges: none (only electrodes, the uniform field, the pair's own charges "
-     "and wall images act at contacts), or direct (exact pairwise sum, O(N^2))."},
+     "and wall images act at contacts); direct (exact pairwise sum with images, O(N^2), the reference); "
+     "mesh (particle-particle particle-mesh with the box's boundary conditions, O(N log N))."},
+    {"field.accuracy", K::Quantity, "dimensionless", "1e-4", false, 1e-10, 0.1, "",
+     "Relative field error the mesh solver aims at (sets its splitting, grid and padding)."},
+    {"field.cutoff", K::Quantity, "length", "0.0", false, 0, 10, "",
+     "Short-range cut-off of the mesh solver; 0 takes 8 times the largest radius."},
     {"field.images", K::Boolean, "", "true", false, 0, 0, "",
      "Include the images of the grounded container faces and electrodes in the field."},
     {"field.image_order", K::Integer, "", "1", false, 0, 200, "",

@@ -73,6 +73,7 @@ TEST(Charging, OneCollisionExchangesTheClosedFormCharge) {
   const Scenario sc = parse_scenario(pa_pc(""), "t");
   const double q = one_collision(sc);
   const double expected = a_max() * kEps0 * (kVpc - kVpa) / kCut;  // PA has the lower work function: positive
+  std::printf("one PA-PC collision: q_PA / (A_max eps0 dV / delta_c) = %.5f\n", q / expected);
   EXPECT_GT(q, 0);
   EXPECT_NEAR(q / expected, 1.0, 0.01);
 }
@@ -92,6 +93,7 @@ TEST(Charging, UniformFieldAlongNormalShiftsTheExchange) {
   const double without = one_collision(parse_scenario(pa_pc(""), "t"));
   const double with = one_collision(parse_scenario(pa_pc(""), "t", {"field.uniform=[" + test::num(-e0) + ", 0, 0]"}));
   // dq_i = -dA eps0/delta_c (V_i - V_j - delta_c E.n) = dA eps0/delta_c (0.5 + 0.2)
+  std::printf("uniform field along n: exchange ratio %.5f (law: 1.4)\n", with / without);
   EXPECT_NEAR(with / without, 0.7 / 0.5, 0.005);
   const double against = one_collision(parse_scenario(pa_pc(""), "t", {"field.uniform=[" + test::num(e0) + ", 0, 0]"}));
   EXPECT_NEAR(against / without, 0.3 / 0.5, 0.005);
@@ -103,6 +105,8 @@ TEST(Charging, SoftenedModulusIsCorrected) {
   const double corrected = one_collision(parse_scenario(pa_pc("", soft), "t", {"simulation.dt=1e-7"}));
   const double uncorrected =
       one_collision(parse_scenario(pa_pc("area_correction = \"none\"\n", soft), "t", {"simulation.dt=1e-7"}));
+  std::printf("softened modulus (E/100): corrected / real = %.5f, uncorrected / real = %.4f\n", corrected / real,
+              uncorrected / real);
   EXPECT_NEAR(corrected / real, 1.0, 0.02);
   EXPECT_NEAR(uncorrected / real, std::pow(100.0, 0.4), 0.1);  // a ~ E^-1/5 at one impact speed
 }
@@ -124,6 +128,7 @@ TEST(Charging, RepeatedCollisionsSaturate) {
   const double q_sat = 2 * M_PI * kEps0 * kR * kR * (kVpc - kVpa) / kCut;
   while (sim.time() < 0.08) sim.step();
   const double q = sim.particles().charge[0];
+  std::printf("pair saturation: q / (2 pi eps0 r^2 dV / delta_c) = %.5f\n", q / q_sat);
   EXPECT_NEAR(q / q_sat, 1.0, 0.02);
   EXPECT_EQ(q, -sim.particles().charge[1]);
   // and it stays there
@@ -168,9 +173,13 @@ TEST(Charging, WallsChargeGrainsAndKeepTheAccount) {
   EXPECT_GT(on_pc, 0);
   EXPECT_NEAR(plate / -on_pc, 1.0, 1e-12);
   // saturation against a grounded plate: own charge and image, delta_c 2 q / (4 pi eps0 r^2) = V_w - V_i
+  std::printf("wall saturation, grounded: %.5f of the closed form\n",
+              on_pc / (2 * M_PI * kEps0 * kR * kR * (kVpc - kVpa) / kCut));
   EXPECT_NEAR(on_pc / (2 * M_PI * kEps0 * kR * kR * (kVpc - kVpa) / kCut), 1.0, 0.02);
   // an insulating plate has no image: twice the charge
   const double insulating = wall_saturation("insulating", "PC", plate);
+  std::printf("wall saturation, insulating: %.5f of the closed form\n",
+              insulating / (4 * M_PI * kEps0 * kR * kR * (kVpc - kVpa) / kCut));
   EXPECT_NEAR(insulating / (4 * M_PI * kEps0 * kR * kR * (kVpc - kVpa) / kCut), 1.0, 0.02);
   // an inert plate exchanges nothing
   EXPECT_EQ(wall_saturation("inert", "PC", plate), 0.0);

@@ -53,6 +53,8 @@ TEST(HertzCollision, PeakOverlapAndContactTime) {
   const CollisionResult c = collide(sc, kR, kV);
   const double delta_max = std::pow(15 * m_star() * kV * kV / (16 * e_star() * std::sqrt(r_star())), 0.4);
   const double t_c = 2.87 * std::pow(m_star() * m_star() / (r_star() * e_star() * e_star() * kV), 0.2);
+  std::printf("Hertz collision: peak overlap / theory = %.5f, contact time / theory = %.5f, e = %.6f\n",
+              c.max_overlap / delta_max, c.contact_time / t_c, c.restitution);
   EXPECT_NEAR(delta_max, 8.5272e-6, 1e-9);  // the peers' report gives the same theory
   EXPECT_NEAR(c.max_overlap / delta_max, 1.0, 0.01);
   EXPECT_NEAR(c.contact_time / t_c, 1.0, 0.01);
@@ -69,6 +71,7 @@ TEST_P(RestitutionTest, MeasuredEqualsRequested) {
   const Scenario sc = parse_scenario(test::base_scenario(kE, kNu, kRho, kR, contact), "t", {"simulation.dt=2.5e-8"});
   for (double speed : {0.2, 1.0}) {
     const CollisionResult c = collide(sc, kR, speed);
+    std::printf("restitution %s: requested %.2f, measured %.5f at %.1f m/s\n", model, e, c.restitution, speed);
     EXPECT_NEAR(c.restitution / e, 1.0, 0.005) << model << " e = " << e << " v = " << speed;
   }
 }

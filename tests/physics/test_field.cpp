@@ -75,6 +75,7 @@ TEST(Field, ImageForceOfAGroundedPlane) {
     const Scenario sc = parse_scenario(plates("", false), "t");
     Simulation sim(sc, one_charge(z, q));
     const double expected = -q * q / (16 * M_PI * kEps0 * z * z);  // towards the plane
+    std::printf("image force (direct) at z = %.2f R: F / theory = %.8f\n", z / kR, sim.particles().f[0].z / expected);
     EXPECT_NEAR(sim.particles().f[0].z / expected, 1.0, 0.01) << "z = " << z;
     EXPECT_NEAR(sim.particles().f[0].x, 0.0, 1e-9 * std::fabs(expected));
   }
@@ -95,6 +96,7 @@ TEST(Field, ChargeBetweenTwoGroundedPlatesMatchesTheImageSeries) {
   for (double z0 : {0.003, 0.006}) {
     const Scenario sc = parse_scenario(plates("image_order = 200\n"), "t");
     Simulation sim(sc, one_charge(z0, q));
+    std::printf("two grounded plates: F / image series = %.6f at z = %.3f m\n", sim.particles().f[0].z / series(z0), z0);
     EXPECT_NEAR(sim.particles().f[0].z / series(z0), 1.0, 0.01) << z0;
   }
   // midway the pulls of the two plates cancel
@@ -148,5 +150,6 @@ TEST(Field, AThirdChargeShiftsWhatAContactExchanges) {
       parse_scenario(materials + "[field]\nuniform = [" + test::num(e_at_contact) + ", 0, 0]\n", "t"), false);
   const double alone = collide(parse_scenario(materials, "t"), false);
   EXPECT_GT(std::fabs(by_uniform / alone - 1), 0.05);  // the field matters here
+  std::printf("third charge vs uniform field at the contact: %.5f\n", by_charge / by_uniform);
   EXPECT_NEAR(by_charge / by_uniform, 1.0, 0.005);
 }

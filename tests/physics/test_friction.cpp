@@ -28,6 +28,8 @@ TEST(Friction, SlidingTurnsIntoRolling) {
     const double slip = q.v[0].x - q.w[0].y * R;  // contact point speed (w_y > 0 rolls towards +x)
     if (t_stick < 0 && slip < 1e-4 * v0) t_stick = sim.time();
   }
+  std::printf("sliding to rolling: t / (2 v0 / 7 mu g) = %.5f, v / (5/7 v0) = %.5f\n", t_stick / t_roll,
+              sim.particles().v[0].x / (5.0 / 7.0 * v0));
   EXPECT_NEAR(t_stick / t_roll, 1.0, 0.01);
   EXPECT_NEAR(sim.particles().v[0].x / (5.0 / 7.0 * v0), 1.0, 0.005);
   EXPECT_NEAR(sim.particles().w[0].y * R / (5.0 / 7.0 * v0), 1.0, 0.005);

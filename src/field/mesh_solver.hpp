@@ -1,0 +1,35 @@
+// Particle-particle particle-mesh field (model.md section 3, solver "mesh").
+//
+// Split 1/r = erf(alpha r)/r + erfc(alpha r)/r. The smooth part: each charge is
+// spread on a grid as a Gaussian of width s = 1/(2 alpha sqrt 2)... precisely,
+// two Gaussians of variance s^2 = 1/(4 alpha^2) (one to spread, one to gather),
+// whose convolution is the Gaussian of erf(alpha r)/r; Poisson's equation is
+// solved spectrally with the box's boundary conditions per axis:
+//   periodic                        FFT (FFTW r2hc)
+//   two conducting faces            phi = 0 on both: DST-I (FFTW RODFT00)
+//   conducting floor, open top      phi = 0 below, dphi/dn = 0 far above: DST-III (RODFT01)
+//   no conducting face              faces moved out by a padding and grounded: DST-I
+// and the field at each particle is gathered with the gradient of the second
+// Gaussian. The short part, erfc, is summed exactly within the cut-off r_c,
+// with the images of the neighbours in the conducting faces nearby.
+#pragma once
+#include <memory>
+
+#include "field/field_solver.hpp"
+#include "scenario/scenario.hpp"
+
+namespace tribo {
+
+struct MeshParameters {
+  double cutoff = 0;  // r_c (m)
+  double alpha = 0;   // splitting (1/m)
+  double spacing = 0; // grid spacing h (m)
+  int stencil = 0;    // half-width of the Gaussian stencil (nodes)
+  int nodes[3] = {0, 0, 0};
+  double padding = 0; // how far open faces are moved out (m)
+};
+
+// The container's mesh solver; `cutoff` <= 0 chooses one from the particle size.
+std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_radius, MeshParameters *chosen = nullptr);
+
+}  // namespace tribo

@@ -1,0 +1,71 @@
+// model.md section 5, check 9 and check 8 for the mesh solver: the mesh field
+// against the direct sum (with the same conducting faces) on a charged bed,
+// and the image force of a grounded floor.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "field/mesh_solver.hpp"
+#include "helpers.hpp"
+
+using namespace tribo;
+
+namespace {
+
+const double kEps0 = 8.8541878128e-12;
+
+std::string charged_box(const std::string &solver, const std::string &extra, int count, bool closed) {
+  return "[simulation]\ngravity = 0.0\ndt = 2e-7\nseed = 3\n"
+         "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
+         "[container]\nsize = [0.04, 0.04, 0.02]\nmaterial = \"M\"\nelectrical = \"grounded\"\n"
+         "side_electrical = \"insulating\"\nopen_top = " + std::string(closed ? "false" : "true") +
+         "\n[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = " + std::to_string(count) +
+         "\nradius = 0.5e-3\ninitial_charge = \"0.2 pC\"\ninitial_charge_std = \"1 pC\"\n"
+         "[field]\nsolver = \"" + solver + "\"\n" + extra;
+}
+
+double relative_rms(const std::vector<Vec3> &a, const std::vector<Vec3> &ref) {
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    num += norm2(a[i] - ref[i]);
+    den += norm2(ref[i]);
+  }
+  return std::sqrt(num / den);
+}
+
+}  // namespace
+
+TEST(Mesh, AgreesWithTheDirectSumOnABedBetweenGroundedPlates) {
+  // floor and lid grounded, sides insulating: the direct sum takes the images in floor and lid
+  const Scenario direct = parse_scenario(charged_box("direct", "image_order = 60\n", 2000, true), "t");
+  const Scenario mesh = parse_scenario(charged_box("mesh", "", 2000, true), "t");
+  Simulation sd(direct), sm(mesh);
+  ASSERT_EQ(sd.particles().size(), 2000u);
+  const double err = relative_rms(sm.particles().efield, sd.particles().efield);
+  RecordProperty("relative_rms_error", std::to_string(err));
+  std::printf("mesh vs direct, 2000 charged particles between grounded plates: relative rms field error %.3g\n", err);
+  EXPECT_LT(err, 1e-3);
+}
+
+TEST(Mesh, AgreesWithTheDirectSumAboveAGroundedFloor) {
+  // an open top: the mesh grounds a padded far boundary; the direct sum takes the floor's image
+  const Scenario direct = parse_scenario(charged_box("direct", "", 1000, false), "t");
+  const Scenario mesh = parse_scenario(charged_box("mesh", "", 1000, false), "t");
+  Simulation sd(direct), sm(mesh);
+  const double err = relative_rms(sm.particles().efield, sd.particles().efield);
+  std::printf("mesh vs direct, 1000 charged particles above a grounded floor: relative rms field error %.3g\n", err);
+  EXPECT_LT(err, 1e-3);
+}
+
+TEST(Mesh, ImageForceOfAGroundedFloor) {
+  const double q = 1e-11, R = 0.5e-3;
+  for (double z : {1.05 * R, 2 * R, 5 * R, 10 * R}) {
+    const Scenario sc = parse_scenario(charged_box("mesh", "", 0, false), "t");
+    Particles p;
+    p.add(0, 0, 0, {0.02, 0.02, z}, {}, R, 1200, q);
+    Simulation sim(sc, std::move(p));
+    const double expected = -q * q / (16 * M_PI * kEps0 * z * z);
+    std::printf("image force (mesh) at z = %.2f R: F / theory = %.6f\n", z / R, sim.particles().f[0].z / expected);
+    EXPECT_NEAR(sim.particles().f[0].z / expected, 1.0, 0.01) << "z = " << z;
+  }
+}
