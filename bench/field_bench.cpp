@@ -19,8 +19,9 @@ using namespace tribo;
 namespace {
 
 std::string bed(long n, const char *solver) {
-  // 1000 particles of 1 mm radius per 30 x 30 mm of floor, about 3 layers
-  const double side = 0.03 * std::sqrt(n / 1000.0);
+  // a box growing in all three directions with N, grounded floor, insulating sides, open top (where the
+  // direct sum with the floor's image is exact); the particles fill it from the floor
+  const double side = 0.03 * std::cbrt(n / 1000.0);
   return fmt::format(R"([simulation]
 gravity = 0.0
 dt = 2e-7
@@ -31,7 +32,7 @@ density = 1200
 youngs_modulus = 2.4e9
 poisson_ratio = 0.35
 [container]
-size = [{0}, {0}, 0.03]
+size = [{0}, {0}, {0}]
 material = "M"
 side_electrical = "insulating"
 [[species]]

@@ -362,7 +362,8 @@ std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_rad
   const double xi = std::sqrt(-std::log(acc));  // erfc(xi) ~ exp(-xi^2) = accuracy
   par.alpha = xi / par.cutoff;
   const double s = 1.0 / (2 * par.alpha);
-  par.spacing = s;  // the spread Gaussians are then sampled finely enough
+  par.spacing = sc.grid_spacing * s;  // fine enough to sample the spread Gaussians
+  // the stencil reaches where the Gaussian has fallen to the accuracy
   par.stencil = static_cast<int>(std::ceil(std::sqrt(-2 * std::log(acc)) * s / par.spacing)) + 1;
   if (par.stencil > 30) par.stencil = 30;
 
@@ -378,7 +379,7 @@ std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_rad
   for (int k = 0; k < 3; ++k)
     if (!(k < 2 && c.periodic[k]) && conducting(k, 0) && conducting(k, 1)) gap = std::max(gap, c.size[k]);
   const double extent = std::max({c.size.x, c.size.y, c.size.z});
-  par.padding = gap > 0 ? gap * std::log(1 / acc) / std::numbers::pi : 3 * extent;
+  par.padding = sc.field_padding.value_or(gap > 0 ? gap * std::log(1 / acc) / std::numbers::pi : extent);
 
   Axis axes[3];
   for (int k = 0; k < 3; ++k) {

@@ -175,6 +175,8 @@ Scenario build(Validated v, const std::string &file) {
   sc.field_solver = solver == "direct" ? FieldSolverKind::Direct : solver == "mesh" ? FieldSolverKind::Mesh : FieldSolverKind::None;
   sc.field_accuracy = num(fld, "accuracy");
   sc.field_cutoff = num(fld, "cutoff");
+  sc.field_padding = opt_num(fld, "padding");
+  sc.grid_spacing = num(fld, "grid_spacing");
   sc.field_images = fld["images"].value<bool>().value();
   sc.image_order = static_cast<int>(fld["image_order"].value<std::int64_t>().value());
   sc.field_update_interval = static_cast<int>(fld["update_interval"].value<std::int64_t>().value());

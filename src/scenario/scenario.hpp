@@ -127,6 +127,8 @@ struct Scenario {
   int field_update_interval = 1;
   double field_accuracy = 1e-4;
   double field_cutoff = 0;  // m; 0: chosen from the particle size
+  std::optional<double> field_padding;  // m
+  double grid_spacing = 1.0;            // in Gaussian widths
   std::vector<ElectrodeSpec> electrodes;
 
   // placement

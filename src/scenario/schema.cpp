@@ -155,6 +155,11 @@ const KeySpec kSchema[] = {
      "Relative field error the mesh solver aims at (sets its splitting, grid and padding)."},
     {"field.cutoff", K::Quantity, "length", "0.0", false, 0, 10, "",
      "Short-range cut-off of the mesh solver; 0 takes 8 times the largest radius."},
+    {"field.padding", K::Quantity, "length", "", false, 0, 100, "",
+     "How far the mesh moves open or insulating faces out, grounding them there. Default: from field.accuracy "
+     "(the decay length between the conducting faces), or the box's largest extent when none confine."},
+    {"field.grid_spacing", K::Quantity, "dimensionless", "1.0", false, 0.3, 3, "",
+     "Mesh spacing in units of the Gaussian width 1/(2 alpha)."},
     {"field.images", K::Boolean, "", "true", false, 0, 0, "",
      "Include the images of the grounded container faces and electrodes in the field."},
     {"field.image_order", K::Integer, "", "1", false, 0, 200, "",

@@ -37,23 +37,23 @@ double relative_rms(const std::vector<Vec3> &a, const std::vector<Vec3> &ref) {
 
 TEST(Mesh, AgreesWithTheDirectSumOnABedBetweenGroundedPlates) {
   // floor and lid grounded, sides insulating: the direct sum takes the images in floor and lid
-  const Scenario direct = parse_scenario(charged_box("direct", "image_order = 60\n", 2000, true), "t");
-  const Scenario mesh = parse_scenario(charged_box("mesh", "", 2000, true), "t");
+  const Scenario direct = parse_scenario(charged_box("direct", "image_order = 60\n", 5000, true), "t");
+  const Scenario mesh = parse_scenario(charged_box("mesh", "", 5000, true), "t");
   Simulation sd(direct), sm(mesh);
-  ASSERT_EQ(sd.particles().size(), 2000u);
+  ASSERT_EQ(sd.particles().size(), 5000u);
   const double err = relative_rms(sm.particles().efield, sd.particles().efield);
   RecordProperty("relative_rms_error", std::to_string(err));
-  std::printf("mesh vs direct, 2000 charged particles between grounded plates: relative rms field error %.3g\n", err);
+  std::printf("mesh vs direct, 5000 charged particles between grounded plates: relative rms field error %.3g\n", err);
   EXPECT_LT(err, 1e-3);
 }
 
 TEST(Mesh, AgreesWithTheDirectSumAboveAGroundedFloor) {
   // an open top: the mesh grounds a padded far boundary; the direct sum takes the floor's image
-  const Scenario direct = parse_scenario(charged_box("direct", "", 1000, false), "t");
-  const Scenario mesh = parse_scenario(charged_box("mesh", "", 1000, false), "t");
+  const Scenario direct = parse_scenario(charged_box("direct", "", 5000, false), "t");
+  const Scenario mesh = parse_scenario(charged_box("mesh", "", 5000, false), "t");
   Simulation sd(direct), sm(mesh);
   const double err = relative_rms(sm.particles().efield, sd.particles().efield);
-  std::printf("mesh vs direct, 1000 charged particles above a grounded floor: relative rms field error %.3g\n", err);
+  std::printf("mesh vs direct, 5000 charged particles above a grounded floor: relative rms field error %.3g\n", err);
   EXPECT_LT(err, 1e-3);
 }
 
@@ -68,4 +68,32 @@ TEST(Mesh, ImageForceOfAGroundedFloor) {
     std::printf("image force (mesh) at z = %.2f R: F / theory = %.6f\n", z / R, sim.particles().f[0].z / expected);
     EXPECT_NEAR(sim.particles().f[0].z / expected, 1.0, 0.01) << "z = " << z;
   }
+}
+
+TEST(Mesh, PeriodicSheetOfChargeAboveAGroundedFloor) {
+  // a square lattice of equal charges at height z0, periodic in x and y, grounded floor, open top:
+  // at the sheet the image sheet pulls with sigma / (2 eps0); below it the field is sigma / eps0
+  // towards the floor, above it zero (Gauss's law with the image sheet)
+  const double q = 1e-12, a = 4e-3, z0 = 10e-3;
+  const std::string text =
+      "[simulation]\ngravity = 0.0\ndt = 2e-7\n"
+      "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
+      "[container]\nsize = [0.04, 0.04, 0.03]\nperiodic = [\"x\", \"y\"]\nmaterial = \"M\"\n"
+      "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 0.5e-3\n"
+      "[field]\nsolver = \"mesh\"\n";
+  const Scenario sc = parse_scenario(text, "t");
+  Particles p;
+  int id = 0;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) p.add(id++, 0, 0, {(i + 0.5) * a, (j + 0.5) * a, z0}, {}, 0.5e-3, 1200, q);
+  p.add(id++, 0, 0, {0.5 * a, 1.0 * a, 3e-3}, {}, 0.5e-3, 1200, 0.0);   // a probe below the sheet
+  p.add(id++, 0, 0, {0.5 * a, 1.0 * a, 25e-3}, {}, 0.5e-3, 1200, 0.0);  // and one above
+  Simulation sim(sc, std::move(p));
+  const double sigma = q / (a * a);
+  const auto &e = sim.particles().efield;
+  std::printf("periodic sheet: E at the sheet / (-sigma/2eps0) = %.5f, below / (-sigma/eps0) = %.5f, above = %.3g V/m\n",
+              e[0].z / (-sigma / (2 * kEps0)), e[100].z / (-sigma / kEps0), e[101].z);
+  EXPECT_NEAR(e[0].z / (-sigma / (2 * kEps0)), 1.0, 1e-3);
+  EXPECT_NEAR(e[100].z / (-sigma / kEps0), 1.0, 1e-3);
+  EXPECT_LT(std::fabs(e[101].z), 1e-3 * sigma / kEps0);
 }
