@@ -36,6 +36,7 @@ target_link_libraries(tribodem_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusp
 
 add_executable(tribodem apps/tribodem.cpp)
 target_link_libraries(tribodem PRIVATE tribodem_core CLI11::CLI11 tribodem_warnings)
+target_compile_definitions(tribodem PRIVATE TRIBODEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 include(CTest)
 if(BUILD_TESTING)

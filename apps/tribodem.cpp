@@ -2,6 +2,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -33,11 +35,23 @@ int main(int argc, char **argv) {
 
   auto *schema = app.add_subcommand("schema", "Print the scenario reference (docs/scenario.md) as Markdown");
 
+  std::string run_dir;
+  auto *plot = app.add_subcommand("plot", "Plot a run folder (charge-to-mass with its fit, histograms, the bed, "
+                                          "energies) and write its summary.json");
+  plot->add_option("run", run_dir, "Run folder")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (schema->parsed()) {
       std::fputs(tribo::schema_markdown().c_str(), stdout);
       return 0;
+    }
+    if (plot->parsed()) {
+      // the plots are matplotlib's (Debian's python3-matplotlib), in scripts/plot_run.py
+      const std::string script = std::string(TRIBODEM_SOURCE_DIR) + "/scripts/plot_run.py";
+      execl("/usr/bin/python3", "python3", script.c_str(), run_dir.c_str(), static_cast<char *>(nullptr));
+      std::fprintf(stderr, "error: cannot run /usr/bin/python3 %s (install python3-matplotlib)\n", script.c_str());
+      return 2;
     }
     const tribo::Scenario sc = tribo::load_scenario(scenario_file, sets);
     if (check->parsed()) {

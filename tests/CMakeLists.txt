@@ -20,3 +20,6 @@ add_test(NAME cli_outputs_and_vtk
 add_test(NAME cli_bad_scenarios
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_bad_scenarios.py $<TARGET_FILE:tribodem>
                  ${CMAKE_CURRENT_SOURCE_DIR}/reference/bad_scenarios)
+add_test(NAME paper_case_shortened
+         COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_pa_pc.py $<TARGET_FILE:tribodem>
+                 ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/scenario.toml ${CMAKE_SOURCE_DIR}/scripts/plot_run.py)

@@ -33,9 +33,10 @@ Observables RunOutputs::series_row(const Simulation &sim) {
                  o.ke_translational, o.ke_rotational, o.com_height, o.top_height, o.contacts_particle, o.contacts_wall,
                  o.container_offset.z);
   for (double f : o.wall_normal_force) fmt::format_to(std::back_inserter(series_), ",{:.9g}", f);
-  fmt::format_to(std::back_inserter(series_), ",{:.9g}", o.particle_charge);
-  for (double q : o.wall_charge) fmt::format_to(std::back_inserter(series_), ",{:.9g}", q);
-  fmt::format_to(std::back_inserter(series_), ",{:.9g},{:.6g}\n", o.charge_to_ground, o.max_surface_field);
+  // charges with every digit, so that their sum can be checked to round-off from the file
+  fmt::format_to(std::back_inserter(series_), ",{:.17g}", o.particle_charge);
+  for (double q : o.wall_charge) fmt::format_to(std::back_inserter(series_), ",{:.17g}", q);
+  fmt::format_to(std::back_inserter(series_), ",{:.17g},{:.6g}\n", o.charge_to_ground, o.max_surface_field);
   write_file_atomically(dir_ / "series.csv", series_);
   species_rows(sim);
   collisions(sim);
