@@ -32,6 +32,14 @@ int main(int argc, char **argv) {
   run->add_option("--set", sets, "Override a key: --set simulation.duration=0.5");
   run->add_option("--threads", opt.threads, "OpenMP threads (default: the scenario's, else all cores)")->check(CLI::Range(1, 4096));
   run->add_flag("--quiet,-q", opt.quiet, "No set-up report and no progress line");
+  run->add_option("--checkpoint-at-step", opt.checkpoint_at_step,
+                  "Stop after this step with a checkpoint, as SIGTERM would (for tests and schedulers)");
+
+  auto *resume = app.add_subcommand("resume", "Continue a run from its checkpoint (after a signal, a crash or a stop)");
+  std::string resume_dir;
+  resume->add_option("run", resume_dir, "Run folder")->required();
+  resume->add_option("--threads", opt.threads, "OpenMP threads")->check(CLI::Range(1, 4096));
+  resume->add_flag("--quiet,-q", opt.quiet, "No progress line");
 
   auto *schema = app.add_subcommand("schema", "Print the scenario reference (docs/scenario.md) as Markdown");
 
@@ -53,6 +61,7 @@ int main(int argc, char **argv) {
       std::fprintf(stderr, "error: cannot run /usr/bin/python3 %s (install python3-matplotlib)\n", script.c_str());
       return 2;
     }
+    if (resume->parsed()) return tribo::resume_run(resume_dir, opt);
     const tribo::Scenario sc = tribo::load_scenario(scenario_file, sets);
     if (check->parsed()) {
       std::fputs(tribo::describe_setup(sc).c_str(), stdout);

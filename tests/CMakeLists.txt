@@ -5,6 +5,7 @@ function(tribodem_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE tribodem_core GTest::gtest GTest::gtest_main tribodem_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE TRIBODEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
 endfunction()
 
@@ -23,3 +24,6 @@ add_test(NAME cli_bad_scenarios
 add_test(NAME paper_case_shortened
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_pa_pc.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/scenario.toml ${CMAKE_SOURCE_DIR}/scripts/plot_run.py)
+add_test(NAME checkpoint_restart
+         COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_restart.py $<TARGET_FILE:tribodem>
+                 ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/scenario.toml)

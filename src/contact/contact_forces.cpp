@@ -290,6 +290,32 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   return stats;
 }
 
+void ContactForces::save(ByteWriter &w) const {
+  w.value<std::uint64_t>(n_particles_);
+  w.value<std::uint64_t>(n_walls_);
+  w.vector(wall_history_);
+  w.vector(wall_force_);
+  w.vector(wall_charge_);
+  w.vector(collisions_.started);
+  w.vector(collisions_.ended);
+  w.vector(collisions_.peak_area_sum);
+}
+
+void ContactForces::load(ByteReader &r) {
+  const auto np = r.value<std::uint64_t>(), nw = r.value<std::uint64_t>();
+  if (np != n_particles_ || nw != n_walls_) throw Error("the checkpoint's wall contacts do not match its particles and walls");
+  r.vector(wall_history_);
+  r.vector(wall_force_);
+  r.vector(wall_charge_);
+  const std::size_t types = collisions_.started.size();
+  r.vector(collisions_.started);
+  r.vector(collisions_.ended);
+  r.vector(collisions_.peak_area_sum);
+  if (wall_history_.size() != np * nw || wall_force_.size() != np * nw || wall_charge_.size() != np * nw ||
+      collisions_.started.size() != types || collisions_.ended.size() != types || collisions_.peak_area_sum.size() != types)
+    throw Error("the checkpoint's contact state is inconsistent (damaged file)");
+}
+
 Vec3 ContactForces::wall_force(std::size_t w) const {
   Vec3 sum;
   for (std::size_t i = 0; i < n_particles_; ++i) sum -= wall_force_[w * n_particles_ + i];

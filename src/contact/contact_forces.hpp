@@ -13,6 +13,7 @@
 #include "charging/charging_law.hpp"
 #include "contact/laws/contact_geometry.hpp"
 #include "contact/pair_material.hpp"
+#include "io/binary.hpp"
 #include "neighbor/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/particles.hpp"
@@ -68,6 +69,8 @@ class ContactForces {
   double wall_charge(std::size_t w) const;   // charge wall w took from the particles so far (C)
   const CollisionCounts &collisions() const { return collisions_; }
   void reset_collisions() { collisions_.resize(collisions_.n_species, collisions_.n_walls); }
+  void save(ByteWriter &w) const;
+  void load(ByteReader &r);
 
   // per (wall, particle), index w * n + i: history, last force on the particle,
   // charge the wall took from that particle (cumulative)

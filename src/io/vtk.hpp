@@ -20,6 +20,8 @@ class PvdCollection {
  public:
   explicit PvdCollection(std::filesystem::path file) : file_(std::move(file)) {}
   void add(double time, const std::string &relative_file);  // rewrites the .pvd atomically
+  const std::vector<std::pair<double, std::string>> &entries() const { return entries_; }
+  void restore(std::vector<std::pair<double, std::string>> entries) { entries_ = std::move(entries); }
 
  private:
   std::filesystem::path file_;

@@ -169,3 +169,42 @@ void NeighborList::build(Particles &p, const Domain &domain) {
 }
 
 }  // namespace tribo
+
+namespace tribo {
+
+void NeighborList::save(ByteWriter &w) const {
+  w.value(skin_);
+  w.value(builds_);
+  w.vector(x_at_build_);
+  w.vector(first_);
+  w.vector(owner_);
+  w.vector(partner_);
+  w.vector(history_);
+  w.vector(by_partner_first_);
+  w.vector(by_partner_);
+}
+
+void NeighborList::load(ByteReader &r) {
+  skin_ = r.value<double>();
+  builds_ = r.value<std::int64_t>();
+  r.vector(x_at_build_);
+  r.vector(first_);
+  r.vector(owner_);
+  r.vector(partner_);
+  r.vector(history_);
+  r.vector(by_partner_first_);
+  r.vector(by_partner_);
+  // a damaged checkpoint must not index out of range
+  const std::size_t n = x_at_build_.size(), m = partner_.size();
+  bool ok = first_.size() == n + 1 && by_partner_first_.size() == n + 1 && owner_.size() == m &&
+            history_.size() == m && by_partner_.size() == m && (n == 0 || static_cast<std::size_t>(first_[n]) == m);
+  for (std::size_t k = 0; ok && k < m; ++k)
+    ok = owner_[k] >= 0 && static_cast<std::size_t>(owner_[k]) < n && partner_[k] >= 0 &&
+         static_cast<std::size_t>(partner_[k]) < n && by_partner_[k] >= 0 && static_cast<std::size_t>(by_partner_[k]) < m;
+  for (std::size_t i = 0; ok && i < n; ++i)
+    ok = first_[i] <= first_[i + 1] && by_partner_first_[i] <= by_partner_first_[i + 1] && first_[i + 1] <= static_cast<std::int64_t>(m) &&
+         by_partner_first_[i + 1] <= static_cast<std::int64_t>(m);
+  if (!ok) throw Error("the checkpoint's neighbour list is inconsistent (damaged file)");
+}
+
+}  // namespace tribo

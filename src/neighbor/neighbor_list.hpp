@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "contact/laws/contact_geometry.hpp"
+#include "io/binary.hpp"
 #include "neighbor/domain.hpp"
 #include "particles/particles.hpp"
 
@@ -24,6 +25,10 @@ class NeighborList {
   void build(Particles &p, const Domain &domain);
 
   std::size_t pair_count() const { return partner_.size(); }
+  // The list and its history exactly as they are (checkpoints), so that a resumed
+  // run sums its pairs in the same order as an uninterrupted one.
+  void save(ByteWriter &w) const;
+  void load(ByteReader &r);
   std::int64_t builds() const { return builds_; }
 
   // compressed rows: pairs of i are first_[i] .. first_[i+1], partner j in partner_[k]

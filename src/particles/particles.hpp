@@ -28,13 +28,11 @@ struct Particles {
   std::size_t size() const { return id.size(); }
   bool empty() const { return id.empty(); }
 
-  // Calls fn(array) for every per-particle array, state first.
+  // Calls fn(array) for every per-particle array.
   template <typename Fn>
-  void for_each_field(Fn &&fn) {
-    fn(id); fn(species); fn(material); fn(x); fn(v); fn(w);
-    fn(radius); fn(mass); fn(inertia); fn(charge); fn(work_function); fn(charge_sent_to_ground);
-    fn(f); fn(t); fn(efield);
-  }
+  void for_each_field(Fn &&fn) { fields(*this, fn); }
+  template <typename Fn>
+  void for_each_field(Fn &&fn) const { fields(*this, fn); }
 
   void resize(std::size_t n) {
     for_each_field([n](auto &a) { a.resize(n); });
@@ -47,6 +45,15 @@ struct Particles {
     mass[i] = density * 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
     inertia[i] = 0.4 * mass[i] * r * r;
     charge[i] = q;
+  }
+
+ private:
+  // The one list of per-particle arrays: growth, checkpoints and outputs walk it.
+  template <typename Self, typename Fn>
+  static void fields(Self &s, Fn &fn) {
+    fn(s.id); fn(s.species); fn(s.material); fn(s.x); fn(s.v); fn(s.w);
+    fn(s.radius); fn(s.mass); fn(s.inertia); fn(s.charge); fn(s.work_function); fn(s.charge_sent_to_ground);
+    fn(s.f); fn(s.t); fn(s.efield);
   }
 };
 

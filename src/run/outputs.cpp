@@ -154,3 +154,37 @@ void RunOutputs::snapshot(const Simulation &sim) {
 }
 
 }  // namespace tribo
+
+namespace tribo {
+
+void RunOutputs::save(ByteWriter &w) const {
+  w.string(series_);
+  w.string(species_);
+  w.value(csv_count_);
+  w.value(snapshot_count_);
+  for (const auto *pvd : {&particles_pvd_, &walls_pvd_}) {
+    w.value<std::uint64_t>(pvd->entries().size());
+    for (const auto &[t, f] : pvd->entries()) {
+      w.value(t);
+      w.string(f);
+    }
+  }
+}
+
+void RunOutputs::load(ByteReader &r) {
+  series_ = r.string();
+  species_ = r.string();
+  csv_count_ = r.value<int>();
+  snapshot_count_ = r.value<int>();
+  for (auto *pvd : {&particles_pvd_, &walls_pvd_}) {
+    std::vector<std::pair<double, std::string>> entries;
+    const auto n = r.value<std::uint64_t>();
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const double t = r.value<double>();
+      entries.emplace_back(t, r.string());
+    }
+    pvd->restore(std::move(entries));
+  }
+}
+
+}  // namespace tribo

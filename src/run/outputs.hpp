@@ -17,6 +17,9 @@ class RunOutputs {
   Observables series_row(const Simulation &sim);
   void particles_csv(const Simulation &sim);
   void snapshot(const Simulation &sim);
+  // What the files hold so far and the counters, for checkpoints.
+  void save(ByteWriter &w) const;
+  void load(ByteReader &r);
 
  private:
   void species_rows(const Simulation &sim);

@@ -1,6 +1,7 @@
 #include "run/runner.hpp"
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
 #include "run/outputs.hpp"
 #include "run/simulation.hpp"
 
@@ -109,20 +111,138 @@ std::string describe_setup(const Scenario &sc) {
   return out;
 }
 
-int run_scenario(const Scenario &sc, const RunOptions &opt) {
-  RunRecord rec;
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
+
+// SIGINT and SIGTERM ask the loop to stop at the end of the step, after a checkpoint.
+class SignalGuard {
+ public:
+  SignalGuard() {
+    g_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalGuard() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  SignalGuard(const SignalGuard &) = delete;
+  SignalGuard &operator=(const SignalGuard &) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+std::string resolved_text(const Scenario &sc) {
+  std::ostringstream resolved;
+  resolved << sc.resolved;
+  return "# The scenario as run: every key, SI units, defaults filled.\n" + resolved.str() + "\n";
+}
+
+void write_run_checkpoint(const std::filesystem::path &dir, const Scenario &sc, const Simulation &sim,
+                          const RunOutputs &out, bool warned_field) {
+  ByteWriter w;
+  w.string(resolved_text(sc));
+  w.value(warned_field);
+  sim.save(w);
+  out.save(w);
+  write_checkpoint(dir / "checkpoint.bin", w);
+}
+
+// The timed loop, from the simulation's current step to the end, with outputs,
+// checkpoints, signals and the progress line. Returns the exit code.
+int advance(const Scenario &sc, Simulation &sim, RunOutputs &out, RunRecord &rec, const RunOptions &opt,
+            bool warned_field, bool fresh) {
+  const bool show = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
+  const std::int64_t total = sc.steps ? *sc.steps : static_cast<std::int64_t>(std::ceil(sc.duration / sim.dt() - 1e-9));
+  const std::int64_t k_series = every_steps(sc.series_every, sim.dt());
+  const std::int64_t k_csv = every_steps(sc.particles_csv_every, sim.dt());
+  const std::int64_t k_snap = every_steps(sc.snapshot_every, sim.dt());
+  auto outputs = [&](std::int64_t s, bool last) {
+    if (k_series && (s % k_series == 0 || last)) {
+      sim.check_charge_conservation();
+      const Observables o = out.series_row(sim);
+      if (!warned_field && o.max_surface_field > 3e6) {
+        warned_field = true;
+        std::fprintf(stderr, "\nwarning: at t = %.4g s a grain's surface field is %.3g MV/m, past air breakdown "
+                             "(3 MV/m): real grains would discharge there\n", o.time, o.max_surface_field / 1e6);
+      }
+    }
+    if (k_csv && s % k_csv == 0) out.particles_csv(sim);
+    if (k_snap && s % k_snap == 0) out.snapshot(sim);
+  };
+  if (fresh) outputs(0, false);
+  SignalGuard signals;
+  const std::int64_t first = sim.steps_done() + 1;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_print = t0, last_checkpoint = t0;
+  const auto finish = [&](std::int64_t s) {
+    rec.steps = s - first + 1;
+    rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (show) std::fputs("\n", stderr);
+  };
+  for (std::int64_t s = first; s <= total; ++s) {
+    sim.step();
+    outputs(s, s == total);
+    const bool asked = s == opt.checkpoint_at_step;
+    const auto now = std::chrono::steady_clock::now();
+    const bool due = sc.checkpoint_every > 0 && std::chrono::duration<double>(now - last_checkpoint).count() > sc.checkpoint_every;
+    if ((g_signal || asked || due) && s < total) {
+      write_run_checkpoint(opt.out, sc, sim, out, warned_field);
+      last_checkpoint = now;
+      if (g_signal || asked) {
+        finish(s);
+        const int sig = g_signal;
+        rec.status = "interrupted";
+        rec.message = fmt::format("stopped at step {} of {}{}; a checkpoint is written: continue with "
+                                  "`tribodem resume {}`",
+                                  s, total, sig ? fmt::format(" by signal {}", sig) : std::string(), opt.out.string());
+        write_run_json(opt.out, &sim, sc, rec);
+        if (!opt.quiet) std::fprintf(stderr, "%s\n", rec.message.c_str());
+        return sig ? 128 + sig : 0;
+      }
+    }
+    if (show && (s & 255) == 0 && now - last_print > std::chrono::milliseconds(500)) {
+      last_print = now;
+      const double el = std::chrono::duration<double>(now - t0).count();
+      const double rate = static_cast<double>(s - first + 1) / el;
+      std::fprintf(stderr, "\r  t = %.4g s / %.4g s   %.0f steps/s   ETA %s     ", sim.time(),
+                   static_cast<double>(total) * sim.dt(), rate, duration_text(static_cast<double>(total - s) / rate).c_str());
+    }
+  }
+  finish(std::max(total, first - 1));
+  rec.status = "completed";
+  write_run_json(opt.out, &sim, sc, rec);
+  std::error_code ec;
+  std::filesystem::remove(opt.out / "checkpoint.bin", ec);  // a finished run needs none
+  std::filesystem::remove(opt.out / "checkpoint.bin.prev", ec);
+  if (!opt.quiet)
+    std::fprintf(stderr, "done: %lld steps in %.3g s, %.4g ns per particle-step; outputs in %s\n",
+                 static_cast<long long>(rec.steps), rec.wall_s,
+                 rec.steps ? rec.wall_s * 1e9 / (static_cast<double>(sim.particles().size()) * static_cast<double>(rec.steps)) : 0.0,
+                 opt.out.c_str());
+  return 0;
+}
+
+int set_threads(const Scenario &sc, const RunOptions &opt) {
   const int threads = opt.threads > 0 ? opt.threads : (sc.threads > 0 ? sc.threads : omp_get_num_procs());
   omp_set_num_threads(threads);
-  rec.threads = threads;
+  return threads;
+}
+
+}  // namespace
+
+int run_scenario(const Scenario &sc, const RunOptions &opt) {
+  RunRecord rec;
+  rec.threads = set_threads(sc, opt);
   std::filesystem::create_directories(opt.out);
-  {
-    std::ostringstream resolved;
-    resolved << sc.resolved;
-    write_file_atomically(opt.out / "scenario.resolved.toml",
-                          "# The scenario as run: every key, SI units, defaults filled.\n" + resolved.str() + "\n");
-  }
+  write_file_atomically(opt.out / "scenario.resolved.toml", resolved_text(sc));
   std::unique_ptr<Simulation> sim;
-  const bool show = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
   try {
     sim = std::make_unique<Simulation>(sc);
     if (!opt.quiet) {
@@ -132,61 +252,46 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
     const auto t_settle = std::chrono::steady_clock::now();
     if (sc.settle > 0) sim->settle(sc.settle);
     rec.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_settle).count();
-
     RunOutputs out(opt.out, *sim);
-    const std::int64_t total = sc.steps ? *sc.steps : static_cast<std::int64_t>(std::ceil(sc.duration / sim->dt() - 1e-9));
-    const std::int64_t k_series = every_steps(sc.series_every, sim->dt());
-    const std::int64_t k_csv = every_steps(sc.particles_csv_every, sim->dt());
-    const std::int64_t k_snap = every_steps(sc.snapshot_every, sim->dt());
-    bool warned_field = false;
-    auto outputs = [&](std::int64_t s, bool last) {
-      if (k_series && (s % k_series == 0 || last)) {
-        sim->check_charge_conservation();
-        const Observables o = out.series_row(*sim);
-        if (!warned_field && o.max_surface_field > 3e6) {
-          warned_field = true;
-          std::fprintf(stderr, "\nwarning: at t = %.4g s a grain's surface field is %.3g MV/m, past air breakdown "
-                               "(3 MV/m): real grains would discharge there\n", o.time, o.max_surface_field / 1e6);
-        }
-      }
-      if (k_csv && s % k_csv == 0) out.particles_csv(*sim);
-      if (k_snap && s % k_snap == 0) out.snapshot(*sim);
-    };
-    outputs(0, false);
-    const auto t0 = std::chrono::steady_clock::now();
-    auto last_print = t0;
-    for (std::int64_t s = 1; s <= total; ++s) {
-      sim->step();
-      rec.steps = s;
-      outputs(s, s == total);
-      if (show && (s & 255) == 0) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last_print > std::chrono::milliseconds(500)) {
-          last_print = now;
-          const double el = std::chrono::duration<double>(now - t0).count();
-          const double rate = static_cast<double>(s) / el;
-          std::fprintf(stderr, "\r  t = %.4g s / %.4g s   %.0f steps/s   ETA %s     ", sim->time(),
-                       static_cast<double>(total) * sim->dt(), rate,
-                       duration_text(static_cast<double>(total - s) / rate).c_str());
-        }
-      }
-    }
-    rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (show) std::fputs("\n", stderr);
-    rec.status = "completed";
-    write_run_json(opt.out, sim.get(), sc, rec);
-    if (!opt.quiet)
-      std::fprintf(stderr, "done: %lld steps in %.3g s, %.4g ns per particle-step; outputs in %s\n",
-                   static_cast<long long>(rec.steps), rec.wall_s,
-                   rec.steps ? rec.wall_s * 1e9 / (static_cast<double>(sim->particles().size()) * static_cast<double>(rec.steps)) : 0.0,
-                   opt.out.c_str());
-    return 0;
+    return advance(sc, *sim, out, rec, opt, false, true);
   } catch (const Error &e) {
-    if (show) std::fputs("\n", stderr);
     rec.status = "failed";
     rec.message = e.what();
     try {
       write_run_json(opt.out, sim.get(), sc, rec);
+    } catch (const Error &) {
+    }
+    throw;
+  }
+}
+
+int resume_run(const std::filesystem::path &dir, const RunOptions &options) {
+  RunOptions opt = options;
+  opt.out = dir;
+  const std::filesystem::path file = dir / "scenario.resolved.toml";
+  const Scenario sc = load_scenario(file);
+  const auto payload = read_checkpoint(dir / "checkpoint.bin");
+  ByteReader r(payload.data(), payload.size(), fmt::format("checkpoint '{}'", (dir / "checkpoint.bin").string()));
+  if (r.string() != resolved_text(sc))
+    throw Error("the run folder's scenario.resolved.toml is not the scenario of its checkpoint: it was edited",
+                SourcePlace{file.string()});
+  const bool warned = r.value<bool>();
+  Simulation sim(sc, r);
+  RunOutputs out(dir, sim);
+  out.load(r);
+  if (!r.done()) throw Error("the checkpoint has data past its end (damaged file)");
+  RunRecord rec;
+  rec.threads = set_threads(sc, opt);
+  if (!opt.quiet)
+    std::fprintf(stderr, "resuming %s at step %lld, t = %.6g s\n", dir.c_str(), static_cast<long long>(sim.steps_done()),
+                 sim.time());
+  try {
+    return advance(sc, sim, out, rec, opt, warned, false);
+  } catch (const Error &e) {
+    rec.status = "failed";
+    rec.message = e.what();
+    try {
+      write_run_json(dir, &sim, sc, rec);
     } catch (const Error &) {
     }
     throw;

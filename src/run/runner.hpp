@@ -2,6 +2,7 @@
 // its outputs (series.csv, particles/*.csv, ParaView snapshots, run.json) and
 // the progress line.
 #pragma once
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -14,11 +15,14 @@ struct RunOptions {
   int threads = 0;       // 0: the scenario's choice
   bool quiet = false;
   bool progress = true;  // only shown on a terminal anyway
+  std::int64_t checkpoint_at_step = -1;  // stop after this step with a checkpoint, as a signal would
 };
 
 // Prints the derived quantities (Rayleigh time, contact time, Gamma, counts) and warnings.
 std::string describe_setup(const Scenario &sc);
 // Returns the process exit code; on failure what was written stays and run.json says why.
 int run_scenario(const Scenario &sc, const RunOptions &opt);
+// Continues the run in `dir` from its checkpoint; the same files as an uninterrupted run.
+int resume_run(const std::filesystem::path &dir, const RunOptions &opt);
 
 }  // namespace tribo

@@ -18,12 +18,43 @@ namespace tribo {
 Simulation::Simulation(const Scenario &sc) : sc_(sc) {
   Rng rng(sc.seed);
   p_ = sc.from_csv.empty() ? place_particles(sc, rng) : read_particles_csv(sc, sc.from_csv);
-  init();
+  init(true);
 }
 
-Simulation::Simulation(const Scenario &sc, Particles particles) : sc_(sc), p_(std::move(particles)) { init(); }
+Simulation::Simulation(const Scenario &sc, Particles particles) : sc_(sc), p_(std::move(particles)) { init(true); }
 
-void Simulation::init() {
+Simulation::Simulation(const Scenario &sc, ByteReader &r) : sc_(sc) {
+  time_ = r.value<double>();
+  steps_ = r.value<std::int64_t>();
+  field_energy_ = r.value<double>();
+  initial_charge_ = r.value<double>();
+  const auto n = r.value<std::uint64_t>();
+  p_.for_each_field([&](auto &a) { r.vector(a); });
+  bool ok = true;
+  p_.for_each_field([&](auto &a) { ok = ok && a.size() == n; });
+  for (std::size_t i = 0; ok && i < p_.size(); ++i)
+    ok = p_.species[i] >= 0 && static_cast<std::size_t>(p_.species[i]) < sc.species.size() && p_.material[i] >= 0 &&
+         static_cast<std::size_t>(p_.material[i]) < sc.materials.size();
+  if (!ok) throw Error("the checkpoint's particles are inconsistent with its scenario (damaged file)");
+  init(false);
+  list_.load(r);
+  if (list_.pair_count() > 0 && list_.by_partner_first_.size() != p_.size() + 1)
+    throw Error("the checkpoint's neighbour list does not match its particles");
+  contacts_.load(r);
+}
+
+void Simulation::save(ByteWriter &w) const {
+  w.value(time_);
+  w.value(steps_);
+  w.value(field_energy_);
+  w.value(initial_charge_);
+  w.value<std::uint64_t>(p_.size());
+  p_.for_each_field([&](const auto &a) { w.vector(a); });
+  list_.save(w);
+  contacts_.save(w);
+}
+
+void Simulation::init(bool fresh) {
   pairs_ = make_pair_table(sc_);
   walls_ = make_walls(sc_);
   wall_states_.resize(walls_.size());
@@ -80,15 +111,17 @@ void Simulation::init() {
   relaxing_ = false;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     const auto &m = sc_.materials[static_cast<std::size_t>(p_.material[i])];
-    p_.work_function[i] = m.work_function + (m.work_function_spread > 0 ? m.work_function_spread * spread.normal() : 0.0);
+    if (fresh)
+      p_.work_function[i] = m.work_function + (m.work_function_spread > 0 ? m.work_function_spread * spread.normal() : 0.0);
     relaxing_ = relaxing_ || m.charge_relaxation_time.has_value();
   }
   for (const auto &m : sc_.materials)
     relax_factor_.push_back(m.charge_relaxation_time ? std::exp(-dt_ / *m.charge_relaxation_time) : 1.0);
-  initial_charge_ = total_charge();
+  if (fresh) initial_charge_ = total_charge();
   contacts_.resize_walls(p_.size(), walls_.size());
   update_walls();
   check_particles();
+  if (!fresh) return;  // the list, contact state and forces come from the checkpoint
   list_.build(p_, domain_);
   compute_forces();
 }

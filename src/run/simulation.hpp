@@ -7,6 +7,7 @@
 #include "contact/contact_forces.hpp"
 #include "contact/pair_material.hpp"
 #include "field/electrodes.hpp"
+#include "io/binary.hpp"
 #include "field/field_solver.hpp"
 #include "neighbor/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
@@ -38,6 +39,9 @@ class Simulation {
   // Places the particles (or loads them from the scenario's CSV).
   explicit Simulation(const Scenario &sc);
   Simulation(const Scenario &sc, Particles particles);
+  // Continues from a checkpoint's payload, as written by save().
+  Simulation(const Scenario &sc, ByteReader &checkpoint);
+  void save(ByteWriter &w) const;
 
   void step();
   // Lets the bed settle with the container at rest for `duration` (time stays 0).
@@ -65,7 +69,7 @@ class Simulation {
   double total_charge() const;
 
  private:
-  void init();
+  void init(bool fresh);
   void update_walls();
   void compute_forces();
   void check_particles() const;

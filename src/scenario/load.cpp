@@ -206,6 +206,7 @@ Scenario build(Validated v, const std::string &file) {
   sc.snapshot_every = num(out, "snapshot_every");
   sc.particles_csv_every = num(out, "particles_csv_every");
   sc.histogram_bins = static_cast<int>(out["histogram_bins"].value<std::int64_t>().value());
+  sc.checkpoint_every = num(out, "checkpoint_every");
   return sc;
 }
 

@@ -138,6 +138,7 @@ struct Scenario {
   // output
   double series_every = 0.01, snapshot_every = 0.1, particles_csv_every = 0.1;
   int histogram_bins = 40;
+  double checkpoint_every = 600;  // s of wall-clock time
 
   // where it came from
   std::string source_file;

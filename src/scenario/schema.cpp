@@ -180,6 +180,8 @@ const KeySpec kSchema[] = {
      "Interval of ParaView snapshots (0: none)."},
     {"output.particles_csv_every", K::Quantity, "time", "0.1", false, 0, 1e7, "",
      "Interval of particles/NNNNNN.csv files (0: none)."},
+    {"output.checkpoint_every", K::Quantity, "time", "600.0", false, 0, 1e7, "",
+     "Wall-clock time between checkpoints (0: none; SIGINT and SIGTERM always write one)."},
     {"output.histogram_bins", K::Integer, "", "40", false, 1, 100000, "",
      "Bins of the charge histogram of each species, written at snapshot times."},
 };

@@ -306,8 +306,11 @@ class Validator {
     if (!kind || !kind->is_string() || !in_choices(kinds, kind->as_string()->get()))
       fail(kind ? *kind : v, disp, fmt::format("'{}.distribution' wants one of {}", k, list_choices(kinds)));
     const std::string dist = kind->as_string()->get();
+    KeySpec spread = spec;  // a standard deviation may be zero
+    spread.min = 0;
     auto get = [&](const char *f) -> std::optional<double> {
-      if (const auto *n = t->get(f)) return quantity(spec, *n, fmt::format("{}.{}", k, f), disp, spec.dimension);
+      if (const auto *n = t->get(f))
+        return quantity(std::string_view(f) == "std" ? spread : spec, *n, fmt::format("{}.{}", k, f), disp, spec.dimension);
       return std::nullopt;
     };
     auto mean = get("mean"), sd = get("std"), lo = get("min"), hi = get("max");

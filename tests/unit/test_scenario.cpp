@@ -4,6 +4,8 @@
 #include "scenario/scenario.hpp"
 #include "scenario/validate.hpp"
 
+#include <sstream>
+
 using namespace tribo;
 
 namespace {
@@ -127,4 +129,19 @@ TEST(Scenario, EditDistance) {
   EXPECT_EQ(edit_distance("duraton", "duration"), 1u);
   EXPECT_EQ(edit_distance("", "abc"), 3u);
   EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
+}
+
+TEST(Scenario, TheResolvedScenarioLoadsBackToItself) {
+  // a run folder's scenario.resolved.toml is what `tribodem resume` reads
+  for (const char *file : {"examples/pa_pc_vibrated_bed/scenario.toml", "examples/pa_pc_vibrated_bed/full.toml",
+                           "examples/pa_pc_vibrated_bed/with_electrodes.toml", "examples/vibrated_bed/scenario.toml",
+                           "bench/bed/vibrate.toml"}) {
+    const Scenario a = load_scenario(std::string(TRIBODEM_SOURCE_DIR) + "/" + file);
+    std::ostringstream text;
+    text << a.resolved;
+    const Scenario b = parse_scenario(text.str(), "resolved.toml");
+    std::ostringstream again;
+    again << b.resolved;
+    EXPECT_EQ(text.str(), again.str()) << file;
+  }
 }

@@ -1,0 +1,57 @@
+#include "io/checkpoint.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "io/atomic_file.hpp"
+
+namespace tribo {
+
+namespace {
+const char kMagic[8] = {'T', 'R', 'I', 'B', 'O', 'C', 'K', 'P'};
+}
+
+void write_checkpoint(const std::filesystem::path &file, const ByteWriter &payload) {
+  ByteWriter head;
+  for (char c : kMagic) head.value(c);
+  head.value(kCheckpointFormat);
+  head.string(TRIBODEM_VERSION);
+  head.value<std::uint64_t>(payload.bytes().size());
+  head.value(fnv1a(payload.bytes().data(), payload.bytes().size()));
+  std::string out(head.bytes().begin(), head.bytes().end());
+  out.append(payload.bytes().begin(), payload.bytes().end());
+  // keep the last good checkpoint until the new one is whole on disk
+  std::error_code ec;
+  if (std::filesystem::exists(file))
+    std::filesystem::copy_file(file, file.string() + ".prev", std::filesystem::copy_options::overwrite_existing, ec);
+  write_file_atomically(file, out);
+}
+
+std::vector<unsigned char> read_checkpoint(const std::filesystem::path &file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error("cannot open the checkpoint", SourcePlace{file.string()});
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string what = fmt::format("checkpoint '{}'", file.string());
+  ByteReader r(bytes.data(), bytes.size(), what);
+  for (char c : kMagic)
+    if (r.value<char>() != c) throw Error(what + " is not a tribodem checkpoint");
+  const auto format = r.value<std::uint32_t>();
+  if (format != kCheckpointFormat)
+    throw Error(fmt::format("{} has format {}, this tribodem reads format {}", what, format, kCheckpointFormat));
+  const std::string version = r.string();
+  if (version != TRIBODEM_VERSION)
+    throw Error(fmt::format("{} was written by tribodem {}; this is {}: resume it with that version", what, version,
+                            TRIBODEM_VERSION));
+  const auto size = r.value<std::uint64_t>();
+  const auto sum = r.value<std::uint64_t>();
+  const std::size_t header = bytes.size() - static_cast<std::size_t>(std::min<std::uint64_t>(size, bytes.size()));
+  if (size > bytes.size() || header != 8 + 4 + 8 + version.size() + 8 + 8)
+    throw Error(what + " is truncated or damaged (its length does not match)");
+  if (fnv1a(bytes.data() + header, static_cast<std::size_t>(size)) != sum)
+    throw Error(what + " is damaged (its checksum does not match)");
+  return {bytes.begin() + static_cast<std::ptrdiff_t>(header), bytes.end()};
+}
+
+}  // namespace tribo

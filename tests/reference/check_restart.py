@@ -1,0 +1,87 @@
+#!/usr/bin/python3
+"""Checkpoints and restarts, with charging and the mesh field on:
+- a run stopped half way with a checkpoint and resumed (on another thread count)
+  writes the same files, byte for byte, as the run done in one go;
+- so does a real process stopped by SIGTERM at an arbitrary step;
+- a damaged, truncated or foreign checkpoint is refused with a message, exit code 2."""
+import filecmp
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+exe, scenario = sys.argv[1], sys.argv[2]
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        failures.append(what)
+
+
+small = ["--set", 'species.0.mass="1.5 g"', "--set", 'species.1.mass="1.5 g"',
+         "--set", "container.size=[0.02, 0.02, 0.04]", "--set", "simulation.duration=0.004",
+         "--set", "placement.settle=0.002", "--set", "charging.speedup=100.0", "--set", 'field.solver="mesh"',
+         "--set", "field.update_interval=10", "--set", "output.series_every=0.0002",
+         "--set", "output.snapshot_every=0.001", "--set", "output.particles_csv_every=0.001"]
+
+
+def files(d):
+    out = []
+    for root, _, names in os.walk(d):
+        for n in names:
+            rel = os.path.relpath(os.path.join(root, n), d)
+            if rel != "run.json":
+                out.append(rel)
+    return sorted(out)
+
+
+def same(a, b, what):
+    fa, fb = files(a), files(b)
+    diff = [f for f in fa if f not in fb or not filecmp.cmp(os.path.join(a, f), os.path.join(b, f), shallow=False)]
+    check(fa == fb and not diff, f"{what}: {len(fa)} files identical" + (f" (differ: {diff[:3]}, missing: {set(fa) ^ set(fb)})" if diff or fa != fb else ""))
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    whole, halves, killed = (os.path.join(tmp, n) for n in ("whole", "halves", "killed"))
+    subprocess.run([exe, "run", scenario, "--out", whole, "--quiet", "--threads", "2"] + small, check=True)
+
+    r = subprocess.run([exe, "run", scenario, "--out", halves, "--quiet", "--threads", "2", "--checkpoint-at-step", "2700"] + small)
+    check(r.returncode == 0 and os.path.exists(os.path.join(halves, "checkpoint.bin")), "stopped at step 2700 with a checkpoint")
+    good = os.path.join(tmp, "good.bin")
+    shutil.copy(os.path.join(halves, "checkpoint.bin"), good)
+    subprocess.run([exe, "resume", halves, "--quiet", "--threads", "1"], check=True)
+    same(whole, halves, "run + checkpoint + resume on 1 thread")
+    check(not os.path.exists(os.path.join(halves, "checkpoint.bin")), "a finished run removes its checkpoint")
+
+    p = subprocess.Popen([exe, "run", scenario, "--out", killed, "--quiet", "--threads", "2"] + small)
+    marker = os.path.join(killed, "particles", "000001.csv")
+    deadline = time.time() + 120
+    while not os.path.exists(marker) and time.time() < deadline and p.poll() is None:
+        time.sleep(0.01)
+    p.send_signal(signal.SIGTERM)
+    rc = p.wait()
+    check(rc == 128 + signal.SIGTERM, f"SIGTERM: exit code {rc} (wants {128 + signal.SIGTERM})")
+    check(os.path.exists(os.path.join(killed, "checkpoint.bin")), "SIGTERM: a checkpoint is written")
+    subprocess.run([exe, "resume", killed, "--quiet"], check=True)
+    same(whole, killed, "SIGTERM mid-run + resume")
+
+    # damaged checkpoints are refused
+    data = open(good, "rb").read()
+    cases = {"a flipped byte": data[:-100] + bytes([data[-100] ^ 0x55]) + data[-99:],
+             "a truncated file": data[: len(data) // 2], "another file": b"not a checkpoint at all",
+             "an empty file": b""}
+    for what, content in cases.items():
+        d = os.path.join(tmp, "bad")
+        shutil.rmtree(d, ignore_errors=True)
+        shutil.copytree(halves, d)
+        open(os.path.join(d, "checkpoint.bin"), "wb").write(content)
+        r = subprocess.run([exe, "resume", d, "--quiet"], capture_output=True, text=True)
+        check(r.returncode == 2 and "checkpoint" in r.stderr, f"{what} is refused: {r.stderr.strip()[:110]}")
+
+print(f"{11 - len(failures)} passed, {len(failures)} failed")
+sys.exit(1 if failures else 0)
