@@ -176,7 +176,11 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs &out, RunRecord &rec
     if (k_csv && s % k_csv == 0) out.particles_csv(sim);
     if (k_snap && s % k_snap == 0) out.snapshot(sim);
   };
-  if (fresh) outputs(0, false);
+  if (fresh) {
+    outputs(0, false);
+    // a blow-up later still leaves a good state to go back to
+    if (sc.checkpoint_every > 0) write_run_checkpoint(opt.out, sc, sim, out, warned_field);
+  }
   SignalGuard signals;
   const std::int64_t first = sim.steps_done() + 1;
   const auto t0 = std::chrono::steady_clock::now();

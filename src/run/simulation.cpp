@@ -211,8 +211,29 @@ void Simulation::step() {
   }
   compute_forces();
   if (relaxing_) relax_charges();
+  if (sc_.charging.enabled) check_charges();
   half_kick(p_, dt_);
   ++steps_;
+}
+
+void Simulation::check_charges() const {
+  // A grain whose own surface field passes 1 GV/m (300 times air breakdown) has a charge no
+  // grain can hold: the exchange ran away.
+  constexpr double kLimit = 1e9;
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  std::int64_t bad = -1;
+  for (std::int64_t ii = 0; ii < n && bad < 0; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    if (!(std::fabs(p_.charge[i]) * kCoulomb <= kLimit * p_.radius[i] * p_.radius[i])) bad = ii;
+  }
+  if (bad < 0) return;
+  const auto i = static_cast<std::size_t>(bad);
+  throw Error(fmt::format("runaway charge at t = {:.6g} s (step {}): particle {} holds {:.3g} C, a surface field of "
+                          "{:.3g} V/m, past 1e9 V/m. Lower charging.speedup (now {:g}) or the uniform field, or "
+                          "raise charging.cutoff_distance",
+                          time_, steps_, p_.id[i], p_.charge[i],
+                          std::fabs(p_.charge[i]) * kCoulomb / (p_.radius[i] * p_.radius[i]), sc_.charging.speedup),
+              sc_.place_of("charging.speedup"), "charging.speedup");
 }
 
 void Simulation::relax_charges() {

@@ -74,6 +74,7 @@ class Simulation {
   void compute_forces();
   void check_particles() const;
   void relax_charges();
+  void check_charges() const;
   void update_field();
 
   const Scenario &sc_;

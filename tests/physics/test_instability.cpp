@@ -55,3 +55,17 @@ TEST(Instability, NonFiniteValuesAreCaughtWithinAStep) {
   }
   EXPECT_NE(e.find("particle 4 has a non-finite"), std::string::npos) << e;
 }
+
+TEST(Instability, RunawayChargeIsCaught) {
+  // a speed-up so large that one collision would give a grain more charge than it can hold
+  std::string text = test::base_scenario() + "[charging]\nenabled = true\nspeedup = 1e9\n";
+  text.replace(text.find("name = \"M\""), 10, "name = \"M\"\nwork_function = \"4.0 eV\"");
+  text += "[[material]]\nname = \"N\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\nwork_function = \"5.5 eV\"\n";
+  const Scenario sc = parse_scenario(text, "t", {"simulation.dt=2e-8"});
+  Particles p;
+  p.add(0, 0, 0, {-1.5e-3 - 1e-7, 0, 0}, {0.5, 0, 0}, 1.5e-3, 1200, 0);
+  p.add(1, 0, 1, {1.5e-3 + 1e-7, 0, 0}, {-0.5, 0, 0}, 1.5e-3, 1200, 0);
+  const std::string e = error_of_run(sc, std::move(p), 2000);
+  EXPECT_NE(e.find("runaway charge"), std::string::npos) << e;
+  EXPECT_NE(e.find("Lower charging.speedup"), std::string::npos) << e;
+}
