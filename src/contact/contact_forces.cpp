@@ -314,6 +314,12 @@ void ContactForces::load(ByteReader &r) {
   if (wall_history_.size() != np * nw || wall_force_.size() != np * nw || wall_charge_.size() != np * nw ||
       collisions_.started.size() != types || collisions_.ended.size() != types || collisions_.peak_area_sum.size() != types)
     throw Error("the checkpoint's contact state is inconsistent (damaged file)");
+  bool ok = true;
+  for (const auto &h : wall_history_) ok = ok && h.plausible();
+  for (double q : wall_charge_) ok = ok && std::isfinite(q);
+  for (std::size_t k = 0; k < types; ++k)
+    ok = ok && collisions_.started[k] >= 0 && collisions_.ended[k] >= 0 && collisions_.peak_area_sum[k] >= 0;
+  if (!ok) throw Error("the checkpoint's contact state holds impossible values (damaged file)");
 }
 
 Vec3 ContactForces::wall_force(std::size_t w) const {

@@ -43,6 +43,12 @@ class ByteReader {
   template <typename T>
   T value() {
     static_assert(std::is_trivially_copyable_v<T>);
+    if constexpr (std::is_same_v<T, bool>) {
+      // not every byte is a bool: read it as a byte (found by the checkpoint fuzzer)
+      const auto b = value<unsigned char>();
+      if (b > 1) fail();
+      return b == 1;
+    }
     need(sizeof(T));
     T v;
     std::memcpy(&v, data_ + at_, sizeof(T));

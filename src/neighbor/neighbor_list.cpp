@@ -46,10 +46,10 @@ void NeighborList::bin(const Particles &p, const Domain &domain) {
     if (domain.periodic[k]) {
       lo[k] = domain.lo[k];
       extent = domain.length(k);
-      nc_[k] = std::max(1, static_cast<int>(std::floor(extent / cell_size_)));
+      nc_[k] = std::max(1, static_cast<int>(std::min(std::floor(extent / cell_size_), 1e6)));
     } else {
       extent = std::max(hi[k] - lo[k], 0.0) + 1e-12;
-      nc_[k] = std::max(1, static_cast<int>(std::floor(extent / cell_size_)) + 1);
+      nc_[k] = std::max(1, static_cast<int>(std::min(std::floor(extent / cell_size_), 1e6)) + 1);
     }
     total *= nc_[k];
   }
@@ -204,6 +204,9 @@ void NeighborList::load(ByteReader &r) {
   for (std::size_t i = 0; ok && i < n; ++i)
     ok = first_[i] <= first_[i + 1] && by_partner_first_[i] <= by_partner_first_[i + 1] && first_[i + 1] <= static_cast<std::int64_t>(m) &&
          by_partner_first_[i + 1] <= static_cast<std::int64_t>(m);
+  for (std::size_t k = 0; ok && k < m; ++k) ok = history_[k].plausible();
+  for (std::size_t i = 0; ok && i < n; ++i)
+    ok = std::isfinite(x_at_build_[i].x) && std::isfinite(x_at_build_[i].y) && std::isfinite(x_at_build_[i].z);
   if (!ok) throw Error("the checkpoint's neighbour list is inconsistent (damaged file)");
 }
 

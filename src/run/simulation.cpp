@@ -34,7 +34,10 @@ Simulation::Simulation(const Scenario &sc, ByteReader &r) : sc_(sc) {
   p_.for_each_field([&](auto &a) { ok = ok && a.size() == n; });
   for (std::size_t i = 0; ok && i < p_.size(); ++i)
     ok = p_.species[i] >= 0 && static_cast<std::size_t>(p_.species[i]) < sc.species.size() && p_.material[i] >= 0 &&
-         static_cast<std::size_t>(p_.material[i]) < sc.materials.size();
+         static_cast<std::size_t>(p_.material[i]) < sc.materials.size() && p_.radius[i] > 0 && p_.radius[i] <= 1 &&
+         p_.mass[i] > 0 && std::isfinite(p_.mass[i]) && p_.inertia[i] > 0 && std::isfinite(p_.inertia[i]) &&
+         std::isfinite(p_.charge[i]) && std::isfinite(p_.work_function[i]) && std::isfinite(p_.charge_sent_to_ground[i]);
+  ok = ok && std::isfinite(time_) && steps_ >= 0 && std::isfinite(initial_charge_);
   if (!ok) throw Error("the checkpoint's particles are inconsistent with its scenario (damaged file)");
   init(false);
   list_.load(r);
@@ -82,6 +85,10 @@ void Simulation::init(bool fresh) {
   for (const auto &t : c.vibration) amplitude += t.amplitude;
   lost_below_ = c.origin.z - span - amplitude;
   lost_above_ = c.origin.z + c.size.z + 10 * span;
+  for (int k = 0; k < 2; ++k) {
+    lost_lo_[k] = c.origin[k] - span - amplitude;
+    lost_hi_[k] = c.origin[k] + c.size[k] + span + amplitude;
+  }
   ChargingSetup charging;
   charging.enabled = sc_.charging.enabled;
   charging.law.cutoff = sc_.charging.cutoff;
@@ -192,10 +199,13 @@ void Simulation::check_particles() const {
                               "halve simulation.dt",
                               time_, steps_, p_.id[i]),
                   sc_.place_of("simulation.dt"), "simulation.dt");
-    if (x.z < lost_below_ || x.z > lost_above_)
-      throw Error(fmt::format("particle {} left the container at t = {:.6g} s (step {}): now at z = {:.4g} m. "
+    bool outside = !(x.z >= lost_below_ && x.z <= lost_above_);
+    for (int k = 0; k < 2; ++k)  // sideways, where no period brings it back
+      outside = outside || (!domain_.periodic[k] && !(x[k] >= lost_lo_[k] && x[k] <= lost_hi_[k]));
+    if (outside)
+      throw Error(fmt::format("particle {} left the container at t = {:.6g} s (step {}): now at ({:.4g}, {:.4g}, {:.4g}) m. "
                               "If it was thrown out, close the top or lower the vibration; else halve simulation.dt",
-                              p_.id[i], time_, steps_, x.z),
+                              p_.id[i], time_, steps_, x.x, x.y, x.z),
                   sc_.place_of("simulation.dt"), "simulation.dt");
   }
 }

@@ -91,6 +91,7 @@ class Simulation {
   std::int64_t steps_ = 0;
   bool container_moving_ = true;
   double lost_below_ = 0, lost_above_ = 0;
+  double lost_lo_[2] = {0, 0}, lost_hi_[2] = {0, 0};  // x and y
   bool relaxing_ = false;
   std::vector<double> relax_factor_;  // per material, exp(-dt / tau)
   double initial_charge_ = 0;

@@ -1,5 +1,7 @@
 // What a contact law sees of one contact, and what it keeps between steps.
 #pragma once
+#include <cmath>
+
 #include "core/vec3.hpp"
 
 namespace tribo {
@@ -18,6 +20,12 @@ struct ContactHistory {
   Vec3 xi;                // tangential spring elongation (m)
   double area = 0;        // contact area at the previous step (m^2); 0: not in contact
   double area_peak = 0;   // largest area of this contact so far (m^2)
+
+  // What a contact can hold (checked when a checkpoint is read).
+  bool plausible() const {
+    return std::isfinite(xi.x) && std::isfinite(xi.y) && std::isfinite(xi.z) && std::fabs(xi.x) < 1 &&
+           std::fabs(xi.y) < 1 && std::fabs(xi.z) < 1 && area >= 0 && area < 1 && area_peak >= area && area_peak < 1;
+  }
 };
 
 struct ContactForce {
