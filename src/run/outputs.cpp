@@ -12,9 +12,12 @@ namespace tribo {
 
 RunOutputs::RunOutputs(std::filesystem::path dir, const Simulation &sim)
     : dir_(std::move(dir)), particles_pvd_(dir_ / "particles.pvd"), walls_pvd_(dir_ / "walls.pvd") {
-  std::filesystem::create_directories(dir_ / "particles");
-  std::filesystem::create_directories(dir_ / "snapshots");
-  std::filesystem::create_directories(dir_ / "histograms");
+  for (const char *sub : {"particles", "snapshots", "histograms"}) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir_ / sub, ec);
+    if (ec || !std::filesystem::is_directory(dir_ / sub))
+      throw Error(fmt::format("cannot create '{}': {}", (dir_ / sub).string(), ec ? ec.message() : "not a folder"));
+  }
   const auto &sc = sim.scenario();
   const std::string note = fmt::format("# tribodem {}; charging {}, speedup {:g} (every exchanged charge is multiplied by it)\n",
                                        TRIBODEM_VERSION, sc.charging.enabled ? "on" : "off", sc.charging.speedup);

@@ -244,7 +244,10 @@ int set_threads(const Scenario &sc, const RunOptions &opt) {
 int run_scenario(const Scenario &sc, const RunOptions &opt) {
   RunRecord rec;
   rec.threads = set_threads(sc, opt);
-  std::filesystem::create_directories(opt.out);
+  std::error_code ec;
+  std::filesystem::create_directories(opt.out, ec);
+  if (ec || !std::filesystem::is_directory(opt.out))
+    throw Error(fmt::format("cannot create the run folder '{}': {}", opt.out.string(), ec ? ec.message() : "not a folder"));
   write_file_atomically(opt.out / "scenario.resolved.toml", resolved_text(sc));
   std::unique_ptr<Simulation> sim;
   try {

@@ -83,5 +83,17 @@ with tempfile.TemporaryDirectory() as tmp:
         r = subprocess.run([exe, "resume", d, "--quiet"], capture_output=True, text=True)
         check(r.returncode == 2 and "checkpoint" in r.stderr, f"{what} is refused: {r.stderr.strip()[:110]}")
 
-print(f"{11 - len(failures)} passed, {len(failures)} failed")
+    # a run folder that cannot be written: a clear message, exit code 2, nothing half-written
+    blocker = os.path.join(tmp, "a_file")
+    open(blocker, "w").write("x")
+    r = subprocess.run([exe, "run", scenario, "--out", os.path.join(blocker, "run"), "--quiet"] + small, capture_output=True, text=True)
+    check(r.returncode == 2 and "cannot create the run folder" in r.stderr, f"unwritable run folder: {r.stderr.strip()[:90]}")
+    d = os.path.join(tmp, "blocked")
+    os.makedirs(d)
+    open(os.path.join(d, "snapshots"), "w").write("x")
+    r = subprocess.run([exe, "run", scenario, "--out", d, "--quiet"] + small, capture_output=True, text=True)
+    check(r.returncode == 2 and "cannot create" in r.stderr and '"failed"' in open(os.path.join(d, "run.json")).read(),
+          f"unwritable output: {r.stderr.strip()[:90]}; run.json says failed")
+
+print(f"{13 - len(failures)} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)
