@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 namespace tribo {
 
@@ -32,12 +33,35 @@ double draw_radius(const RadiusDistribution &d, Rng &rng) {
   return d.mean;
 }
 
+namespace {
+
+// A scenario asking for more particles than the machine can hold is an input error,
+// not an out-of-memory crash: about 1 KiB per particle with its contacts and outputs.
+void check_memory(const Scenario &sc, double particles, const std::string &key) {
+  const double bytes = particles * 1024.0;
+  const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  if (ram > 0 && bytes > 0.8 * ram)
+    throw Error(fmt::format("{:.3g} particles need about {:.3g} GiB, more than this machine's {:.3g} GiB", particles,
+                            bytes / 1073741824.0, ram / 1073741824.0),
+                sc.place_of(key), key);
+}
+
+}  // namespace
+
 Particles place_particles(const Scenario &sc, Rng &rng) {
   struct Draw {
     int species;
     double radius;
   };
   std::vector<Draw> draws;
+  double expected = 0;
+  for (std::size_t s = 0; s < sc.species.size(); ++s) {
+    const auto &sp = sc.species[s];
+    const double m = sc.materials[static_cast<std::size_t>(sp.material)].density * 4.0 / 3.0 * std::numbers::pi *
+                     std::pow(sp.radius.min, 3);
+    expected += sp.count ? static_cast<double>(*sp.count) : *sp.mass / m;
+    check_memory(sc, expected, fmt::format("species[{}]", s));
+  }
   for (std::size_t s = 0; s < sc.species.size(); ++s) {
     const auto &sp = sc.species[s];
     const double density = sc.materials[static_cast<std::size_t>(sp.material)].density;
