@@ -25,7 +25,7 @@ def check(cond, what):
 
 def run(out, threads):
     cmd = [exe, "run", scenario, "--out", out, "--quiet", "--threads", str(threads),
-           "--set", "simulation.duration=0.004", "--set", "placement.settle=0.002",
+           "--set", "simulation.duration=0.004", "--set", "placement.settle=0.002", "--set", "simulation.dt=1e-6",
            "--set", "species.0.count=400", "--set", "output.snapshot_every=0.002",
            "--set", "output.particles_csv_every=0.002", "--set", "output.series_every=0.001"]
     subprocess.run(cmd, check=True)
