@@ -146,69 +146,60 @@ class MeshSolver final : public FieldSolver {
     }
   }
 
-  void spread(const Particles &p) {
-    std::fill(grid_, grid_ + green_.size(), 0.0);
+  // fn(node, sign, w, dw_x, dw_y, dw_z) for every grid node in the Gaussian stencil of a point:
+  // w the Gaussian weight, dw its derivatives along each axis (node minus point over s^2),
+  // sign -1 where the node is an odd image across a Dirichlet face.
+  template <typename Fn>
+  void for_each_node(const Vec3 &x, Fn &&fn) const {
     const int width = 2 * par_.stencil;
     double wx[64], wy[64], wz[64], dwx[64], dwy[64], dwz[64];
     int sx, sy, sz;
-    // serial: every run adds the same numbers in the same order
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const double q = p.charge[i];
-      if (q == 0) continue;
-      weights(0, p.x[i].x, sx, wx, dwx);
-      weights(1, p.x[i].y, sy, wy, dwy);
-      weights(2, p.x[i].z, sz, wz, dwz);
-      for (int c = 0; c < width; ++c) {
-        double sgn_c;
-        const int jc = axis_[2].map(sz + c, sgn_c);
-        if (jc < 0) continue;
-        for (int b = 0; b < width; ++b) {
-          double sgn_b;
-          const int jb = axis_[1].map(sy + b, sgn_b);
-          if (jb < 0) continue;
-          const double wbc = q * wz[c] * wy[b] * sgn_b * sgn_c;
-          for (int a = 0; a < width; ++a) {
-            double sgn_a;
-            const int ja = axis_[0].map(sx + a, sgn_a);
-            if (ja < 0) continue;
-            grid_[index(ja, jb, jc)] += wbc * wx[a] * sgn_a;
-          }
+    weights(0, x.x, sx, wx, dwx);
+    weights(1, x.y, sy, wy, dwy);
+    weights(2, x.z, sz, wz, dwz);
+    for (int c = 0; c < width; ++c) {
+      double sgn_c;
+      const int jc = axis_[2].map(sz + c, sgn_c);
+      if (jc < 0) continue;
+      for (int b = 0; b < width; ++b) {
+        double sgn_b;
+        const int jb = axis_[1].map(sy + b, sgn_b);
+        if (jb < 0) continue;
+        for (int a = 0; a < width; ++a) {
+          double sgn_a;
+          const int ja = axis_[0].map(sx + a, sgn_a);
+          if (ja < 0) continue;
+          fn(index(ja, jb, jc), sgn_a * sgn_b * sgn_c, wx[a] * wy[b] * wz[c], dwx[a] * wy[b] * wz[c],
+             wx[a] * dwy[b] * wz[c], wx[a] * wy[b] * dwz[c]);
         }
       }
     }
   }
 
+  void spread(const Particles &p) {
+    std::fill(grid_, grid_ + green_.size(), 0.0);
+    // serial: every run adds the same numbers in the same order
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double q = p.charge[i];
+      if (q == 0) continue;
+      for_each_node(p.x[i], [&](std::size_t node, double sign, double w, double, double, double) {
+        grid_[node] += q * sign * w;
+      });
+    }
+  }
+
   void gather(const Particles &p, std::vector<Vec3> &e) const {
-    const int width = 2 * par_.stencil;
     const double h3 = axis_[0].h * axis_[1].h * axis_[2].h;
     for_each_index(static_cast<std::int64_t>(p.size()), [&](std::int64_t ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
-      double wx[64], wy[64], wz[64], dwx[64], dwy[64], dwz[64];
-      int sx, sy, sz;
-      weights(0, p.x[i].x, sx, wx, dwx);
-      weights(1, p.x[i].y, sy, wy, dwy);
-      weights(2, p.x[i].z, sz, wz, dwz);
       Vec3 field;
-      for (int c = 0; c < width; ++c) {
-        double sgn_c;
-        const int jc = axis_[2].map(sz + c, sgn_c);
-        if (jc < 0) continue;
-        for (int b = 0; b < width; ++b) {
-          double sgn_b;
-          const int jb = axis_[1].map(sy + b, sgn_b);
-          if (jb < 0) continue;
-          for (int a = 0; a < width; ++a) {
-            double sgn_a;
-            const int ja = axis_[0].map(sx + a, sgn_a);
-            if (ja < 0) continue;
-            const double phi = grid_[index(ja, jb, jc)] * sgn_a * sgn_b * sgn_c;
-            // E = -grad_X of the gathered potential; d/dX of g(x_n - X) is g (x_n - X) / s^2
-            field.x -= phi * dwx[a] * wy[b] * wz[c];
-            field.y -= phi * wx[a] * dwy[b] * wz[c];
-            field.z -= phi * wx[a] * wy[b] * dwz[c];
-          }
-        }
-      }
+      // E = -grad_X of the gathered potential; d/dX of g(x_n - X) is g (x_n - X) / s^2
+      for_each_node(p.x[i], [&](std::size_t node, double sign, double, double dx, double dy, double dz) {
+        const double phi = grid_[node] * sign;
+        field.x -= phi * dx;
+        field.y -= phi * dy;
+        field.z -= phi * dz;
+      });
       e[i] = h3 * field;
     });
   }
