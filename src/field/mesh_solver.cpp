@@ -69,8 +69,7 @@ struct Axis {
 
 class MeshSolver final : public FieldSolver {
  public:
-  MeshSolver(const Axis axes[3], MeshParameters par, Vec3 rest_origin)
-      : par_(par), rest_origin_(rest_origin) {
+  MeshSolver(const Axis axes[3], MeshParameters par) : par_(par) {
     for (int k = 0; k < 3; ++k) axis_[k] = axes[k];
     const std::size_t total = static_cast<std::size_t>(axis_[0].n) * axis_[1].n * axis_[2].n;
     grid_ = fftw_alloc_real(total);
@@ -221,7 +220,7 @@ class MeshSolver final : public FieldSolver {
     for_each_index(static_cast<std::int64_t>(p.size()), [&](std::int64_t ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       Vec3 field;
-      // reflections: subsets of the planes within r_c/2... within r_c of the particle
+      // reflections across any subset of the conducting planes within r_c of the particle
       int near[6];
       int nnear = 0;
       for (std::size_t k = 0; k < planes.size() && nnear < 6; ++k)
@@ -329,7 +328,6 @@ class MeshSolver final : public FieldSolver {
   }
 
   MeshParameters par_;
-  Vec3 rest_origin_;
   Axis axis_[3];
   double *grid_ = nullptr;
   std::vector<double> green_;
@@ -407,7 +405,7 @@ std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_rad
     throw Error(fmt::format("field.solver = \"mesh\" would need {:.3g} grid nodes; raise field.cutoff", nodes),
                 sc.place_of("field.solver"), "field.solver");
   if (chosen) *chosen = par;
-  return std::make_unique<MeshSolver>(axes, par, c.origin);
+  return std::make_unique<MeshSolver>(axes, par);
 }
 
 }  // namespace tribo

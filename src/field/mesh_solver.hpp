@@ -1,16 +1,15 @@
 // Particle-particle particle-mesh field (model.md section 3, solver "mesh").
 //
 // Split 1/r = erf(alpha r)/r + erfc(alpha r)/r. The smooth part: each charge is
-// spread on a grid as a Gaussian of width s = 1/(2 alpha sqrt 2)... precisely,
-// two Gaussians of variance s^2 = 1/(4 alpha^2) (one to spread, one to gather),
-// whose convolution is the Gaussian of erf(alpha r)/r; Poisson's equation is
+// spread on a grid as a Gaussian of variance s^2 = 1/(4 alpha^2) and the field
+// gathered with the gradient of a second one; the two together make the Gaussian
+// whose potential is erf(alpha r)/r. Poisson's equation is
 // solved spectrally with the box's boundary conditions per axis:
 //   periodic                        FFT (FFTW r2hc)
 //   two conducting faces            phi = 0 on both: DST-I (FFTW RODFT00)
 //   conducting floor, open top      phi = 0 below, dphi/dn = 0 far above: DST-III (RODFT01)
 //   no conducting face              faces moved out by a padding and grounded: DST-I
-// and the field at each particle is gathered with the gradient of the second
-// Gaussian. The short part, erfc, is summed exactly within the cut-off r_c,
+// The short part, erfc, is summed exactly within the cut-off r_c,
 // with the images of the neighbours in the conducting faces nearby.
 #pragma once
 #include <memory>

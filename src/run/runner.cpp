@@ -256,10 +256,10 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
       std::fputs(describe_setup(sc).c_str(), stderr);
       std::fprintf(stderr, "particles     %zu\n", sim->particles().size());
     }
+    RunOutputs out(opt.out, *sim);  // before settling: an unwritable folder fails at once
     const auto t_settle = std::chrono::steady_clock::now();
     if (sc.settle > 0) sim->settle(sc.settle);
     rec.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_settle).count();
-    RunOutputs out(opt.out, *sim);
     return advance(sc, *sim, out, rec, opt, false, true);
   } catch (const Error &e) {
     rec.status = "failed";
