@@ -27,3 +27,6 @@ add_test(NAME paper_case_shortened
 add_test(NAME checkpoint_restart
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_restart.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/scenario.toml)
+add_test(NAME field_grid_vti
+         COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_field_grid.py $<TARGET_FILE:tribodem>
+                 ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/with_electrodes.toml)

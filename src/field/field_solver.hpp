@@ -16,9 +16,20 @@ struct ConductingPlane {
   Vec3 point, normal;
 };
 
+// The potential a grid solver holds after compute(): node (a, b, c) sits at
+// origin + (a, b, c) * spacing; value index (c * n[1] + b) * n[0] + a.
+struct GridView {
+  Vec3 origin;
+  double spacing[3] = {0, 0, 0};
+  int n[3] = {0, 0, 0};
+  const double *potential = nullptr;  // V, of the smoothed charges (the long-range part)
+};
+
 class FieldSolver {
  public:
   virtual ~FieldSolver() = default;
+  // The grid of a mesh solver, for output; none for others.
+  virtual bool grid(GridView &) const { return false; }
   // e[i] = field at particle i's centre (V/m); returns the electrostatic energy (J)
   // of the charges in their images' field and each other's.
   virtual double compute(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e) = 0;

@@ -96,6 +96,18 @@ class MeshSolver final : public FieldSolver {
   MeshSolver(const MeshSolver &) = delete;
   MeshSolver &operator=(const MeshSolver &) = delete;
 
+  bool grid(GridView &g) const override {
+    for (int k = 0; k < 3; ++k) {
+      // unknown j is lattice node m = j + 1 on a Dirichlet axis, m = j on a periodic one
+      const double first = axis_[k].kind == AxisKind::Periodic ? 0.0 : 1.0;
+      g.origin[k] = axis_[k].lo + shift_[k] + first * axis_[k].h;
+      g.spacing[k] = axis_[k].h;
+      g.n[k] = axis_[k].n;
+    }
+    g.potential = grid_;
+    return true;
+  }
+
   double compute(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e) override {
     e.assign(p.size(), Vec3{});
     // the grid moves with the container: take its shift from the conducting planes' positions

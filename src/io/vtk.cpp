@@ -130,6 +130,41 @@ std::string walls_vtp(const std::vector<Wall> &walls, const std::vector<Vec3> &p
   return out;
 }
 
+std::string grid_vti(const GridView &g, const Vec3 &external_field) {
+  const int nx = g.n[0], ny = g.n[1], nz = g.n[2];
+  const std::size_t total = static_cast<std::size_t>(nx) * ny * nz;
+  auto at = [&](int a, int b, int c) { return g.potential[(static_cast<std::size_t>(c) * ny + b) * nx + a]; };
+  std::vector<double> phi(g.potential, g.potential + total), field, external;
+  field.reserve(3 * total);
+  external.reserve(3 * total);
+  for (int c = 0; c < nz; ++c)
+    for (int b = 0; b < ny; ++b)
+      for (int a = 0; a < nx; ++a) {
+        // one-sided at the grid's edges, central inside
+        auto diff = [&](int k) {
+          int lo[3] = {a, b, c}, hi[3] = {a, b, c};
+          if (lo[k] > 0) --lo[k];
+          if (hi[k] < g.n[k] - 1) ++hi[k];
+          const double span = (hi[k] - lo[k]) * g.spacing[k];
+          return span > 0 ? -(at(hi[0], hi[1], hi[2]) - at(lo[0], lo[1], lo[2])) / span : 0.0;
+        };
+        for (int k = 0; k < 3; ++k) field.push_back(diff(k) + external_field[k]);
+        for (int k = 0; k < 3; ++k) external.push_back(external_field[k]);
+      }
+  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+                    "header_type=\"UInt64\">\n";
+  fmt::format_to(std::back_inserter(out),
+                 "  <ImageData WholeExtent=\"0 {} 0 {} 0 {}\" Origin=\"{:.17g} {:.17g} {:.17g}\" Spacing=\"{:.17g} {:.17g} {:.17g}\">\n"
+                 "    <Piece Extent=\"0 {} 0 {} 0 {}\">\n      <PointData Scalars=\"potential\" Vectors=\"field\">\n",
+                 nx - 1, ny - 1, nz - 1, g.origin.x, g.origin.y, g.origin.z, g.spacing[0], g.spacing[1], g.spacing[2],
+                 nx - 1, ny - 1, nz - 1);
+  data_array(out, "Float64", "potential", 1, phi);
+  data_array(out, "Float64", "field", 3, field);
+  data_array(out, "Float64", "external_field", 3, external);
+  out += "      </PointData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n";
+  return out;
+}
+
 void PvdCollection::add(double time, const std::string &relative_file) {
   entries_.emplace_back(time, relative_file);
   std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "field/field_solver.hpp"
 #include "particles/particles.hpp"
 #include "walls/wall.hpp"
 
@@ -15,6 +16,10 @@ std::string particles_vtp(const Particles &p);
 // Each wall drawn as a rectangle: container faces span the box, free planes a square of `extent`.
 std::string walls_vtp(const std::vector<Wall> &walls, const std::vector<Vec3> &points, Vec3 box_lo, Vec3 box_size,
                       double extent);
+
+// The mesh solver's grid as VTK XML ImageData (.vti): the potential of the smoothed
+// charges, its field (central differences), and the external field at the nodes.
+std::string grid_vti(const GridView &g, const Vec3 &external_field);
 
 class PvdCollection {
  public:

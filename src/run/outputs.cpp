@@ -11,7 +11,8 @@
 namespace tribo {
 
 RunOutputs::RunOutputs(std::filesystem::path dir, const Simulation &sim)
-    : dir_(std::move(dir)), particles_pvd_(dir_ / "particles.pvd"), walls_pvd_(dir_ / "walls.pvd") {
+    : dir_(std::move(dir)), particles_pvd_(dir_ / "particles.pvd"), walls_pvd_(dir_ / "walls.pvd"),
+      field_pvd_(dir_ / "field.pvd") {
   for (const char *sub : {"particles", "snapshots", "histograms"}) {
     std::error_code ec;
     std::filesystem::create_directories(dir_ / sub, ec);
@@ -154,6 +155,12 @@ void RunOutputs::snapshot(const Simulation &sim) {
                                                 std::max({c.size.x, c.size.y, c.size.z})));
   particles_pvd_.add(sim.time(), pname);
   walls_pvd_.add(sim.time(), wname);
+  GridView grid;
+  if (sim.field_grid(grid)) {
+    const std::string fname = fmt::format("snapshots/field_{:06d}.vti", snapshot_count_ - 1);
+    write_file_atomically(dir_ / fname, grid_vti(grid, sim.external_field({})));
+    field_pvd_.add(sim.time(), fname);
+  }
 }
 
 }  // namespace tribo
@@ -165,7 +172,7 @@ void RunOutputs::save(ByteWriter &w) const {
   w.string(species_);
   w.value(csv_count_);
   w.value(snapshot_count_);
-  for (const auto *pvd : {&particles_pvd_, &walls_pvd_}) {
+  for (const auto *pvd : {&particles_pvd_, &walls_pvd_, &field_pvd_}) {
     w.value<std::uint64_t>(pvd->entries().size());
     for (const auto &[t, f] : pvd->entries()) {
       w.value(t);
@@ -179,7 +186,7 @@ void RunOutputs::load(ByteReader &r) {
   species_ = r.string();
   csv_count_ = r.value<int>();
   snapshot_count_ = r.value<int>();
-  for (auto *pvd : {&particles_pvd_, &walls_pvd_}) {
+  for (auto *pvd : {&particles_pvd_, &walls_pvd_, &field_pvd_}) {
     std::vector<std::pair<double, std::string>> entries;
     const auto n = r.value<std::uint64_t>();
     for (std::uint64_t k = 0; k < n; ++k) {

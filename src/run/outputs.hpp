@@ -29,7 +29,7 @@ class RunOutputs {
   std::filesystem::path dir_;
   std::string series_, species_;
   int csv_count_ = 0, snapshot_count_ = 0;
-  PvdCollection particles_pvd_, walls_pvd_;
+  PvdCollection particles_pvd_, walls_pvd_, field_pvd_;
 };
 
 }  // namespace tribo

@@ -61,6 +61,8 @@ class Simulation {
   const PairTable &pair_table() const { return pairs_; }
   Observables observe() const;
   const ContactForces &contacts() const { return contacts_; }
+  // The field solver's grid, when it has one (the mesh solver, for output).
+  bool field_grid(GridView &g) const { return solver_ && solver_->grid(g); }
   // The external field (electrodes, uniform) at x now.
   Vec3 external_field(const Vec3 &x) const { return external_.at(x, time_); }
   // Particles, walls and ground together hold the charge they held at the start;

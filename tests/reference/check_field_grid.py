@@ -1,0 +1,48 @@
+#!/usr/bin/python3
+"""The mesh solver's grid as ParaView ImageData: a real VTK reader reads
+snapshots/field_*.vti, with the potential, the field and the electrodes' field;
+under a lid at +10 kV over a grounded floor the external field is -V/d along z,
+and the charged PC-rich bed makes the grid potential negative around it."""
+import os
+import subprocess
+import sys
+import tempfile
+
+import vtk
+from vtk.util.numpy_support import vtk_to_numpy
+
+exe, scenario = sys.argv[1], sys.argv[2]
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        failures.append(what)
+
+
+with tempfile.TemporaryDirectory() as out:
+    subprocess.run([exe, "run", scenario, "--out", out, "--quiet",
+                    "--set", 'species.0.mass="1 g"', "--set", 'species.1.mass="3 g"',
+                    "--set", "container.size=[0.025, 0.025, 0.05]", "--set", "simulation.duration=0.002",
+                    "--set", "placement.settle=0.001", "--set", 'field.solver="mesh"', "--set", "field.update_interval=20",
+                    "--set", 'species.1.initial_charge="-20 pC"',
+                    "--set", "output.snapshot_every=0.001", "--set", "output.series_every=0.001"], check=True)
+    files = sorted(f for f in os.listdir(os.path.join(out, "snapshots")) if f.startswith("field_"))
+    check(len(files) == 3, f"3 field snapshots ({len(files)})")
+    check(open(os.path.join(out, "field.pvd")).read().count("<DataSet") == 3, "field.pvd lists them")
+    r = vtk.vtkXMLImageDataReader()
+    r.SetFileName(os.path.join(out, "snapshots", files[0]))
+    r.Update()
+    img = r.GetOutput()
+    dims = img.GetDimensions()
+    check(min(dims) > 3, f"a 3D grid {dims}")
+    pd = img.GetPointData()
+    phi = vtk_to_numpy(pd.GetArray("potential"))
+    ext = vtk_to_numpy(pd.GetArray("external_field"))
+    fld = vtk_to_numpy(pd.GetArray("field"))
+    check(len(phi) == dims[0] * dims[1] * dims[2] and fld.shape[1] == 3, "potential and field on every node")
+    check(abs(ext[0][2] / (-1e4 / 0.05) - 1) < 1e-12, f"external field {ext[0][2]:.6g} V/m = -V/d")
+    check(phi.min() < 0 and abs(phi.min()) > 10 * abs(phi.max()), f"the negative bed: potential from {phi.min():.3g} to {phi.max():.3g} V")
+print(f"{6 - len(failures)} passed, {len(failures)} failed")
+sys.exit(1 if failures else 0)
