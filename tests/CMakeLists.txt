@@ -1,4 +1,6 @@
 find_package(GTest REQUIRED)
+# ctest runs two tests at once on two cores: idle OpenMP threads sleep instead of spinning
+set(TRIBODEM_TEST_ENV "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=PASSIVE")
 include(GoogleTest)
 
 function(tribodem_test name)
@@ -6,7 +8,7 @@ function(tribodem_test name)
   target_link_libraries(${name} PRIVATE tribodem_core GTest::gtest GTest::gtest_main tribodem_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE TRIBODEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${TRIBODEM_TEST_ENV}")
 endfunction()
 
 tribodem_test(unit_tests unit/test_units.cpp unit/test_scenario.cpp unit/test_restitution.cpp unit/test_neighbor.cpp)
@@ -30,3 +32,6 @@ add_test(NAME checkpoint_restart
 add_test(NAME field_grid_vti
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_field_grid.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/with_electrodes.toml)
+
+set_tests_properties(cli_outputs_and_vtk cli_bad_scenarios paper_case_shortened checkpoint_restart field_grid_vti
+                     PROPERTIES ENVIRONMENT "${TRIBODEM_TEST_ENV}")

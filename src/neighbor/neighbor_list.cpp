@@ -197,7 +197,8 @@ void NeighborList::load(ByteReader &r) {
   // a damaged checkpoint must not index out of range
   const std::size_t n = x_at_build_.size(), m = partner_.size();
   bool ok = first_.size() == n + 1 && by_partner_first_.size() == n + 1 && owner_.size() == m &&
-            history_.size() == m && by_partner_.size() == m && (n == 0 || static_cast<std::size_t>(first_[n]) == m);
+            history_.size() == m && by_partner_.size() == m && first_[0] == 0 && by_partner_first_[0] == 0 &&
+            static_cast<std::size_t>(first_[n]) == m && static_cast<std::size_t>(by_partner_first_[n]) == m;
   for (std::size_t k = 0; ok && k < m; ++k)
     ok = owner_[k] >= 0 && static_cast<std::size_t>(owner_[k]) < n && partner_[k] >= 0 &&
          static_cast<std::size_t>(partner_[k]) < n && by_partner_[k] >= 0 && static_cast<std::size_t>(by_partner_[k]) < m;

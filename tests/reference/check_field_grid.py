@@ -11,14 +11,11 @@ import tempfile
 import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import Checks  # noqa: E402
+
 exe, scenario = sys.argv[1], sys.argv[2]
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
+check = Checks()
 
 
 with tempfile.TemporaryDirectory() as out:
@@ -44,5 +41,4 @@ with tempfile.TemporaryDirectory() as out:
     check(len(phi) == dims[0] * dims[1] * dims[2] and fld.shape[1] == 3, "potential and field on every node")
     check(abs(ext[0][2] / (-1e4 / 0.05) - 1) < 1e-12, f"external field {ext[0][2]:.6g} V/m = -V/d")
     check(phi.min() < 0 and abs(phi.min()) > 10 * abs(phi.max()), f"the negative bed: potential from {phi.min():.3g} to {phi.max():.3g} V")
-print(f"{6 - len(failures)} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+check.finish()

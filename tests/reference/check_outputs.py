@@ -13,14 +13,11 @@ import tempfile
 import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import Checks  # noqa: E402
+
 exe, scenario = sys.argv[1], sys.argv[2]
-failures = []
-
-
-def check(cond, what):
-    if not cond:
-        failures.append(what)
-        print("FAIL:", what)
+check = Checks()
 
 
 def run(out, threads):
@@ -89,5 +86,4 @@ with tempfile.TemporaryDirectory() as tmp:
     for rel in ["series.csv", "particles/000000.csv", "particles/000002.csv", "snapshots/particles_000002.vtp"]:
         check(filecmp.cmp(os.path.join(a, rel), os.path.join(b, rel), shallow=False), f"{rel} identical on 1 and 2 threads")
 
-print(f"{0 if failures else 1} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+check.finish()

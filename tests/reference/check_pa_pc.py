@@ -10,14 +10,11 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import Checks  # noqa: E402
+
 exe, scenario, plot = sys.argv[1], sys.argv[2], sys.argv[3]
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
+check = Checks()
 
 
 duration = 0.3
@@ -44,5 +41,4 @@ with tempfile.TemporaryDirectory() as out:
     scale = abs(float(last["particle_charge_C"])) + abs(walls) + 1e-30
     check(abs(total) <= 1e-12 * scale, f"charge conserved: particles + walls + ground = {total:.3g} C (scale {scale:.3g} C)")
     check(len(summary["collisions"]) > 0 and summary["collisions"][0]["per_particle_per_s"] > 0, "collision rates reported")
-print(f"{6 - len(failures)} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+check.finish()

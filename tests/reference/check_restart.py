@@ -13,14 +13,11 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import Checks  # noqa: E402
+
 exe, scenario = sys.argv[1], sys.argv[2]
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
+check = Checks()
 
 
 small = ["--set", 'species.0.mass="1.5 g"', "--set", 'species.1.mass="1.5 g"',
@@ -95,5 +92,4 @@ with tempfile.TemporaryDirectory() as tmp:
     check(r.returncode == 2 and "cannot create" in r.stderr and '"failed"' in open(os.path.join(d, "run.json")).read(),
           f"unwritable output: {r.stderr.strip()[:90]}; run.json says failed")
 
-print(f"{13 - len(failures)} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+check.finish()
