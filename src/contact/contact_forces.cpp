@@ -56,6 +56,7 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
   const PairTable &table = *pairs_;
   const ChargingLaw law = charging_.law;
   const Vec3 e_uniform = charging_.external_field;
+  const Vec3 *e_local = charging_.external_at ? charging_.external_at->data() : nullptr;
   const bool particle_field = charging_.particle_field;
   const int used = for_each_range(npairs, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
@@ -109,8 +110,10 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
       if constexpr (Charging) {
         const double grow = law.effective_growth(area, h.area, h.area_peak);
         if (grow != 0) {
-          // field at the contact point: uniform, plus the pair's own charges at their centres
-          double e_n = dot(e_uniform, n) + kCoulomb * (p.charge[j] / (lj * lj) - p.charge[i] / (li * li));
+          // field at the contact point: external (the mean of the two centres' where it varies), plus the
+          // pair's own charges at their centres
+          const Vec3 e_ext = e_local ? 0.5 * (e_local[i] + e_local[j]) : e_uniform;
+          double e_n = dot(e_ext, n) + kCoulomb * (p.charge[j] / (lj * lj) - p.charge[i] / (li * li));
           if (particle_field) {
             // the other charges' field at the contact point: the mean of the two centres' fields,
             // each without the partner's own contribution (k q n / r^2)
@@ -147,6 +150,7 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
   const PairTable &table = *pairs_;
   const ChargingLaw law = charging_.law;
   const Vec3 e_uniform = charging_.external_field;
+  const Vec3 *e_local = charging_.external_at ? charging_.external_at->data() : nullptr;
   const bool particle_field = charging_.particle_field;
   const std::size_t nw = walls.size();
   const int used = for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
@@ -219,7 +223,7 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
           if (grow != 0 && kind != WallElectrical::Inert) {
             // the particle's own charge at the contact point, and its image in a grounded wall
             const double own = kCoulomb * q_i / (dist * dist) * (kind == WallElectrical::Grounded ? 2.0 : 1.0);
-            double e_n = dot(e_uniform, nrm) - own;
+            double e_n = dot(e_local ? e_local[i] : e_uniform, nrm) - own;
             if (particle_field) {
               // the other charges at the centre, less this wall's image of the particle (counted in `own`)
               const double image = walls[w].imaged ? kCoulomb * q_i / (4 * dist * dist) : 0.0;

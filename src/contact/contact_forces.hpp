@@ -37,6 +37,7 @@ struct ChargingSetup {
   bool enabled = false;
   ChargingLaw law;
   Vec3 external_field;         // V/m, electrodes and uniform field, at every contact this step
+  const std::vector<Vec3> *external_at = nullptr;  // or, where it varies in space, at each particle's centre
   bool particle_field = false; // use Particles::efield (the other charges and images) at contacts
 };
 
@@ -57,7 +58,10 @@ class ContactForces {
   void configure(ContactModel model, const PairTable *pairs, ChargingSetup charging, int n_species);
   void resize_walls(std::size_t n_particles, std::size_t n_walls);
   void set_charging(bool on) { charging_.enabled = on && charging_allowed_; }
-  void set_external_field(Vec3 e) { charging_.external_field = e; }
+  void set_external_field(Vec3 e, const std::vector<Vec3> *at_particles = nullptr) {
+    charging_.external_field = e;
+    charging_.external_at = at_particles;
+  }
 
   // Fills p.f and p.t with the contact forces and torques (overwriting them) and
   // adds the exchanged charges to p.charge.

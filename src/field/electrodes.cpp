@@ -17,63 +17,61 @@ double potential_at(const PotentialSpec &p, double t) {
   return 0.0;
 }
 
-ExternalField::ExternalField(const Scenario &sc) : uniform_(sc.uniform_field) {
+BoxFaces box_faces(const Scenario &sc) {
   const auto &c = sc.container;
-  const char *axes = "xyz";
-  // A face conducts when it is an electrode or a grounded wall of the box.
-  auto electrode_on = [&](int axis, int side) -> const ElectrodeSpec * {
-    for (const auto &e : sc.electrodes)
-      if (e.axis == axis && e.side == side) return &e;
-    return nullptr;
-  };
-  auto face_kind = [&](int axis, int side) {
-    if (axis < 2 && c.periodic[axis]) return WallElectrical::Inert;  // no face
-    if (axis == 2 && side == 1 && c.open_top) return WallElectrical::Inert;
-    return axis < 2 ? c.side_electrical : c.electrical;
-  };
+  BoxFaces box;
+  box.origin = c.origin;
+  box.size = c.size;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      FaceCondition &f = box.face[axis][side];
+      if (axis < 2 && c.periodic[axis]) {
+        f = FaceCondition::Periodic;
+        continue;
+      }
+      const WallElectrical e = axis < 2 ? c.side_electrical : c.electrical;
+      f = e == WallElectrical::Grounded ? FaceCondition::Grounded : FaceCondition::Insulating;
+      if (axis == 2 && side == 1 && c.open_top) f = FaceCondition::Insulating;
+      for (const auto &el : sc.electrodes)
+        if (el.axis == axis && el.side == side) f = FaceCondition::Grounded;  // phi fixed; superposed below
+    }
+  return box;
+}
+
+ExternalField::ExternalField(const Scenario &sc) : uniform_(sc.uniform_field), origin_(sc.container.origin) {
+  const auto &c = sc.container;
+  const BoxFaces box = box_faces(sc);
   for (std::size_t k = 0; k < sc.electrodes.size(); ++k) {
     const auto &e = sc.electrodes[k];
     const std::string key = fmt::format("field.electrode[{}].face", k);
-    const int other = 1 - e.side;
-    const ElectrodeSpec *opposite = electrode_on(e.axis, other);
-    const bool opposite_grounded = face_kind(e.axis, other) == WallElectrical::Grounded;
-    if (!opposite && !opposite_grounded)
-      throw Error(fmt::format("electrode on face {}{} needs a conducting face opposite (an electrode or a grounded "
-                              "wall) for a field to be solved here",
-                              axes[e.axis], e.side ? '+' : '-'),
+    const std::string face = fmt::format("{}{}", "xyz"[e.axis], e.side ? '+' : '-');
+    if (e.axis < 2 && c.periodic[e.axis])
+      throw Error(fmt::format("electrode on face {}: the container is periodic along {}, so there is no face there",
+                              face, "xyz"[e.axis]),
                   sc.place_of(key), key);
-    for (int a = 0; a < 3; ++a) {
-      if (a == e.axis) continue;
-      for (int s = 0; s < 2; ++s)
-        if (face_kind(a, s) == WallElectrical::Grounded || electrode_on(a, s))
-          throw Error(fmt::format("electrode on face {}{}: the side faces must be insulating, inert or periodic "
-                                  "(container.side_electrical) for the parallel-plate field; other layouts need "
-                                  "the mesh field solver, which is not in this version",
-                                  axes[e.axis], e.side ? '+' : '-'),
-                      sc.place_of(key), key);
-    }
-    if (e.side == 1 && opposite) continue;  // the pair is entered once, from its low face
-    Plate plate;
-    plate.axis = e.axis;
-    plate.gap = c.size[e.axis];
-    PotentialSpec ground;
-    if (e.side == 0) {
-      plate.low = e.potential;
-      plate.high = opposite ? opposite->potential : ground;
-    } else {
-      plate.low = ground;
-      plate.high = e.potential;
-    }
-    constant_ = constant_ && plate.low.waveform == PotentialSpec::Waveform::Constant &&
-                plate.high.waveform == PotentialSpec::Waveform::Constant;
-    plates_.push_back(plate);
+    if (e.axis == 2 && e.side == 1 && c.open_top)
+      throw Error("electrode on face z+: the container's top is open (container.open_top); close it to put an "
+                  "electrode there",
+                  sc.place_of(key), key);
+    Electrode el;
+    el.potential = e.potential;
+    el.unit = std::make_shared<const UnitFaceField>(box, e.axis, e.side);
+    constant_ = constant_ && e.potential.waveform == PotentialSpec::Waveform::Constant;
+    uniform_in_space_ = uniform_in_space_ && el.unit->uniform();
+    electrodes_.push_back(std::move(el));
   }
 }
 
-Vec3 ExternalField::at(const Vec3 &, double t) const {
+Vec3 ExternalField::at(const Vec3 &x, double t) const {
   Vec3 e = uniform_;
-  for (const auto &p : plates_) e[p.axis] += (potential_at(p.low, t) - potential_at(p.high, t)) / p.gap;
+  for (const auto &el : electrodes_) e += potential_at(el.potential, t) * el.unit->field(x);
   return e;
+}
+
+double ExternalField::potential(const Vec3 &x, double t) const {
+  double phi = -dot(uniform_, x - origin_);
+  for (const auto &el : electrodes_) phi += potential_at(el.potential, t) * el.unit->potential(x);
+  return phi;
 }
 
 }  // namespace tribo

@@ -23,7 +23,7 @@ struct MeshParameters {
   double cutoff = 0;  // r_c (m)
   double alpha = 0;   // splitting (1/m)
   double spacing = 0; // grid spacing h (m)
-  int stencil = 0;    // half-width of the Gaussian stencil (nodes)
+  int order = 5;      // B-spline assignment order (nodes per axis)
   int nodes[3] = {0, 0, 0};
   double padding = 0; // how far open faces are moved out (m)
 };

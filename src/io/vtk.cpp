@@ -130,7 +130,7 @@ std::string walls_vtp(const std::vector<Wall> &walls, const std::vector<Vec3> &p
   return out;
 }
 
-std::string grid_vti(const GridView &g, const Vec3 &external_field) {
+std::string grid_vti(const GridView &g, const std::function<Vec3(const Vec3 &)> &external_field) {
   const int nx = g.n[0], ny = g.n[1], nz = g.n[2];
   const std::size_t total = static_cast<std::size_t>(nx) * ny * nz;
   auto at = [&](int a, int b, int c) { return g.potential[(static_cast<std::size_t>(c) * ny + b) * nx + a]; };
@@ -148,8 +148,9 @@ std::string grid_vti(const GridView &g, const Vec3 &external_field) {
           const double span = (hi[k] - lo[k]) * g.spacing[k];
           return span > 0 ? -(at(hi[0], hi[1], hi[2]) - at(lo[0], lo[1], lo[2])) / span : 0.0;
         };
-        for (int k = 0; k < 3; ++k) field.push_back(diff(k) + external_field[k]);
-        for (int k = 0; k < 3; ++k) external.push_back(external_field[k]);
+        const Vec3 ext = external_field(g.origin + Vec3{a * g.spacing[0], b * g.spacing[1], c * g.spacing[2]});
+        for (int k = 0; k < 3; ++k) field.push_back(diff(k) + ext[k]);
+        for (int k = 0; k < 3; ++k) external.push_back(ext[k]);
       }
   std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" "
                     "header_type=\"UInt64\">\n";

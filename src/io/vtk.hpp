@@ -2,6 +2,7 @@
 // radius, velocity, species, charge) and of the walls (quads), and the .pvd
 // time collections that tie the snapshots together.
 #pragma once
+#include <functional>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -19,7 +20,7 @@ std::string walls_vtp(const std::vector<Wall> &walls, const std::vector<Vec3> &p
 
 // The mesh solver's grid as VTK XML ImageData (.vti): the potential of the smoothed
 // charges, its field (central differences), and the external field at the nodes.
-std::string grid_vti(const GridView &g, const Vec3 &external_field);
+std::string grid_vti(const GridView &g, const std::function<Vec3(const Vec3 &)> &external_field);
 
 class PvdCollection {
  public:

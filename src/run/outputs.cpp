@@ -158,7 +158,7 @@ void RunOutputs::snapshot(const Simulation &sim) {
   GridView grid;
   if (sim.field_grid(grid)) {
     const std::string fname = fmt::format("snapshots/field_{:06d}.vti", snapshot_count_ - 1);
-    write_file_atomically(dir_ / fname, grid_vti(grid, sim.external_field({})));
+    write_file_atomically(dir_ / fname, grid_vti(grid, [&](const Vec3 &x) { return sim.external_field(x); }));
     field_pvd_.add(sim.time(), fname);
   }
 }

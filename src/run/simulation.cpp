@@ -159,17 +159,24 @@ void Simulation::update_field() {
 void Simulation::compute_forces() {
   // the field of the charges as they are before this step's exchange
   if (solver_ && steps_ % sc_.field_update_interval == 0) update_field();
-  const Vec3 e = external_.at({}, time_);  // uniform in the electrode layouts solved here
-  contacts_.set_external_field(e);
+  // the electrodes' and the uniform field: one vector when it is the same everywhere, else at each centre
+  const Vec3 e = external_.at({}, time_);
+  const bool local = !external_.uniform();
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  if (local) {
+    external_at_.resize(p_.size());
+    for_each_index(n, [&](std::int64_t i) { external_at_[static_cast<std::size_t>(i)] = external_.at(p_.x[static_cast<std::size_t>(i)], time_); });
+  }
+  contacts_.set_external_field(e, local ? &external_at_ : nullptr);
   const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_);
   // body forces: gravity along -z, and q E on each charge
   const double g = sc_.gravity;
   const bool with_field = solver_ != nullptr;
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
   for_each_index(n, [&](std::int64_t ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     p_.f[i].z -= p_.mass[i] * g;
-    p_.f[i] += p_.charge[i] * (with_field ? e + p_.efield[i] : e);
+    const Vec3 ext = local ? external_at_[i] : e;
+    p_.f[i] += p_.charge[i] * (with_field ? ext + p_.efield[i] : ext);
   });
 
   if (stats.max_overlap_ratio > sc_.max_overlap) {

@@ -65,6 +65,7 @@ class Simulation {
   bool field_grid(GridView &g) const { return solver_ && solver_->grid(g); }
   // The external field (electrodes, uniform) at x now.
   Vec3 external_field(const Vec3 &x) const { return external_.at(x, time_); }
+  double external_potential(const Vec3 &x) const { return external_.potential(x, time_); }
   // Particles, walls and ground together hold the charge they held at the start;
   // throws Error when that drifts past round-off.
   void check_charge_conservation() const;
@@ -98,6 +99,7 @@ class Simulation {
   std::vector<double> relax_factor_;  // per material, exp(-dt / tau)
   double initial_charge_ = 0;
   ExternalField external_;
+  std::vector<Vec3> external_at_;  // the external field at each centre, where it varies in space (not saved: derived)
   std::unique_ptr<FieldSolver> solver_;
   std::vector<ConductingPlane> planes_;
   double field_energy_ = 0;

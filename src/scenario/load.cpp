@@ -177,6 +177,7 @@ Scenario build(Validated v, const std::string &file) {
   sc.field_cutoff = num(fld, "cutoff");
   sc.field_padding = opt_num(fld, "padding");
   sc.grid_spacing = num(fld, "grid_spacing");
+  sc.field_order = static_cast<int>(fld["order"].value<std::int64_t>().value());
   sc.field_images = fld["images"].value<bool>().value();
   sc.image_order = static_cast<int>(fld["image_order"].value<std::int64_t>().value());
   sc.field_update_interval = static_cast<int>(fld["update_interval"].value<std::int64_t>().value());

@@ -128,7 +128,8 @@ struct Scenario {
   double field_accuracy = 1e-4;
   double field_cutoff = 0;  // m; 0: chosen from the particle size
   std::optional<double> field_padding;  // m
-  double grid_spacing = 1.0;            // in Gaussian widths
+  double grid_spacing = 1.0;            // times the spacing chosen from accuracy and order
+  int field_order = 7;                  // B-spline assignment order
   std::vector<ElectrodeSpec> electrodes;
 
   // placement

@@ -158,8 +158,11 @@ const KeySpec kSchema[] = {
     {"field.padding", K::Quantity, "length", "", false, 0, 100, "",
      "How far the mesh moves open or insulating faces out, grounding them there. Default: from field.accuracy "
      "(the decay length between the conducting faces), or the box's largest extent when none confine."},
-    {"field.grid_spacing", K::Quantity, "dimensionless", "1.0", false, 0.3, 3, "",
-     "Mesh spacing in units of the Gaussian width 1/(2 alpha)."},
+    {"field.grid_spacing", K::Quantity, "dimensionless", "1.0", false, 0.2, 3, "",
+     "Multiplies the mesh spacing chosen from field.accuracy and field.order (about 0.6 / alpha at "
+     "order 7 and accuracy 1e-4, alpha = sqrt(-ln accuracy) / cutoff)."},
+    {"field.order", K::Integer, "", "7", false, 2, 8, "",
+     "Charge assignment order of the mesh: B-splines over this many nodes per axis."},
     {"field.images", K::Boolean, "", "true", false, 0, 0, "",
      "Include the images of the grounded container faces and electrodes in the field."},
     {"field.image_order", K::Integer, "", "1", false, 0, 200, "",

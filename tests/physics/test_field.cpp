@@ -55,20 +55,6 @@ TEST(Field, ParallelPlatesGiveVOverD) {
   EXPECT_NEAR(s2.external_field({}).z / ((2e3 - 1e4) / d), 1.0, 1e-9);
 }
 
-TEST(Field, ElectrodeLayoutsItCannotSolveAreRefused) {
-  // grounded side walls make the field between the plates non-uniform: not solved in this version
-  std::string text = plates("[[field.electrode]]\nface = \"z+\"\npotential = \"10 kV\"\n", true, "none");
-  text.replace(text.find("side_electrical = \"insulating\""), 30, "side_electrical = \"grounded\"");
-  try {
-    const Scenario sc = parse_scenario(text, "t.toml");
-    Simulation sim(sc, one_charge(0.01, 1e-12));
-    FAIL() << "expected an error";
-  } catch (const Error &e) {
-    EXPECT_NE(std::string(e.what()).find("t.toml:"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("side faces must be insulating"), std::string::npos) << e.what();
-  }
-}
-
 TEST(Field, ImageForceOfAGroundedPlane) {
   const double q = 1e-11;
   for (double z : {1.05 * kR, 2 * kR, 5 * kR, 10 * kR}) {

@@ -1,0 +1,66 @@
+// One axis of the mesh: periodic (FFT), or between faces where phi = 0 on
+// both (DST-I) or phi = 0 below and dphi/dn = 0 above (DST-III). The lattice of
+// nodes lo + m h runs on past the faces as the odd (and even) images of the
+// unknowns, so a stencil that crosses a face folds back onto them with a sign.
+#pragma once
+#include <cmath>
+#include <numbers>
+
+#include <fftw3.h>
+
+namespace tribo {
+
+enum class AxisKind { Periodic, DirichletBoth, DirichletLow };
+
+struct Axis {
+  AxisKind kind = AxisKind::DirichletBoth;
+  double lo = 0;      // coordinate of the low face at rest (m): the lattice index m = 0 sits there
+  double length = 0;  // periodic: period; Dirichlet: distance between the faces (Neumann end for DirichletLow)
+  int n = 0;          // unknowns
+  double h = 0;
+  // Lattice index m (node at lo + m h) to unknown index and sign; -1 for a node where phi = 0.
+  int map(int m, double &sign) const {
+    sign = 1;
+    switch (kind) {
+      case AxisKind::Periodic: return ((m % n) + n) % n;
+      case AxisKind::DirichletBoth: {
+        const int period = 2 * (n + 1);
+        m = ((m % period) + period) % period;
+        if (m == 0 || m == n + 1) return -1;
+        if (m > n + 1) { m = period - m; sign = -1; }
+        return m - 1;
+      }
+      case AxisKind::DirichletLow: {
+        const int period = 4 * n;  // odd about 0, even about n
+        m = ((m % period) + period) % period;
+        if (m > 2 * n) { m = period - m; sign = -sign; }
+        if (m == 0 || m == 2 * n) return -1;
+        if (m > n) m = 2 * n - m;
+        return m - 1;
+      }
+    }
+    return -1;
+  }
+  // Wavenumber of spectral index k.
+  double wavenumber(int k) const {
+    switch (kind) {
+      case AxisKind::Periodic: {
+        const int f = k <= n / 2 ? k : n - k;
+        return 2 * std::numbers::pi * f / (n * h);
+      }
+      case AxisKind::DirichletBoth: return std::numbers::pi * (k + 1) / ((n + 1) * h);
+      case AxisKind::DirichletLow: return std::numbers::pi * (k + 0.5) / (n * h);
+    }
+    return 0;
+  }
+  // FFTW normalisation of forward then inverse.
+  double norm() const { return kind == AxisKind::Periodic ? n : 2.0 * (kind == AxisKind::DirichletBoth ? n + 1 : n); }
+  fftw_r2r_kind forward() const {
+    return kind == AxisKind::Periodic ? FFTW_R2HC : kind == AxisKind::DirichletBoth ? FFTW_RODFT00 : FFTW_RODFT01;
+  }
+  fftw_r2r_kind inverse() const {
+    return kind == AxisKind::Periodic ? FFTW_HC2R : kind == AxisKind::DirichletBoth ? FFTW_RODFT00 : FFTW_RODFT10;
+  }
+};
+
+}  // namespace tribo

@@ -1,0 +1,56 @@
+// The short-range part of the mesh field: erfc(alpha r)/r summed exactly over
+// the charges within the cut-off r_c, with their images in the conducting faces
+// near the point. The charges are binned in cells of at least r_c / 2, with
+// copies across periodic faces, so every neighbour search scans 5 x 5 rows of
+// contiguous memory and needs no minimum image.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/vec3.hpp"
+#include "field/field_solver.hpp"
+#include "particles/particles.hpp"
+
+namespace tribo {
+
+struct PeriodicAxes {
+  bool periodic[3] = {false, false, false};
+  double lo[3] = {0, 0, 0}, length[3] = {0, 0, 0};
+};
+
+class ShortRangeField {
+ public:
+  ShortRangeField() = default;
+  ShortRangeField(double cutoff, double alpha, const PeriodicAxes &axes);
+
+  // e[i] += the erfc field at particle i from the other charges and the images
+  // in the given axis-aligned conducting planes.
+  void add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e);
+
+ private:
+  void bin(const Particles &p);
+  int cell_coord(int k, double x) const;
+  Vec3 sum_around(const Vec3 &y) const;
+  double kernel(double r2) const;
+
+  double rc_ = 0, rc2_ = 0, alpha_ = 0;
+  PeriodicAxes axes_;
+  // binned charges (with periodic copies), sorted by cell
+  Vec3 lo_, hi_;
+  int nc_[3] = {1, 1, 1};
+  double inv_cell_[3] = {1, 1, 1};
+  std::vector<std::int64_t> start_;
+  std::vector<Vec3> x_;
+  std::vector<double> q_;
+  // the kernel in r^2
+  static constexpr int kTable = 4096;
+  double table_lo_ = 0, table_step_ = 1;
+  std::vector<double> table_;
+  // reused between calls
+  std::vector<Vec3> scratch_x_;
+  std::vector<double> scratch_q_;
+  std::vector<int> scratch_cell_;
+  std::vector<std::int64_t> scratch_fill_;
+};
+
+}  // namespace tribo
