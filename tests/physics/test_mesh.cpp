@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+
+#include <omp.h>
 
 #include "field/mesh_solver.hpp"
 #include "helpers.hpp"
@@ -96,4 +99,20 @@ TEST(Mesh, PeriodicSheetOfChargeAboveAGroundedFloor) {
   EXPECT_NEAR(e[0].z / (-sigma / (2 * kEps0)), 1.0, 1e-3);
   EXPECT_NEAR(e[100].z / (-sigma / kEps0), 1.0, 1e-3);
   EXPECT_LT(std::fabs(e[101].z), 1e-3 * sigma / kEps0);
+}
+
+TEST(Mesh, SameFieldOnAnyThreadCount) {
+  // the slabs of the parallel spreading, the gather and the short range give the same bits on 1, 2 and 3 threads
+  const Scenario sc = parse_scenario(charged_box("mesh", "", 3000, false), "t");
+  std::vector<Vec3> field[3];
+  for (int threads = 1; threads <= 3; ++threads) {
+    omp_set_num_threads(threads);
+    Simulation sim(sc);
+    field[threads - 1] = sim.particles().efield;
+  }
+  omp_set_num_threads(2);
+  for (int k = 1; k < 3; ++k) {
+    ASSERT_EQ(field[k].size(), field[0].size());
+    EXPECT_EQ(std::memcmp(field[k].data(), field[0].data(), field[0].size() * sizeof(Vec3)), 0) << k + 1 << " threads";
+  }
 }
