@@ -11,6 +11,7 @@
 #include "core/constants.hpp"
 #include "core/parallel.hpp"
 #include "field/bspline.hpp"
+#include "field/grid_transform.hpp"
 #include "field/mesh_axis.hpp"
 #include "field/short_range.hpp"
 
@@ -45,16 +46,16 @@ class MeshSolver final : public FieldSolver {
           green_[index(a, b, c)] =
               kk > 0 ? std::exp(-kk * screen) / (kVacuumPermittivity * kk * dd * dd * norm * h3) : 0.0;  // no zero mode
         }
-    // FFTW_ESTIMATE: the same plan, and so the same round-off, on every run
-    forward_ = fftw_plan_r2r_3d(axis_[2].n, axis_[1].n, axis_[0].n, grid_, grid_, axis_[2].forward(),
-                                axis_[1].forward(), axis_[0].forward(), FFTW_ESTIMATE);
-    inverse_ = fftw_plan_r2r_3d(axis_[2].n, axis_[1].n, axis_[0].n, grid_, grid_, axis_[2].inverse(),
-                                axis_[1].inverse(), axis_[0].inverse(), FFTW_ESTIMATE);
+    const int n[3] = {axis_[0].n, axis_[1].n, axis_[2].n};
+    const fftw_r2r_kind fw[3] = {axis_[0].forward(), axis_[1].forward(), axis_[2].forward()};
+    const fftw_r2r_kind bw[3] = {axis_[0].inverse(), axis_[1].inverse(), axis_[2].inverse()};
+    forward_ = std::make_unique<GridTransform>(n, fw, grid_);
+    inverse_ = std::make_unique<GridTransform>(n, bw, grid_);
     if (self_table) tabulate_self_force();
   }
   ~MeshSolver() override {
-    fftw_destroy_plan(forward_);
-    fftw_destroy_plan(inverse_);
+    forward_.reset();
+    inverse_.reset();
     fftw_free(grid_);
   }
   MeshSolver(const MeshSolver &) = delete;
@@ -87,10 +88,10 @@ class MeshSolver final : public FieldSolver {
   void long_range(const Particles &p, std::vector<Vec3> &e) {
     e.assign(p.size(), Vec3{});
     spread(p);
-    fftw_execute(forward_);
+    forward_->execute();
     const auto total = static_cast<std::int64_t>(green_.size());
     for_each_index(total, [&](std::int64_t k) { grid_[k] *= green_[static_cast<std::size_t>(k)]; });
-    fftw_execute(inverse_);
+    inverse_->execute();
     gather(p, e);
   }
 
@@ -251,7 +252,7 @@ class MeshSolver final : public FieldSolver {
   Axis axis_[3];
   double *grid_ = nullptr;
   std::vector<double> green_;
-  fftw_plan forward_ = nullptr, inverse_ = nullptr;
+  std::unique_ptr<GridTransform> forward_, inverse_;
   Vec3 shift_;
   ShortRangeField short_;
   std::vector<double> self_[3];  // self field of a unit charge along each axis at kSelfSamples + 1 cell fractions
