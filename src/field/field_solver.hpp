@@ -17,11 +17,13 @@ struct ConductingPlane {
 };
 
 // The potential a grid solver holds after compute(): node (a, b, c) sits at
-// origin + (a, b, c) * spacing; value index (c * n[1] + b) * n[0] + a.
+// origin + (a, b, c) * spacing; its value at index (c' * n[1] + b') * n[0] + a',
+// where a' = a, or n[0] - 1 - a along a reversed axis (and so on).
 struct GridView {
   Vec3 origin;
   double spacing[3] = {0, 0, 0};
   int n[3] = {0, 0, 0};
+  bool reversed[3] = {false, false, false};  // values stored from the highest node down along this axis
   const double *potential = nullptr;  // V, of the smoothed charges (the long-range part)
 };
 

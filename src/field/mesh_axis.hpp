@@ -17,6 +17,7 @@ struct Axis {
   double lo = 0;      // coordinate of the low face at rest (m): the lattice index m = 0 sits there
   double length = 0;  // periodic: period; Dirichlet: distance between the faces (Neumann end for DirichletLow)
   int n = 0;          // unknowns
+  bool reversed = false;  // DirichletLow with the conducting face at the high end: lo is that face, nodes at lo - m h
   double h = 0;
   // Lattice index m (node at lo + m h) to unknown index and sign; -1 for a node where phi = 0.
   int map(int m, double &sign) const {

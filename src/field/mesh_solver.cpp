@@ -65,9 +65,12 @@ class MeshSolver final : public FieldSolver {
     for (int k = 0; k < 3; ++k) {
       // unknown j is lattice node m = j + 1 on a Dirichlet axis, m = j on a periodic one
       const double first = axis_[k].kind == AxisKind::Periodic ? 0.0 : 1.0;
-      g.origin[k] = axis_[k].lo + shift_[k] + first * axis_[k].h;
+      const double step = axis_[k].reversed ? -axis_[k].h : axis_[k].h;
+      g.origin[k] = axis_[k].lo + shift_[k] + first * step;
       g.spacing[k] = axis_[k].h;
       g.n[k] = axis_[k].n;
+      g.reversed[k] = axis_[k].reversed;
+      if (g.reversed[k]) g.origin[k] += (axis_[k].n - 1) * step;  // the lowest node
     }
     g.potential = grid_;
     return true;
@@ -152,8 +155,9 @@ class MeshSolver final : public FieldSolver {
     for (const auto &pl : planes)
       for (int k = 0; k < 3; ++k)
         if (std::fabs(pl.normal[k]) > 0.5 && axis_[k].kind != AxisKind::Periodic) {
-          // the faces sit at lo (normal +) or at lo + length (normal -)
-          const double rest = pl.normal[k] > 0 ? axis_[k].lo : axis_[k].lo + axis_[k].length;
+          // the faces sit at lo (normal +, or normal - on a reversed axis) or at lo + length (normal -)
+          const bool at_lo = axis_[k].reversed ? pl.normal[k] < 0 : pl.normal[k] > 0;
+          const double rest = at_lo ? axis_[k].lo : axis_[k].lo + axis_[k].length;
           s[k] = pl.point[k] - rest;
         }
     return s;
@@ -167,13 +171,14 @@ class MeshSolver final : public FieldSolver {
   };
   void stencil(int k, double x, AxisStencil &s) const {
     const Axis &ax = axis_[k];
-    const double u = (x - ax.lo - shift_[k]) / ax.h;
+    const double u = (ax.reversed ? ax.lo + shift_[k] - x : x - ax.lo - shift_[k]) / ax.h;
     const int start = bspline_weights(par_.order, u, s.w, s.dw);
+    const double du_dx = (ax.reversed ? -1.0 : 1.0) / ax.h;
     for (int j = 0; j < par_.order; ++j) {
       double sign;
       s.node[j] = ax.map(start + j, sign);
       s.w[j] *= sign;
-      s.dw[j] *= sign / ax.h;
+      s.dw[j] *= sign * du_dx;
     }
   }
 
@@ -314,10 +319,12 @@ std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_rad
       len += par.padding;
       ax.n = smooth_at_least(std::max(3, static_cast<int>(std::ceil(len / par.spacing))));
     } else if (conducting(k, 1)) {
-      throw Error(fmt::format("field.solver = \"mesh\": a conducting {}+ face with a non-conducting {}- face is not "
-                              "handled in this version; make the {}- face conducting or insulating both",
-                              "xyz"[k], "xyz"[k], "xyz"[k]),
-                  sc.place_of("field.solver"), "field.solver");
+      // the same, mirrored: the lattice runs down from the conducting high face
+      ax.kind = AxisKind::DirichletLow;
+      ax.reversed = true;
+      lo += len;
+      len += par.padding;
+      ax.n = smooth_at_least(std::max(3, static_cast<int>(std::ceil(len / par.spacing))));
     } else {
       ax.kind = AxisKind::DirichletBoth;
       lo -= par.padding;

@@ -133,8 +133,14 @@ std::string walls_vtp(const std::vector<Wall> &walls, const std::vector<Vec3> &p
 std::string grid_vti(const GridView &g, const std::function<Vec3(const Vec3 &)> &external_field) {
   const int nx = g.n[0], ny = g.n[1], nz = g.n[2];
   const std::size_t total = static_cast<std::size_t>(nx) * ny * nz;
-  auto at = [&](int a, int b, int c) { return g.potential[(static_cast<std::size_t>(c) * ny + b) * nx + a]; };
-  std::vector<double> phi(g.potential, g.potential + total), field, external;
+  auto at = [&](int a, int b, int c) {
+    if (g.reversed[0]) a = nx - 1 - a;
+    if (g.reversed[1]) b = ny - 1 - b;
+    if (g.reversed[2]) c = nz - 1 - c;
+    return g.potential[(static_cast<std::size_t>(c) * ny + b) * nx + a];
+  };
+  std::vector<double> phi, field, external;
+  phi.reserve(total);
   field.reserve(3 * total);
   external.reserve(3 * total);
   for (int c = 0; c < nz; ++c)
@@ -148,6 +154,7 @@ std::string grid_vti(const GridView &g, const std::function<Vec3(const Vec3 &)> 
           const double span = (hi[k] - lo[k]) * g.spacing[k];
           return span > 0 ? -(at(hi[0], hi[1], hi[2]) - at(lo[0], lo[1], lo[2])) / span : 0.0;
         };
+        phi.push_back(at(a, b, c));
         const Vec3 ext = external_field(g.origin + Vec3{a * g.spacing[0], b * g.spacing[1], c * g.spacing[2]});
         for (int k = 0; k < 3; ++k) field.push_back(diff(k) + ext[k]);
         for (int k = 0; k < 3; ++k) external.push_back(ext[k]);

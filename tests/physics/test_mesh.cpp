@@ -9,6 +9,7 @@
 #include <omp.h>
 
 #include "field/mesh_solver.hpp"
+#include "core/rng.hpp"
 #include "helpers.hpp"
 
 using namespace tribo;
@@ -115,4 +116,38 @@ TEST(Mesh, SameFieldOnAnyThreadCount) {
     ASSERT_EQ(field[k].size(), field[0].size());
     EXPECT_EQ(std::memcmp(field[k].data(), field[0].data(), field[0].size() * sizeof(Vec3)), 0) << k + 1 << " threads";
   }
+}
+
+TEST(Mesh, AConductingLidAboveAnInsulatingFloorMirrorsTheGroundedFloor) {
+  // the lid an electrode at 0 V over an insulating floor: the mesh runs its lattice down from the lid.
+  // Charges mirrored in z must feel the mirrored field of the grounded-floor box, open above
+  auto text = [](bool lid) {
+    return "[simulation]\ngravity = 0.0\ndt = 2e-7\n"
+           "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
+           "[container]\nsize = [0.04, 0.04, 0.02]\nmaterial = \"M\"\nside_electrical = \"insulating\"\n" +
+           std::string(lid ? "electrical = \"insulating\"\nopen_top = false\n" : "electrical = \"grounded\"\nopen_top = true\n") +
+           "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 0.5e-3\n[field]\nsolver = \"mesh\"\n" +
+           std::string(lid ? "[[field.electrode]]\nface = \"z+\"\npotential = \"0 V\"\n" : "");
+  };
+  Particles floor, lid;
+  Rng rng(5);
+  for (int i = 0; i < 300; ++i) {
+    // a jittered lattice 3.6 mm by 3.6 mm by 6 mm: no two spheres touch
+    const Vec3 x{0.002 + 0.0036 * (i % 10) + 0.001 * (rng.uniform() - 0.5),
+                 0.002 + 0.0036 * (i / 10 % 10) + 0.001 * (rng.uniform() - 0.5),
+                 0.001 + 0.006 * (i / 100) + 0.001 * rng.uniform()};
+    const double q = 1e-12 * (rng.uniform() - 0.3);
+    floor.add(i, 0, 0, x, {}, 0.5e-3, 1200, q);
+    lid.add(i, 0, 0, {x.x, x.y, 0.02 - x.z}, {}, 0.5e-3, 1200, q);
+  }
+  Simulation a(parse_scenario(text(false), "floor"), std::move(floor));
+  Simulation b(parse_scenario(text(true), "lid"), std::move(lid));
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < 300; ++i) {
+    const Vec3 ea = a.particles().efield[i], eb = b.particles().efield[i];
+    num += norm2(Vec3{eb.x - ea.x, eb.y - ea.y, eb.z + ea.z});
+    den += norm2(ea);
+  }
+  EXPECT_LT(std::sqrt(num / den), 1e-9);
+  EXPECT_GT(den, 0.0);
 }
