@@ -2,8 +2,8 @@
 // radius, velocity, species, charge) and of the walls (quads), and the .pvd
 // time collections that tie the snapshots together.
 #pragma once
-#include <functional>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
