@@ -31,9 +31,9 @@ BoxFaces box_faces(const Scenario &sc) {
       }
       const WallElectrical e = axis < 2 ? c.side_electrical : c.electrical;
       f = e == WallElectrical::Grounded ? FaceCondition::Grounded : FaceCondition::Insulating;
-      if (axis == 2 && side == 1 && c.open_top) f = FaceCondition::Insulating;
       for (const auto &el : sc.electrodes)
         if (el.axis == axis && el.side == side) f = FaceCondition::Grounded;  // phi fixed; superposed below
+      if (axis == 2 && side == 1 && c.open_top) f = FaceCondition::Insulating;  // no face there
     }
   return box;
 }

@@ -3,19 +3,18 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "core/parallel.hpp"
+#include <omp.h>
 
 namespace tribo {
 
 GridTransform::GridTransform(const int n[3], const fftw_r2r_kind kind[3], double *data) : data_(data) {
   for (int k = 0; k < 3; ++k) n_[k] = n[k];
-  const int nx = n[0], ny = n[1], nz = n[2];
+  const int nx = n[0], ny = n[1];
   // FFTW_ESTIMATE: the same plans on every run; FFTW_UNALIGNED: the planes and rows start anywhere
   const unsigned flags = FFTW_ESTIMATE | FFTW_UNALIGNED;
   x_ = fftw_plan_many_r2r(1, &n_[0], ny, data, nullptr, 1, nx, data, nullptr, 1, nx, &kind[0], flags);
   y_ = fftw_plan_many_r2r(1, &n_[1], nx, data, nullptr, nx, 1, data, nullptr, nx, 1, &kind[1], flags);
   z_ = fftw_plan_many_r2r(1, &n_[2], nx, data, nullptr, nx * ny, 1, data, nullptr, nx * ny, 1, &kind[2], flags);
-  (void)nz;
 }
 
 GridTransform::~GridTransform() {

@@ -11,6 +11,7 @@
 #include "core/constants.hpp"
 #include "core/parallel.hpp"
 #include "field/bspline.hpp"
+#include "field/electrodes.hpp"
 #include "field/grid_transform.hpp"
 #include "field/mesh_axis.hpp"
 #include "field/short_range.hpp"
@@ -288,13 +289,9 @@ std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_rad
   // on bench_mesh_accuracy to give an rms field error of about 3e-4 at accuracy 1e-4
   par.spacing = sc.grid_spacing * (0.5 + 0.05 * (par.order - 5)) * std::pow(acc / 1e-4, 1.0 / par.order) / par.alpha;
 
-  // which faces conduct (grounded walls, electrodes); an open top does not
-  auto conducting = [&](int k, int side) {
-    if (k == 2 && side == 1 && c.open_top) return false;
-    for (const auto &e : sc.electrodes)
-      if (e.axis == k && e.side == side) return true;
-    return (k < 2 ? c.side_electrical : c.electrical) == WallElectrical::Grounded;
-  };
+  // which faces conduct (grounded walls, electrodes): the same faces that fix the electrodes' potential
+  const BoxFaces faces = box_faces(sc);
+  auto conducting = [&](int k, int side) { return faces.face[k][side] == FaceCondition::Grounded; };
   // open faces move out by a padding over which the field of the confined charges decays:
   // between two conducting faces a gap g apart as exp(-pi r / g), and the image in the
   // padded face of a charge at the box's edge is twice the padding away

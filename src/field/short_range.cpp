@@ -16,6 +16,7 @@ ShortRangeField::ShortRangeField(double cutoff, double alpha, const PeriodicAxes
   // error, about (dr^2 / r^2)^2 / 2, stays under 1e-5 there
   table_lo_ = rc2_ / 64;
   table_step_ = (rc2_ - table_lo_) / (kTable - 1);
+  table_inv_step_ = 1.0 / table_step_;
   table_.resize(kTable + 1);
   for (int k = 0; k <= kTable; ++k) table_[static_cast<std::size_t>(k)] = kernel(table_lo_ + k * table_step_);
 }
@@ -97,7 +98,7 @@ Vec3 ShortRangeField::sum_around(const Vec3 &y) const {
     if (y[k] < lo_[k] - rc_ || y[k] > hi_[k] + rc_) return {};
   const int cx = cell_coord(0, y.x), cy = cell_coord(1, y.y), cz = cell_coord(2, y.z);
   const int x0 = std::max(0, cx - 2), x1 = std::min(nc_[0] - 1, cx + 2);
-  const double lo = table_lo_, inv_step = 1.0 / table_step_;
+  const double lo = table_lo_, inv_step = table_inv_step_;
   const double *table = table_.data();
   double fx = 0, fy = 0, fz = 0;
   for (int z = std::max(0, cz - 2); z <= std::min(nc_[2] - 1, cz + 2); ++z)

@@ -44,7 +44,7 @@ class ShortRangeField {
   std::vector<double> q_;
   // the kernel in r^2
   static constexpr int kTable = 4096;
-  double table_lo_ = 0, table_step_ = 1;
+  double table_lo_ = 0, table_step_ = 1, table_inv_step_ = 1;
   std::vector<double> table_;
   // reused between calls
   std::vector<Vec3> scratch_x_;
