@@ -22,6 +22,16 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+# One executable for a laptop and a cluster: with MPI found, it runs alone as one
+# process and under mpirun as many (TRIBODEM_MPI=OFF builds without).
+option(TRIBODEM_MPI "Build with MPI (OpenMPI) for domain decomposition" ON)
+if(TRIBODEM_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(WARNING "MPI not found (Debian: libopenmpi-dev): building for one process")
+    set(TRIBODEM_MPI OFF)
+  endif()
+endif()
 
 add_library(tribodem_warnings INTERFACE)
 target_compile_options(tribodem_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -38,6 +48,10 @@ target_include_directories(tribodem_core PUBLIC src)
 target_compile_definitions(tribodem_core PUBLIC TRIBODEM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(tribodem_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus PkgConfig::FFTW3
                       PRIVATE tribodem_warnings)
+if(TRIBODEM_MPI)
+  target_link_libraries(tribodem_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(tribodem_core PRIVATE TRIBODEM_MPI)
+endif()
 
 add_executable(tribodem apps/tribodem.cpp)
 target_link_libraries(tribodem PRIVATE tribodem_core CLI11::CLI11 tribodem_warnings)

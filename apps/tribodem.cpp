@@ -8,12 +8,16 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "parallel/comm.hpp"
 #include "run/runner.hpp"
 #include "run/simulation.hpp"
 #include "scenario/scenario.hpp"
 #include "scenario/schema_doc.hpp"
 
 int main(int argc, char **argv) {
+  // under mpirun or srun every rank runs this program; alone it is one process
+  tribo::MpiSession mpi(argc, argv);
+  const bool speaks = tribo::Comm::world().root();
   CLI::App app{"tribodem: DEM of granular flows with triboelectric charging"};
   app.set_version_flag("--version", std::string(TRIBODEM_VERSION));
   app.require_subcommand(1);
@@ -66,16 +70,19 @@ int main(int argc, char **argv) {
     if (check->parsed()) {
       std::fputs(tribo::describe_setup(sc).c_str(), stdout);
       tribo::Simulation sim(sc);  // places the particles: a bed that does not fit fails here
-      std::printf("particles     %zu\nscenario OK\n", sim.particles().size());
+      std::printf("particles     %zu\nscenario OK\n", sim.particles().size());  // (a single process)
       return 0;
     }
     opt.out = out_dir;
     return tribo::run_scenario(sc, opt);
   } catch (const tribo::Error &e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    // every rank has the same error (Comm::agree): one says it
+    if (speaks) std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
   } catch (const std::exception &e) {
+    // one rank alone: the others may be waiting for it, so end them all
     std::fprintf(stderr, "error: %s\n", e.what());
+    tribo::MpiSession::abort(3);
     return 3;
   }
 }

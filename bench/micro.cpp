@@ -92,7 +92,7 @@ static void BM_NeighborBuild(benchmark::State &state) {
   d.hi = b.sc.container.origin + b.sc.container.size;
   d.periodic[0] = d.periodic[1] = true;
   Particles p = b.sim->particles();
-  for (auto _ : state) list.build(p, d);
+  for (auto _ : state) list.rebuild(p, d);
   ns_per_item(state, static_cast<double>(state.range(0)));
 }
 BENCHMARK(BM_NeighborBuild)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond);
@@ -100,9 +100,9 @@ BENCHMARK(BM_NeighborBuild)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond
 static void BM_Integration(benchmark::State &state) {
   Particles p = bed(static_cast<int>(state.range(0))).sim->particles();
   for (auto _ : state) {
-    half_kick(p, 1e-9);
-    drift(p, 1e-9);
-    half_kick(p, 1e-9);
+    half_kick(p, p.size(), 1e-9);
+    drift(p, p.size(), 1e-9);
+    half_kick(p, p.size(), 1e-9);
   }
   ns_per_item(state, static_cast<double>(state.range(0)));
 }

@@ -43,9 +43,7 @@ void ContactForces::configure(ContactModel model, const PairTable *pairs, Chargi
 void ContactForces::resize_walls(std::size_t n_particles, std::size_t n_walls) {
   n_particles_ = n_particles;
   n_walls_ = n_walls;
-  wall_history_.assign(n_particles * n_walls, ContactHistory{});
-  wall_force_.assign(n_particles * n_walls, Vec3{});
-  wall_charge_.assign(n_particles * n_walls, 0.0);
+  wall_slots_.assign(n_particles * n_walls, WallSlot{});
   collisions_.resize(n_species_, static_cast<int>(n_walls));
 }
 
@@ -58,14 +56,18 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
   const Vec3 e_uniform = charging_.external_field;
   const Vec3 *e_local = charging_.external_at ? charging_.external_at->data() : nullptr;
   const bool particle_field = charging_.particle_field;
+  const std::size_t n_owned = list.owned();
   const int used = for_each_range(npairs, [&](std::int64_t begin, std::int64_t end, int thread) {
-    CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
+    CollisionCounts &mine = per_thread_[static_cast<std::size_t>(thread)];
+    CollisionCounts &elsewhere = per_thread_ghost_[static_cast<std::size_t>(thread)];
     double my_worst = 0;
     std::int64_t my_k = -1;
     for (std::int64_t kk = begin; kk < end; ++kk) {
       const std::size_t k = static_cast<std::size_t>(kk);
       const std::size_t i = static_cast<std::size_t>(list.owner_[k]);
       const std::size_t j = static_cast<std::size_t>(list.partner_[k]);
+      // a collision is counted by the rank that owns its lower-id member
+      CollisionCounts &counts = i < n_owned ? mine : elsewhere;
       ContactHistory &h = list.history_[k];
       const Vec3 d = domain.minimum_image(p.x[i] - p.x[j]);
       const double r2 = norm2(d);
@@ -146,7 +148,7 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
 template <typename Law, bool Charging>
 void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, const std::vector<Wall> &walls,
                                         const std::vector<WallState> &ws, double dt, ContactStats &stats) {
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const std::int64_t n = static_cast<std::int64_t>(list.owned());
   const PairTable &table = *pairs_;
   const ChargingLaw law = charging_.law;
   const Vec3 e_uniform = charging_.external_field;
@@ -176,8 +178,8 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
         dq -= r.dq;
       }
       for (std::size_t w = 0; w < nw; ++w) {
-        const std::size_t slot = w * n_particles_ + i;
-        ContactHistory &h = wall_history_[slot];
+        WallSlot &slot = wall_slots_[i * nw + w];
+        ContactHistory &h = slot.h;
         const Vec3 nrm = walls[w].normal;
         const double dist = dot(p.x[i] - ws[w].point, nrm);
         const double ri = p.radius[i];
@@ -194,12 +196,12 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
                                                  table.work_function[static_cast<std::size_t>(walls[w].material)],
                                                  dot(e_uniform, nrm) - own);
                 dq += dqw;
-                wall_charge_[slot] -= dqw;
+                slot.charge -= dqw;
               }
             }
             h = ContactHistory{};
           }
-          wall_force_[slot] = Vec3{};
+          slot.force = Vec3{};
           continue;
         }
         if (dist < 0 && my_behind < 0 && walls[w].container_face) { my_behind = ii; my_behind_wall = static_cast<int>(w); }
@@ -215,7 +217,7 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
         const ContactForce cf = Law::force(pm, g, h, dt);
         f += cf.force;
         t += -dist * cross(nrm, cf.tangential) + cf.rolling;
-        wall_force_[slot] = cf.force;
+        slot.force = cf.force;
         const double area = pm.area_factor * wall_contact_area(law.area, ri, delta, dist);
         if (h.area == 0) ++counts.started[static_cast<std::size_t>(counts.wall_type(p.species[i], static_cast<int>(w)))];
         if constexpr (Charging) {
@@ -232,7 +234,7 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
             const double dqw = law.exchanged(grow, p.work_function[i],
                                              table.work_function[static_cast<std::size_t>(walls[w].material)], e_n);
             dq += dqw;
-            wall_charge_[slot] -= dqw;
+            slot.charge -= dqw;
           }
         }
         h.area = area;
@@ -277,12 +279,15 @@ ContactStats ContactForces::run(Particles &p, NeighborList &list, const Domain &
 ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Domain &domain,
                                     const std::vector<Wall> &walls, const std::vector<WallState> &wall_states,
                                     double dt) {
-  if (n_particles_ != p.size() || n_walls_ != walls.size()) resize_walls(p.size(), walls.size());
+  if (n_particles_ != list.owned() || n_walls_ != walls.size())
+    throw Error("bug: the wall contacts do not match the owned particles");
   const std::size_t threads = static_cast<std::size_t>(omp_get_max_threads());
   if (per_thread_.size() != threads) per_thread_.resize(threads);
+  if (per_thread_ghost_.size() != threads) per_thread_ghost_.resize(threads);
   scratch_.resize(threads);
-  for (auto &c : per_thread_)
-    if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
+  for (auto *v : {&per_thread_, &per_thread_ghost_})
+    for (auto &c : *v)
+      if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
   const ContactStats stats = model_ == ContactModel::Linear
                                  ? run<LinearSpringDashpot>(p, list, domain, walls, wall_states, dt)
                                  : run<HertzMindlin>(p, list, domain, walls, wall_states, dt);
@@ -291,57 +296,36 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
     collisions_.add(c);
     c.resize(collisions_.n_species, collisions_.n_walls);
   }
+  for (auto &c : per_thread_ghost_) c.resize(collisions_.n_species, collisions_.n_walls);
   return stats;
 }
 
-void ContactForces::save(ByteWriter &w) const {
-  w.value<std::uint64_t>(n_particles_);
-  w.value<std::uint64_t>(n_walls_);
-  w.vector(wall_history_);
-  w.vector(wall_force_);
-  w.vector(wall_charge_);
-  w.vector(collisions_.started);
-  w.vector(collisions_.ended);
-  w.vector(collisions_.peak_area_sum);
-}
-
-void ContactForces::load(ByteReader &r) {
-  const auto np = r.value<std::uint64_t>(), nw = r.value<std::uint64_t>();
-  if (np != n_particles_ || nw != n_walls_) throw Error("the checkpoint's wall contacts do not match its particles and walls");
-  r.vector(wall_history_);
-  r.vector(wall_force_);
-  r.vector(wall_charge_);
-  const std::size_t types = collisions_.started.size();
-  r.vector(collisions_.started);
-  r.vector(collisions_.ended);
-  r.vector(collisions_.peak_area_sum);
-  if (wall_history_.size() != np * nw || wall_force_.size() != np * nw || wall_charge_.size() != np * nw ||
-      collisions_.started.size() != types || collisions_.ended.size() != types || collisions_.peak_area_sum.size() != types)
-    throw Error("the checkpoint's contact state is inconsistent (damaged file)");
-  bool ok = true;
-  for (const auto &h : wall_history_) ok = ok && h.plausible();
-  for (double q : wall_charge_) ok = ok && std::isfinite(q);
-  for (std::size_t k = 0; k < types; ++k)
-    ok = ok && collisions_.started[k] >= 0 && collisions_.ended[k] >= 0 && collisions_.peak_area_sum[k] >= 0;
-  if (!ok) throw Error("the checkpoint's contact state holds impossible values (damaged file)");
-}
-
-Vec3 ContactForces::wall_force(std::size_t w) const {
-  Vec3 sum;
-  for (std::size_t i = 0; i < n_particles_; ++i) sum -= wall_force_[w * n_particles_ + i];
-  return sum;
+void ContactForces::set_collisions(const CollisionCounts &c) {
+  if (c.started.size() != collisions_.started.size() || c.ended.size() != collisions_.started.size() ||
+      c.peak_area_sum.size() != collisions_.started.size())
+    throw Error("the checkpoint's collision counts do not match its species and walls (damaged file)");
+  for (std::size_t k = 0; k < c.started.size(); ++k)
+    if (c.started[k] < 0 || c.ended[k] < 0 || c.peak_area_sum[k] < 0)
+      throw Error("the checkpoint's collision counts hold impossible values (damaged file)");
+  collisions_.started = c.started;
+  collisions_.ended = c.ended;
+  collisions_.peak_area_sum = c.peak_area_sum;
 }
 
 double ContactForces::wall_charge(std::size_t w) const {
   double sum = 0;
-  for (std::size_t i = 0; i < n_particles_; ++i) sum += wall_charge_[w * n_particles_ + i];
+  for (std::size_t i = 0; i < n_particles_; ++i) sum += wall_slots_[i * n_walls_ + w].charge;
   return sum;
 }
 
-std::int64_t ContactForces::contacts_with_walls() const {
-  std::int64_t c = 0;
-  for (const auto &h : wall_history_) c += h.area > 0;
-  return c;
+void ContactForces::set_wall_slots(std::vector<WallSlot> slots) {
+  if (slots.size() != n_particles_ * n_walls_) throw Error("bug: wall contacts for the wrong number of particles");
+  wall_slots_ = std::move(slots);
+}
+
+void ContactForces::set_owned(std::size_t n_owned, std::vector<WallSlot> slots) {
+  n_particles_ = n_owned;
+  set_wall_slots(std::move(slots));
 }
 
 }  // namespace tribo

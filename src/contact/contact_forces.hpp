@@ -13,7 +13,6 @@
 #include "charging/charging_law.hpp"
 #include "contact/laws/contact_geometry.hpp"
 #include "contact/pair_material.hpp"
-#include "io/binary.hpp"
 #include "neighbor/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/particles.hpp"
@@ -53,6 +52,14 @@ struct CollisionCounts {
   void add(const CollisionCounts &o);
 };
 
+// One particle against one wall: the contact's history, the last force on the
+// particle, and the charge the wall has taken from it so far.
+struct WallSlot {
+  ContactHistory h;
+  Vec3 force;
+  double charge = 0;
+};
+
 class ContactForces {
  public:
   void configure(ContactModel model, const PairTable *pairs, ChargingSetup charging, int n_species);
@@ -63,24 +70,26 @@ class ContactForces {
     charging_.external_at = at_particles;
   }
 
-  // Fills p.f and p.t with the contact forces and torques (overwriting them) and
-  // adds the exchanged charges to p.charge.
+  // Fills p.f and p.t of the owned particles (the list's first ones) with the
+  // contact forces and torques (overwriting them) and adds the exchanged charges
+  // to their p.charge. A pair across a rank boundary is computed on both ranks,
+  // identically, and each side keeps its own particle's share.
   ContactStats compute(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                        const std::vector<WallState> &wall_states, double dt);
 
-  std::int64_t contacts_with_walls() const;
-  Vec3 wall_force(std::size_t w) const;      // force on wall w (N), summed in particle order
-  double wall_charge(std::size_t w) const;   // charge wall w took from the particles so far (C)
+  // charge wall w took from this rank's particles so far (C), summed in particle order
+  double wall_charge(std::size_t w) const;
+  // this rank's collisions (of the pairs whose lower-id member it owns, and of its particles with walls)
   const CollisionCounts &collisions() const { return collisions_; }
   void reset_collisions() { collisions_.resize(collisions_.n_species, collisions_.n_walls); }
-  void save(ByteWriter &w) const;
-  void load(ByteReader &r);
+  void set_collisions(const CollisionCounts &c);  // from a checkpoint (on one rank; zero on the others)
+  // The owned particles changed: their wall contacts, particle-major.
+  void set_owned(std::size_t n_owned, std::vector<WallSlot> slots);
+  void set_wall_slots(std::vector<WallSlot> slots);
 
-  // per (wall, particle), index w * n + i: history, last force on the particle,
-  // charge the wall took from that particle (cumulative)
-  std::vector<ContactHistory> wall_history_;
-  std::vector<Vec3> wall_force_;
-  std::vector<double> wall_charge_;
+  std::size_t walls() const { return n_walls_; }
+  // per (particle, wall), index i * walls() + w, for the owned particles
+  std::vector<WallSlot> wall_slots_;
 
  private:
   template <typename Law, bool Charging>
@@ -104,7 +113,7 @@ class ContactForces {
   };
   std::vector<PairResult> result_;
   CollisionCounts collisions_;
-  std::vector<CollisionCounts> per_thread_;
+  std::vector<CollisionCounts> per_thread_, per_thread_ghost_;
   struct Scratch {
     double worst;              // largest overlap ratio in this thread's range
     std::int64_t worst_index;  // pair (pair loop) or particle (wall loop) that has it

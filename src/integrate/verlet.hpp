@@ -8,9 +8,10 @@
 
 namespace tribo {
 
-inline void half_kick(Particles &p, double dt) {
+// Both move the first n particles (the owned ones; ghosts are refreshed from their owners).
+inline void half_kick(Particles &p, std::size_t count, double dt) {
   const double h = 0.5 * dt;
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const std::int64_t n = static_cast<std::int64_t>(count);
   for_each_index(n, [&](std::int64_t ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     p.v[i] += (h / p.mass[i]) * p.f[i];
@@ -18,8 +19,8 @@ inline void half_kick(Particles &p, double dt) {
   });
 }
 
-inline void drift(Particles &p, double dt) {
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
+inline void drift(Particles &p, std::size_t count, double dt) {
+  const std::int64_t n = static_cast<std::int64_t>(count);
   for_each_index(n, [&](std::int64_t ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     p.x[i] += dt * p.v[i];

@@ -1,35 +1,59 @@
-// Half neighbour list (each pair once, i < j) built from linked cells with a
-// Verlet skin, stored as compressed rows. Per-pair contact history lives beside
-// the list and is carried over at every rebuild. A transposed index (the pairs
-// in which a particle is the second member) lets forces be gathered per
-// particle in a fixed order, so results do not depend on the thread count.
+// Half neighbour list (each pair once) built from linked cells with a Verlet
+// skin, stored as compressed rows. A pair belongs to the row of its member with
+// the lower id, and rows are sorted by the partner's id; the transposed index
+// (the pairs in which a particle is the higher-id member) is sorted by owner id.
+// So every particle's force is summed over its partners in id order, whatever
+// the storage order, the thread count or the rank count.
+//
+// Contact history is kept per pair and carried over every build by the two
+// ids (PairContact), so that it survives particles changing places or ranks.
 #pragma once
 #include <cstdint>
 #include <vector>
 
 #include "contact/laws/contact_geometry.hpp"
-#include "io/binary.hpp"
 #include "neighbor/domain.hpp"
 #include "particles/particles.hpp"
 
 namespace tribo {
+
+// The history of the contact between particles with ids a < b.
+struct PairContact {
+  std::int64_t a, b;
+  ContactHistory h;
+};
+void sort_contacts(std::vector<PairContact> &c);  // by (a, b), one entry per pair
+
+// How this rank's cells treat each axis.
+struct CellLayout {
+  bool wrap[3] = {false, false, false};  // periodic cells: the axis is periodic and this rank holds all of it
+  bool shift[3] = {false, false, false};  // periodic but cut between ranks: bin at the image nearest `centre`
+  Vec3 centre;
+};
 
 class NeighborList {
  public:
   void set_skin(double skin) { skin_ = skin; }
   double skin() const { return skin_; }
 
-  // True when some particle moved more than skin/2 since the last build.
-  bool needs_rebuild(const Particles &p) const;
-  // Rebuilds the list (wrapping periodic positions first) and carries history over.
-  void build(Particles &p, const Domain &domain);
+  // True when one of the first n_owned particles moved more than skin/2 since
+  // the last build (x against x_listed).
+  bool needs_rebuild(const Particles &p, std::size_t n_owned) const;
+  // Rebuilds the list from the positions at the build (x_listed) of all local
+  // particles, owned ones first; a pair of two ghosts is left out. Histories
+  // come from `contacts` (sorted).
+  void build(const Particles &p, const Domain &domain, std::size_t n_owned, const std::vector<PairContact> &contacts,
+             const CellLayout &layout);
+  // One process, every particle owned: wraps the positions into the periodic
+  // directions, marks them as listed, and rebuilds keeping the histories.
+  void rebuild(Particles &p, const Domain &domain);
+  // The pairs that hold a history (in contact, or just out of it), sorted.
+  std::vector<PairContact> contacts(const Particles &p) const;
 
   std::size_t pair_count() const { return partner_.size(); }
-  // The list and its history exactly as they are (checkpoints), so that a resumed
-  // run sums its pairs in the same order as an uninterrupted one.
-  void save(ByteWriter &w) const;
-  void load(ByteReader &r);
+  std::size_t owned() const { return n_owned_; }
   std::int64_t builds() const { return builds_; }
+  void set_builds(std::int64_t b) { builds_ = b; }
 
   // compressed rows: pairs of i are first_[i] .. first_[i+1], partner j in partner_[k]
   std::vector<std::int64_t> first_;
@@ -42,11 +66,11 @@ class NeighborList {
   std::vector<std::int64_t> by_partner_;
 
  private:
-  void bin(const Particles &p, const Domain &domain);
+  void bin(const Particles &p, const Domain &domain, const CellLayout &layout);
 
   double skin_ = 0;
   std::int64_t builds_ = 0;
-  std::vector<Vec3> x_at_build_;
+  std::size_t n_owned_ = 0;
   // cells
   Vec3 cell_lo_;
   double cell_size_ = 0;
@@ -54,11 +78,7 @@ class NeighborList {
   std::vector<int> cell_of_;
   std::vector<std::int64_t> cell_start_;
   std::vector<int> cell_members_;
-  // scratch reused between builds
-  std::vector<std::int64_t> old_first_;
-  std::vector<int> old_partner_;
-  std::vector<ContactHistory> old_history_;
-  std::vector<std::int64_t> count_;
+  std::vector<std::int64_t> count_;  // scratch reused between builds
 };
 
 }  // namespace tribo

@@ -21,6 +21,7 @@ struct Particles {
   std::vector<double> charge;  // C
   std::vector<double> work_function;  // V (Phi / e), the material's plus this grain's spread
   std::vector<double> charge_sent_to_ground;  // C, by charge relaxation, cumulative
+  std::vector<Vec3> x_listed;  // position at the last neighbour-list build (m), wrapped into periodic directions
   // per step, not state
   std::vector<Vec3> f, t;      // force (N), torque (N m)
   std::vector<Vec3> efield;    // field of the other charges and the images at the centre (V/m)
@@ -37,15 +38,9 @@ struct Particles {
   void resize(std::size_t n) {
     for_each_field([n](auto &a) { a.resize(n); });
   }
-  void add(std::int64_t pid, int sp, int mat, Vec3 pos, Vec3 vel, double r, double density, double q) {
-    const std::size_t i = size();
-    resize(i + 1);
-    id[i] = pid; species[i] = sp; material[i] = mat; x[i] = pos; v[i] = vel;
-    radius[i] = r;
-    mass[i] = density * 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
-    inertia[i] = 0.4 * mass[i] * r * r;
-    charge[i] = q;
-  }
+  // Appends one particle at rest in rotation; mass and inertia from its density.
+  // (Out of line: GCC 12 warns falsely on the inlined growth of an empty set.)
+  void add(std::int64_t pid, int sp, int mat, Vec3 pos, Vec3 vel, double r, double density, double q);
 
  private:
   // The one list of per-particle arrays: growth, checkpoints and outputs walk it.
@@ -53,6 +48,7 @@ struct Particles {
   static void fields(Self &s, Fn &fn) {
     fn(s.id); fn(s.species); fn(s.material); fn(s.x); fn(s.v); fn(s.w);
     fn(s.radius); fn(s.mass); fn(s.inertia); fn(s.charge); fn(s.work_function); fn(s.charge_sent_to_ground);
+    fn(s.x_listed);
     fn(s.f); fn(s.t); fn(s.efield);
   }
 };

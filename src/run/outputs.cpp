@@ -31,8 +31,8 @@ RunOutputs::RunOutputs(std::filesystem::path dir, const Simulation &sim)
   species_ = note + "time_s,species,count,mean_charge_C,charge_to_mass_nC_per_g,std_charge_C,min_charge_C,max_charge_C\n";
 }
 
-Observables RunOutputs::series_row(const Simulation &sim) {
-  const Observables o = sim.observe();
+Observables RunOutputs::series_row(const Simulation &sim, const RunState &st) {
+  const Observables o = sim.observe(st);
   fmt::format_to(std::back_inserter(series_), "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{:.9g}", o.time,
                  o.ke_translational, o.ke_rotational, o.com_height, o.top_height, o.contacts_particle, o.contacts_wall,
                  o.container_offset.z);
@@ -42,13 +42,13 @@ Observables RunOutputs::series_row(const Simulation &sim) {
   for (double q : o.wall_charge) fmt::format_to(std::back_inserter(series_), ",{:.17g}", q);
   fmt::format_to(std::back_inserter(series_), ",{:.17g},{:.6g}\n", o.charge_to_ground, o.max_surface_field);
   write_file_atomically(dir_ / "series.csv", series_);
-  species_rows(sim);
-  collisions(sim);
+  species_rows(sim, st);
+  collisions(sim, st);
   return o;
 }
 
-void RunOutputs::species_rows(const Simulation &sim) {
-  const auto &p = sim.particles();
+void RunOutputs::species_rows(const Simulation &sim, const RunState &st) {
+  const auto &p = st.particles;
   const auto &sc = sim.scenario();
   for (std::size_t s = 0; s < sc.species.size(); ++s) {
     std::int64_t count = 0;
@@ -73,11 +73,11 @@ void RunOutputs::species_rows(const Simulation &sim) {
   write_file_atomically(dir_ / "species.csv", species_);
 }
 
-void RunOutputs::collisions(const Simulation &sim) {
+void RunOutputs::collisions(const Simulation &sim, const RunState &st) {
   const auto &sc = sim.scenario();
-  const auto &c = sim.contacts().collisions();
+  const auto &c = st.collisions;
   std::vector<double> count(sc.species.size(), 0.0);
-  for (int s : sim.particles().species) count[static_cast<std::size_t>(s)] += 1;
+  for (int s : st.particles.species) count[static_cast<std::size_t>(s)] += 1;
   const double t = sim.time();
   std::string out =
       "# collisions since time zero, by pair type; rates are per particle of each side per second\n"
@@ -114,8 +114,8 @@ void RunOutputs::collisions(const Simulation &sim) {
   write_file_atomically(dir_ / "collisions.csv", out);
 }
 
-void RunOutputs::histogram(const Simulation &sim, int index) {
-  const auto &p = sim.particles();
+void RunOutputs::histogram(const Simulation &sim, const RunState &st, int index) {
+  const auto &p = st.particles;
   const auto &sc = sim.scenario();
   const int bins = sc.histogram_bins;
   // one range for all species, so that their histograms can be laid over each other
@@ -139,17 +139,17 @@ void RunOutputs::histogram(const Simulation &sim, int index) {
   write_file_atomically(dir_ / "histograms" / fmt::format("{:06d}.csv", index), out);
 }
 
-void RunOutputs::particles_csv(const Simulation &sim) {
+void RunOutputs::particles_csv(const Simulation &sim, const RunState &st) {
   write_file_atomically(dir_ / "particles" / fmt::format("{:06d}.csv", csv_count_++),
-                        tribo::particles_csv(sim.particles(), sim.scenario()));
+                        tribo::particles_csv(st.particles, sim.scenario()));
 }
 
-void RunOutputs::snapshot(const Simulation &sim) {
+void RunOutputs::snapshot(const Simulation &sim, const RunState &st) {
   const std::string pname = fmt::format("snapshots/particles_{:06d}.vtp", snapshot_count_);
   const std::string wname = fmt::format("snapshots/walls_{:06d}.vtp", snapshot_count_);
-  histogram(sim, snapshot_count_);
+  histogram(sim, st, snapshot_count_);
   ++snapshot_count_;
-  write_file_atomically(dir_ / pname, particles_vtp(sim.particles()));
+  write_file_atomically(dir_ / pname, particles_vtp(st.particles));
   const auto &c = sim.scenario().container;
   write_file_atomically(dir_ / wname, walls_vtp(sim.walls(), sim.wall_points(), c.origin, c.size,
                                                 std::max({c.size.x, c.size.y, c.size.z})));

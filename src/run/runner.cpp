@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <optional>
 #include <thread>
 
 #include <omp.h>
@@ -47,16 +48,18 @@ std::string json_string(const std::string &s) {
 struct RunRecord {
   std::string status = "running", message;
   double wall_s = 0, settle_wall_s = 0;
-  std::int64_t steps = 0;
+  std::int64_t steps = 0, particles = 0;
   int threads = 1;
 };
 
+// on the root only: the other ranks' share of the run is in the root's figures
 void write_run_json(const std::filesystem::path &dir, const Simulation *sim, const Scenario &sc, const RunRecord &r) {
+  if (!Comm::world().root()) return;
   std::ostringstream resolved;
   resolved << toml::json_formatter{sc.resolved};
   char host[256] = "unknown";
   gethostname(host, sizeof host - 1);
-  const double n = sim ? static_cast<double>(sim->particles().size()) : 0.0;
+  const double n = static_cast<double>(r.particles);
   const double ns = (n > 0 && r.steps > 0) ? r.wall_s * 1e9 / (n * static_cast<double>(r.steps)) : 0.0;
   std::string out = "{\n";
   fmt::format_to(std::back_inserter(out), "  \"program\": \"tribodem\",\n  \"version\": \"{}\",\n", TRIBODEM_VERSION);
@@ -65,8 +68,10 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
   fmt::format_to(std::back_inserter(out),
                  "  \"machine\": {{\"hostname\": {}, \"cpu\": {}, \"hardware_threads\": {}}},\n",
                  json_string(host), json_string(cpu_model()), std::thread::hardware_concurrency());
-  fmt::format_to(std::back_inserter(out), "  \"threads\": {},\n  \"particles\": {},\n  \"steps\": {},\n", r.threads,
-                 static_cast<std::int64_t>(n), r.steps);
+  fmt::format_to(std::back_inserter(out), "  \"threads\": {},\n  \"ranks\": {},\n  \"particles\": {},\n  \"steps\": {},\n",
+                 r.threads, Comm::world().size(), static_cast<std::int64_t>(n), r.steps);
+  if (sim && Comm::world().parallel())
+    fmt::format_to(std::back_inserter(out), "  \"load_imbalance\": {:.4g},\n", sim->decomposition().imbalance());
   if (sim) {
     const auto &ts = sim->timestep_report();
     fmt::format_to(std::back_inserter(out),
@@ -144,37 +149,48 @@ std::string resolved_text(const Scenario &sc) {
   return "# The scenario as run: every key, SI units, defaults filled.\n" + resolved.str() + "\n";
 }
 
+// Collective; the root writes the file.
 void write_run_checkpoint(const std::filesystem::path &dir, const Scenario &sc, const Simulation &sim,
-                          const RunOutputs &out, bool warned_field) {
+                          const RunOutputs *out, bool warned_field) {
   ByteWriter w;
   w.string(resolved_text(sc));
   w.value(warned_field);
   sim.save(w);
-  out.save(w);
+  if (!out) return;
+  out->save(w);
   write_checkpoint(dir / "checkpoint.bin", w);
 }
 
 // The timed loop, from the simulation's current step to the end, with outputs,
 // checkpoints, signals and the progress line. Returns the exit code.
-int advance(const Scenario &sc, Simulation &sim, RunOutputs &out, RunRecord &rec, const RunOptions &opt,
+// `out` is the root's; null on the other ranks, which take part in the collective steps only.
+int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec, const RunOptions &opt,
             bool warned_field, bool fresh) {
-  const bool show = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
+  const Comm &comm = sim.comm();
+  const bool show = opt.progress && !opt.quiet && isatty(STDERR_FILENO) && comm.root();
+  rec.particles = comm.sum(static_cast<std::int64_t>(sim.owned()));
   const std::int64_t total = sc.steps ? *sc.steps : static_cast<std::int64_t>(std::ceil(sc.duration / sim.dt() - 1e-9));
   const std::int64_t k_series = every_steps(sc.series_every, sim.dt());
   const std::int64_t k_csv = every_steps(sc.particles_csv_every, sim.dt());
   const std::int64_t k_snap = every_steps(sc.snapshot_every, sim.dt());
   auto outputs = [&](std::int64_t s, bool last) {
-    if (k_series && (s % k_series == 0 || last)) {
-      sim.check_charge_conservation();
-      const Observables o = out.series_row(sim);
-      if (!warned_field && o.max_surface_field > 3e6) {
-        warned_field = true;
-        std::fprintf(stderr, "\nwarning: at t = %.4g s a grain's surface field is %.3g MV/m, past air breakdown "
-                             "(3 MV/m): real grains would discharge there\n", o.time, o.max_surface_field / 1e6);
+    const bool series = k_series && (s % k_series == 0 || last), csv = k_csv && s % k_csv == 0,
+               snap = k_snap && s % k_snap == 0;
+    if (!series && !csv && !snap) return;
+    const RunState st = sim.gather();
+    if (series) {
+      sim.check_charge_conservation(st);
+      if (out) {
+        const Observables o = out->series_row(sim, st);
+        if (!warned_field && o.max_surface_field > 3e6) {
+          warned_field = true;
+          std::fprintf(stderr, "\nwarning: at t = %.4g s a grain's surface field is %.3g MV/m, past air breakdown "
+                               "(3 MV/m): real grains would discharge there\n", o.time, o.max_surface_field / 1e6);
+        }
       }
     }
-    if (k_csv && s % k_csv == 0) out.particles_csv(sim);
-    if (k_snap && s % k_snap == 0) out.snapshot(sim);
+    if (csv && out) out->particles_csv(sim, st);
+    if (snap && out) out->snapshot(sim, st);
   };
   if (fresh) {
     outputs(0, false);
@@ -196,18 +212,20 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs &out, RunRecord &rec
     const bool asked = s == opt.checkpoint_at_step;
     const auto now = std::chrono::steady_clock::now();
     const bool due = sc.checkpoint_every > 0 && std::chrono::duration<double>(now - last_checkpoint).count() > sc.checkpoint_every;
-    if ((g_signal || asked || due) && s < total) {
+    // every rank stops or writes together: one signalled or due is enough
+    const bool stop = comm.parallel() ? comm.any(g_signal != 0 || asked) : (g_signal != 0 || asked);
+    if ((stop || (comm.parallel() ? comm.any(due) : due)) && s < total) {
       write_run_checkpoint(opt.out, sc, sim, out, warned_field);
       last_checkpoint = now;
-      if (g_signal || asked) {
+      if (stop) {
         finish(s);
-        const int sig = g_signal;
+        const int sig = g_signal ? static_cast<int>(g_signal) : (asked ? 0 : SIGTERM);
         rec.status = "interrupted";
         rec.message = fmt::format("stopped at step {} of {}{}; a checkpoint is written: continue with "
                                   "`tribodem resume {}`",
                                   s, total, sig ? fmt::format(" by signal {}", sig) : std::string(), opt.out.string());
         write_run_json(opt.out, &sim, sc, rec);
-        if (!opt.quiet) std::fprintf(stderr, "%s\n", rec.message.c_str());
+        if (!opt.quiet && comm.root()) std::fprintf(stderr, "%s\n", rec.message.c_str());
         return sig ? 128 + sig : 0;
       }
     }
@@ -222,13 +240,15 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs &out, RunRecord &rec
   finish(std::max(total, first - 1));
   rec.status = "completed";
   write_run_json(opt.out, &sim, sc, rec);
+  if (!comm.root()) return 0;
   std::error_code ec;
   std::filesystem::remove(opt.out / "checkpoint.bin", ec);  // a finished run needs none
   std::filesystem::remove(opt.out / "checkpoint.bin.prev", ec);
   if (!opt.quiet)
-    std::fprintf(stderr, "done: %lld steps in %.3g s, %.4g ns per particle-step; outputs in %s\n",
+    std::fprintf(stderr, "done: %lld steps in %.3g s, %.4g ns per particle-step%s; outputs in %s\n",
                  static_cast<long long>(rec.steps), rec.wall_s,
-                 rec.steps ? rec.wall_s * 1e9 / (static_cast<double>(sim.particles().size()) * static_cast<double>(rec.steps)) : 0.0,
+                 rec.steps ? rec.wall_s * 1e9 / (static_cast<double>(rec.particles) * static_cast<double>(rec.steps)) : 0.0,
+                 comm.parallel() ? fmt::format(" on {} ranks (load imbalance {:.3f})", comm.size(), sim.decomposition().imbalance()).c_str() : "",
                  opt.out.c_str());
   return 0;
 }
@@ -242,25 +262,41 @@ int set_threads(const Scenario &sc, const RunOptions &opt) {
 }  // namespace
 
 int run_scenario(const Scenario &sc, const RunOptions &opt) {
+  const Comm &comm = Comm::world();
   RunRecord rec;
   rec.threads = set_threads(sc, opt);
-  std::error_code ec;
-  std::filesystem::create_directories(opt.out, ec);
-  if (ec || !std::filesystem::is_directory(opt.out))
-    throw Error(fmt::format("cannot create the run folder '{}': {}", opt.out.string(), ec ? ec.message() : "not a folder"));
-  write_file_atomically(opt.out / "scenario.resolved.toml", resolved_text(sc));
+  std::optional<Error> problem;
+  if (comm.root()) {
+    std::error_code ec;
+    std::filesystem::create_directories(opt.out, ec);
+    if (ec || !std::filesystem::is_directory(opt.out))
+      problem = Error(fmt::format("cannot create the run folder '{}': {}", opt.out.string(), ec ? ec.message() : "not a folder"));
+    else
+      write_file_atomically(opt.out / "scenario.resolved.toml", resolved_text(sc));
+  }
+  comm.agree(problem ? &*problem : nullptr);
   std::unique_ptr<Simulation> sim;
   try {
     sim = std::make_unique<Simulation>(sc);
-    if (!opt.quiet) {
+    rec.particles = comm.sum(static_cast<std::int64_t>(sim->owned()));
+    if (!opt.quiet && comm.root()) {
       std::fputs(describe_setup(sc).c_str(), stderr);
-      std::fprintf(stderr, "particles     %zu\n", sim->particles().size());
+      std::fprintf(stderr, "particles     %lld%s\n", static_cast<long long>(rec.particles),
+                   comm.parallel() ? fmt::format(" on {} ranks", comm.size()).c_str() : "");
     }
-    RunOutputs out(opt.out, *sim);  // before settling: an unwritable folder fails at once
+    // before settling: an unwritable folder fails at once
+    std::optional<RunOutputs> out;
+    problem.reset();
+    try {
+      if (comm.root()) out.emplace(opt.out, *sim);
+    } catch (const Error &e) {
+      problem = e;
+    }
+    comm.agree(problem ? &*problem : nullptr);
     const auto t_settle = std::chrono::steady_clock::now();
     if (sc.settle > 0) sim->settle(sc.settle);
     rec.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_settle).count();
-    return advance(sc, *sim, out, rec, opt, false, true);
+    return advance(sc, *sim, out ? &*out : nullptr, rec, opt, false, true);
   } catch (const Error &e) {
     rec.status = "failed";
     rec.message = e.what();
@@ -273,27 +309,40 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
 }
 
 int resume_run(const std::filesystem::path &dir, const RunOptions &options) {
+  const Comm &comm = Comm::world();
   RunOptions opt = options;
   opt.out = dir;
   const std::filesystem::path file = dir / "scenario.resolved.toml";
   const Scenario sc = load_scenario(file);
-  const auto payload = read_checkpoint(dir / "checkpoint.bin");
+  // the root reads the file and every rank takes its part (on any rank count)
+  std::vector<unsigned char> payload;
+  std::optional<Error> problem;
+  try {
+    if (comm.root()) payload = read_checkpoint(dir / "checkpoint.bin");
+  } catch (const Error &e) {
+    problem = e;
+  }
+  comm.agree(problem ? &*problem : nullptr);
+  comm.broadcast(payload);
   ByteReader r(payload.data(), payload.size(), fmt::format("checkpoint '{}'", (dir / "checkpoint.bin").string()));
   if (r.string() != resolved_text(sc))
     throw Error("the run folder's scenario.resolved.toml is not the scenario of its checkpoint: it was edited",
                 SourcePlace{file.string()});
   const bool warned = r.value<bool>();
-  Simulation sim(sc, r);
-  RunOutputs out(dir, sim);
-  out.load(r);
-  if (!r.done()) throw Error("the checkpoint has data past its end (damaged file)");
   RunRecord rec;
   rec.threads = set_threads(sc, opt);
-  if (!opt.quiet)
+  Simulation sim(sc, r);
+  std::optional<RunOutputs> out;
+  if (comm.root()) {
+    out.emplace(dir, sim);
+    out->load(r);
+    if (!r.done()) throw Error("the checkpoint has data past its end (damaged file)");
+  }
+  if (!opt.quiet && comm.root())
     std::fprintf(stderr, "resuming %s at step %lld, t = %.6g s\n", dir.c_str(), static_cast<long long>(sim.steps_done()),
                  sim.time());
   try {
-    return advance(sc, sim, out, rec, opt, warned, false);
+    return advance(sc, sim, out ? &*out : nullptr, rec, opt, warned, false);
   } catch (const Error &e) {
     rec.status = "failed";
     rec.message = e.what();

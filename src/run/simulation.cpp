@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include <fmt/format.h>
 
@@ -15,17 +16,39 @@
 
 namespace tribo {
 
+namespace {
+
+void sort_by_id(Particles &p) {
+  std::vector<std::size_t> order(p.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  if (std::is_sorted(p.id.begin(), p.id.end())) return;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
+  p.for_each_field([&](auto &a) {
+    auto copy = a;
+    for (std::size_t k = 0; k < order.size(); ++k) a[k] = copy[order[k]];
+  });
+}
+
+// This rank's block of particles [r N / P, (r + 1) N / P), before they go to their regions.
+std::pair<std::size_t, std::size_t> block_of(const Comm &comm, std::size_t n) {
+  const auto r = static_cast<std::size_t>(comm.rank()), P = static_cast<std::size_t>(comm.size());
+  return {r * n / P, (r + 1) * n / P};
+}
+
+}  // namespace
+
 Simulation::Simulation(const Scenario &sc) : sc_(sc) {
   Rng rng(sc.seed);
   p_ = sc.from_csv.empty() ? place_particles(sc, rng) : read_particles_csv(sc, sc.from_csv);
-  init(true);
+  init(true, {}, {});
 }
 
-Simulation::Simulation(const Scenario &sc, Particles particles) : sc_(sc), p_(std::move(particles)) { init(true); }
+Simulation::Simulation(const Scenario &sc, Particles particles) : sc_(sc), p_(std::move(particles)) { init(true, {}, {}); }
 
 Simulation::Simulation(const Scenario &sc, ByteReader &r) : sc_(sc) {
   time_ = r.value<double>();
   steps_ = r.value<std::int64_t>();
+  balanced_at_ = r.value<std::int64_t>();
   field_energy_ = r.value<double>();
   initial_charge_ = r.value<double>();
   const auto n = r.value<std::uint64_t>();
@@ -36,28 +59,127 @@ Simulation::Simulation(const Scenario &sc, ByteReader &r) : sc_(sc) {
     ok = p_.species[i] >= 0 && static_cast<std::size_t>(p_.species[i]) < sc.species.size() && p_.material[i] >= 0 &&
          static_cast<std::size_t>(p_.material[i]) < sc.materials.size() && p_.radius[i] > 0 && p_.radius[i] <= 1 &&
          p_.mass[i] > 0 && std::isfinite(p_.mass[i]) && p_.inertia[i] > 0 && std::isfinite(p_.inertia[i]) &&
-         std::isfinite(p_.charge[i]) && std::isfinite(p_.work_function[i]) && std::isfinite(p_.charge_sent_to_ground[i]);
-  ok = ok && std::isfinite(time_) && steps_ >= 0 && std::isfinite(initial_charge_);
+         std::isfinite(p_.charge[i]) && std::isfinite(p_.work_function[i]) && std::isfinite(p_.charge_sent_to_ground[i]) &&
+         std::isfinite(p_.x_listed[i].x + p_.x_listed[i].y + p_.x_listed[i].z) && (i == 0 || p_.id[i - 1] < p_.id[i]);
+  ok = ok && std::isfinite(time_) && steps_ >= 0 && balanced_at_ >= 0 && balanced_at_ <= steps_ && std::isfinite(initial_charge_);
   if (!ok) throw Error("the checkpoint's particles are inconsistent with its scenario (damaged file)");
-  init(false);
-  list_.load(r);
-  if (list_.pair_count() > 0 && list_.by_partner_first_.size() != p_.size() + 1)
-    throw Error("the checkpoint's neighbour list does not match its particles");
-  contacts_.load(r);
+  const auto builds = r.value<std::int64_t>();
+  std::vector<PairContact> contacts;
+  r.vector(contacts);
+  for (std::size_t k = 0; ok && k < contacts.size(); ++k)
+    ok = contacts[k].a < contacts[k].b && contacts[k].h.plausible() &&
+         (k == 0 || contacts[k - 1].a < contacts[k].a || (contacts[k - 1].a == contacts[k].a && contacts[k - 1].b < contacts[k].b));
+  std::vector<WallSlot> slots;
+  r.vector(slots);
+  ok = ok && builds >= 0 && slots.size() == n * make_walls(sc).size();
+  for (std::size_t k = 0; ok && k < slots.size(); ++k)
+    ok = slots[k].h.plausible() && std::isfinite(slots[k].charge) &&
+         std::isfinite(slots[k].force.x + slots[k].force.y + slots[k].force.z);
+  if (!ok) throw Error("the checkpoint's contacts are inconsistent (damaged file)");
+  CollisionCounts counts;
+  r.vector(counts.started);
+  r.vector(counts.ended);
+  r.vector(counts.peak_area_sum);
+  list_.set_builds(builds);
+  init(false, std::move(slots), std::move(contacts));
+  // the counts live on one rank, so that their sum over the ranks is the checkpoint's
+  if (comm_.root()) contacts_.set_collisions(counts);
+}
+
+RunState Simulation::gather() const {
+  RunState st;
+  const std::size_t nw = walls_.size();
+  // this rank's owned particles, packed, then gathered on the root
+  std::vector<std::size_t> mine(n_owned_);
+  for (std::size_t i = 0; i < n_owned_; ++i) mine[i] = i;
+  std::vector<unsigned char> bytes;
+  pack_particles(p_, mine, bytes);
+  const auto slot_bytes = reinterpret_cast<const unsigned char *>(contacts_.wall_slots_.data());
+  bytes.insert(bytes.end(), slot_bytes, slot_bytes + contacts_.wall_slots_.size() * sizeof(WallSlot));
+  std::vector<std::int64_t> counts = contacts_.collisions().started;
+  counts.insert(counts.end(), contacts_.collisions().ended.begin(), contacts_.collisions().ended.end());
+  counts.insert(counts.end(), contacts_.collisions().peak_area_sum.begin(), contacts_.collisions().peak_area_sum.end());
+  std::int64_t in_contact = 0;
+  for (std::size_t k = 0; k < list_.history_.size(); ++k)
+    in_contact += list_.history_[k].area > 0 && static_cast<std::size_t>(list_.owner_[k]) < n_owned_;
+  counts.push_back(in_contact);
+  comm_.sum(counts);
+  if (!comm_.parallel()) {
+    st.particles = p_;
+    st.wall_slots = contacts_.wall_slots_;
+  } else {
+    // one message per rank: [particles][their wall slots]; a length prefix keeps them apart
+    std::vector<unsigned char> framed;
+    const std::uint64_t len = bytes.size();
+    framed.resize(sizeof len);
+    std::memcpy(framed.data(), &len, sizeof len);
+    framed.insert(framed.end(), bytes.begin(), bytes.end());
+    const auto all = comm_.gather(framed);
+    std::size_t at = 0;
+    while (at < all.size()) {
+      std::uint64_t l = 0;
+      std::memcpy(&l, all.data() + at, sizeof l);
+      at += sizeof l;
+      const std::vector<unsigned char> piece(all.begin() + static_cast<std::ptrdiff_t>(at),
+                                             all.begin() + static_cast<std::ptrdiff_t>(at + l));
+      const std::size_t before = st.particles.size();
+      const std::size_t end = unpack_particles(piece, 0, st.particles);
+      const std::size_t ns = (st.particles.size() - before) * nw;
+      const std::size_t first = st.wall_slots.size();
+      st.wall_slots.resize(first + ns);
+      if (ns) std::memcpy(st.wall_slots.data() + first, piece.data() + end, ns * sizeof(WallSlot));
+      at += l;
+    }
+    // by id, as one rank holds them
+    std::vector<std::size_t> order(st.particles.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return st.particles.id[a] < st.particles.id[b]; });
+    st.particles.for_each_field([&](auto &a) {
+      auto copy = a;
+      for (std::size_t k = 0; k < order.size(); ++k) a[k] = copy[order[k]];
+    });
+    const auto slots = st.wall_slots;
+    for (std::size_t k = 0; k < order.size(); ++k)
+      for (std::size_t w = 0; w < nw; ++w) st.wall_slots[k * nw + w] = slots[order[k] * nw + w];
+  }
+  const std::size_t types = contacts_.collisions().started.size();
+  st.collisions.resize(contacts_.collisions().n_species, contacts_.collisions().n_walls);
+  for (std::size_t k = 0; k < types; ++k) {
+    st.collisions.started[k] = counts[k];
+    st.collisions.ended[k] = counts[types + k];
+    st.collisions.peak_area_sum[k] = counts[2 * types + k];
+  }
+  st.contacts_particle = counts.back();
+  return st;
 }
 
 void Simulation::save(ByteWriter &w) const {
+  const RunState st = gather();
+  // every rank's contacts, one entry per pair
+  std::vector<PairContact> contacts = comm_.gather(list_.contacts(p_));
+  sort_contacts(contacts);
+  if (!comm_.root()) return;
   w.value(time_);
   w.value(steps_);
+  w.value(balanced_at_);
   w.value(field_energy_);
   w.value(initial_charge_);
-  w.value<std::uint64_t>(p_.size());
-  p_.for_each_field([&](const auto &a) { w.vector(a); });
-  list_.save(w);
-  contacts_.save(w);
+  w.value<std::uint64_t>(st.particles.size());
+  st.particles.for_each_field([&](const auto &a) { w.vector(a); });
+  w.value(list_.builds());
+  w.vector(contacts);
+  w.vector(st.wall_slots);
+  w.vector(st.collisions.started);
+  w.vector(st.collisions.ended);
+  w.vector(st.collisions.peak_area_sum);
 }
 
-void Simulation::init(bool fresh) {
+void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairContact> contacts) {
+  // Every rank starts with every particle; each keeps its share at the end.
+  sort_by_id(p_);
+  n_owned_ = p_.size();
+  for (std::size_t i = 1; i < p_.size(); ++i)
+    if (p_.id[i] == p_.id[i - 1]) throw Error(fmt::format("particle id {} is given twice", p_.id[i]));
   pairs_ = make_pair_table(sc_);
   walls_ = make_walls(sc_);
   wall_states_.resize(walls_.size());
@@ -124,13 +246,66 @@ void Simulation::init(bool fresh) {
   }
   for (const auto &m : sc_.materials)
     relax_factor_.push_back(m.charge_relaxation_time ? std::exp(-dt_ / *m.charge_relaxation_time) : 1.0);
-  if (fresh) initial_charge_ = total_charge();
-  contacts_.resize_walls(p_.size(), walls_.size());
   update_walls();
-  check_particles();
-  if (!fresh) return;  // the list, contact state and forces come from the checkpoint
-  list_.build(p_, domain_);
-  compute_forces();
+  if (const auto problem = particle_problem()) throw *problem;
+  const std::size_t nw = walls_.size();
+  if (fresh) {
+    double q = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) q += p_.charge[i] + p_.charge_sent_to_ground[i];
+    initial_charge_ = q;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      domain_.wrap(p_.x[i]);
+      p_.x_listed[i] = p_.x[i];
+    }
+    slots.assign(p_.size() * nw, WallSlot{});
+  }
+  // this rank's block, then to the regions
+  const auto [b, e] = block_of(comm_, p_.size());
+  std::vector<std::size_t> keep;
+  for (std::size_t i = b; i < e; ++i) keep.push_back(i);
+  std::vector<unsigned char> bytes;
+  pack_particles(p_, keep, bytes);
+  p_ = Particles{};
+  unpack_particles(bytes, 0, p_);
+  n_owned_ = p_.size();
+  contacts_.resize_walls(n_owned_, nw);
+  contacts_.set_wall_slots(std::vector<WallSlot>(slots.begin() + static_cast<std::ptrdiff_t>(b * nw),
+                                                 slots.begin() + static_cast<std::ptrdiff_t>(e * nw)));
+  reach_ = 2 * rmax + list_.skin();
+  distribute(std::move(contacts), true);
+  if (fresh) compute_forces();  // a resumed run has them from its checkpoint
+}
+
+void Simulation::distribute(std::vector<PairContact> contacts, bool rebalance) {
+  if (rebalance && comm_.parallel()) {
+    std::vector<Vec3> x(p_.x_listed.begin(), p_.x_listed.begin() + static_cast<std::ptrdiff_t>(n_owned_));
+    decomp_.balance(comm_, x, domain_);
+    balanced_at_ = steps_;
+    // a rank's part of a periodic direction must not see a particle twice, through both ends
+    for (int k = 0; k < 2; ++k)
+      for (int r = 0; decomp_.cut(k) && r < decomp_.ranks(); ++r) {
+        const double width = decomp_.region(r).hi[k] - decomp_.region(r).lo[k];
+        if (width < 2 * reach_)
+          throw Error(fmt::format("{} ranks cut the periodic {} direction into parts of {:.3g} m, under twice the "
+                                  "neighbour cut-off ({:.3g} m): use fewer ranks or a larger container",
+                                  comm_.size(), "xyz"[k], width, 2 * reach_),
+                      sc_.place_of("container.size"), "container.size");
+      }
+  }
+  const std::size_t nw = walls_.size();
+  std::vector<WallSlot> slots = std::move(contacts_.wall_slots_);
+  exchange_.migrate(comm_, decomp_, p_, n_owned_, slots, nw, contacts);
+  n_owned_ = p_.size();
+  contacts_.set_owned(n_owned_, std::move(slots));
+  exchange_.make_ghosts(comm_, decomp_, domain_, p_, reach_);
+  layout_ = CellLayout{};
+  const Region &mine = decomp_.region(comm_.rank());
+  for (int k = 0; k < 3; ++k) {
+    layout_.wrap[k] = domain_.periodic[k] && !decomp_.cut(k);
+    layout_.shift[k] = domain_.periodic[k] && decomp_.cut(k);
+    layout_.centre[k] = layout_.shift[k] ? 0.5 * (mine.lo[k] + mine.hi[k]) : 0.0;
+  }
+  list_.build(p_, domain_, n_owned_, contacts, layout_);
 }
 
 std::vector<Vec3> Simulation::wall_points() const {
@@ -153,7 +328,34 @@ void Simulation::update_field() {
   planes_.clear();
   for (std::size_t w = 0; w < walls_.size(); ++w)
     if (walls_[w].imaged) planes_.push_back({wall_states_[w].point, walls_[w].normal});
-  field_energy_ = solver_->compute(p_, planes_, p_.efield);
+  if (!comm_.parallel()) {  // the particles are in id order already
+    field_energy_ = solver_->compute(p_, planes_, p_.efield);
+    return;
+  }
+  // Every charge, in id order as one rank holds them, so the sum is the same on any
+  // rank count; each rank solves for all of them (a distributed mesh is to come).
+  struct Charge {
+    std::int64_t id;
+    Vec3 x;
+    double q;
+  };
+  std::vector<Charge> mine(n_owned_);
+  for (std::size_t i = 0; i < n_owned_; ++i) mine[i] = {p_.id[i], p_.x[i], p_.charge[i]};
+  std::vector<Charge> all = comm_.all_gather(mine);
+  std::sort(all.begin(), all.end(), [](const Charge &a, const Charge &b) { return a.id < b.id; });
+  all_.id.resize(all.size());
+  all_.x.resize(all.size());
+  all_.charge.resize(all.size());
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    all_.id[k] = all[k].id;
+    all_.x[k] = all[k].x;
+    all_.charge[k] = all[k].q;
+  }
+  field_energy_ = solver_->compute(all_, planes_, all_field_);
+  for (std::size_t i = 0; i < p_.size(); ++i) {  // owned and ghosts
+    const auto at = std::lower_bound(all_.id.begin(), all_.id.end(), p_.id[i]) - all_.id.begin();
+    p_.efield[i] = all_field_[static_cast<std::size_t>(at)];
+  }
 }
 
 void Simulation::compute_forces() {
@@ -162,100 +364,117 @@ void Simulation::compute_forces() {
   // the electrodes' and the uniform field: one vector when it is the same everywhere, else at each centre
   const Vec3 e = external_.at({}, time_);
   const bool local = !external_.uniform();
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
   if (local) {
-    external_at_.resize(p_.size());
-    for_each_index(n, [&](std::int64_t i) { external_at_[static_cast<std::size_t>(i)] = external_.at(p_.x[static_cast<std::size_t>(i)], time_); });
+    external_at_.resize(p_.size());  // ghosts too: a contact takes the mean of its two centres'
+    for_each_index(static_cast<std::int64_t>(p_.size()), [&](std::int64_t i) {
+      external_at_[static_cast<std::size_t>(i)] = external_.at(p_.x[static_cast<std::size_t>(i)], time_);
+    });
   }
   contacts_.set_external_field(e, local ? &external_at_ : nullptr);
   const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_);
   // body forces: gravity along -z, and q E on each charge
   const double g = sc_.gravity;
   const bool with_field = solver_ != nullptr;
-  for_each_index(n, [&](std::int64_t ii) {
+  for_each_index(static_cast<std::int64_t>(n_owned_), [&](std::int64_t ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     p_.f[i].z -= p_.mass[i] * g;
     const Vec3 ext = local ? external_at_[i] : e;
     p_.f[i] += p_.charge[i] * (with_field ? ext + p_.efield[i] : ext);
   });
+  const auto problem = contact_problem(stats);
+  comm_.agree(problem ? &*problem : nullptr);
+}
 
+std::optional<Error> Simulation::contact_problem(const ContactStats &stats) const {
   if (stats.max_overlap_ratio > sc_.max_overlap) {
     const auto i = static_cast<std::size_t>(stats.worst_particle);
-    throw Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} at ({:.4g}, {:.4g}, {:.4g}) m overlaps by "
-                            "{:.1f} % of its radius (limit simulation.max_overlap = {:.1f} %). The step dt = {:.3g} s "
-                            "is too large for the impact speeds here, or the modulus too soft: halve simulation.dt",
-                            time_, steps_, p_.id[i], p_.x[i].x, p_.x[i].y, p_.x[i].z, 100 * stats.max_overlap_ratio,
-                            100 * sc_.max_overlap, dt_),
-                sc_.place_of("simulation.dt"), "simulation.dt");
+    return Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} at ({:.4g}, {:.4g}, {:.4g}) m overlaps by "
+                             "{:.1f} % of its radius (limit simulation.max_overlap = {:.1f} %). The step dt = {:.3g} s "
+                             "is too large for the impact speeds here, or the modulus too soft: halve simulation.dt",
+                             time_, steps_, p_.id[i], p_.x[i].x, p_.x[i].y, p_.x[i].z, 100 * stats.max_overlap_ratio,
+                             100 * sc_.max_overlap, dt_),
+                 sc_.place_of("simulation.dt"), "simulation.dt");
   }
   if (stats.through_wall_particle >= 0) {
     const auto i = static_cast<std::size_t>(stats.through_wall_particle);
-    throw Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} passed through wall '{}' (centre at "
-                            "({:.4g}, {:.4g}, {:.4g}) m, behind the wall). Halve simulation.dt",
-                            time_, steps_, p_.id[i], walls_[static_cast<std::size_t>(stats.through_wall)].name, p_.x[i].x,
-                            p_.x[i].y, p_.x[i].z),
-                sc_.place_of("simulation.dt"), "simulation.dt");
+    return Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} passed through wall '{}' (centre at "
+                             "({:.4g}, {:.4g}, {:.4g}) m, behind the wall). Halve simulation.dt",
+                             time_, steps_, p_.id[i], walls_[static_cast<std::size_t>(stats.through_wall)].name, p_.x[i].x,
+                             p_.x[i].y, p_.x[i].z),
+                 sc_.place_of("simulation.dt"), "simulation.dt");
   }
+  return std::nullopt;
 }
 
-void Simulation::check_particles() const {
-  for (std::size_t i = 0; i < p_.size(); ++i) {
+std::optional<Error> Simulation::particle_problem() const {
+  for (std::size_t i = 0; i < n_owned_; ++i) {
     const Vec3 &x = p_.x[i], &v = p_.v[i];
     if (!std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z + p_.w[i].x + p_.w[i].y + p_.w[i].z))
-      throw Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} has a non-finite position or velocity; "
-                              "halve simulation.dt",
-                              time_, steps_, p_.id[i]),
-                  sc_.place_of("simulation.dt"), "simulation.dt");
+      return Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} has a non-finite position or velocity; "
+                               "halve simulation.dt",
+                               time_, steps_, p_.id[i]),
+                   sc_.place_of("simulation.dt"), "simulation.dt");
     bool outside = !(x.z >= lost_below_ && x.z <= lost_above_);
     for (int k = 0; k < 2; ++k)  // sideways, where no period brings it back
       outside = outside || (!domain_.periodic[k] && !(x[k] >= lost_lo_[k] && x[k] <= lost_hi_[k]));
     if (outside)
-      throw Error(fmt::format("particle {} left the container at t = {:.6g} s (step {}): now at ({:.4g}, {:.4g}, {:.4g}) m. "
-                              "If it was thrown out, close the top or lower the vibration; else halve simulation.dt",
-                              p_.id[i], time_, steps_, x.x, x.y, x.z),
-                  sc_.place_of("simulation.dt"), "simulation.dt");
+      return Error(fmt::format("particle {} left the container at t = {:.6g} s (step {}): now at ({:.4g}, {:.4g}, {:.4g}) m. "
+                               "If it was thrown out, close the top or lower the vibration; else halve simulation.dt",
+                               p_.id[i], time_, steps_, x.x, x.y, x.z),
+                   sc_.place_of("simulation.dt"), "simulation.dt");
   }
+  return std::nullopt;
 }
 
 void Simulation::step() {
-  half_kick(p_, dt_);
-  drift(p_, dt_);
+  half_kick(p_, n_owned_, dt_);
+  drift(p_, n_owned_, dt_);
   time_ += dt_;
   update_walls();
-  if (list_.needs_rebuild(p_)) {
-    check_particles();
-    list_.build(p_, domain_);
+  if (comm_.any(list_.needs_rebuild(p_, n_owned_))) {
+    const auto problem = particle_problem();
+    comm_.agree(problem ? &*problem : nullptr);
+    std::vector<PairContact> contacts = list_.contacts(p_);  // by id, before the particles move between ranks
+    for (std::size_t i = 0; i < n_owned_; ++i) {
+      domain_.wrap(p_.x[i]);
+      p_.x_listed[i] = p_.x[i];
+    }
+    distribute(std::move(contacts), steps_ - balanced_at_ >= sc_.rebalance_every);
+  } else {
+    exchange_.update_ghosts(comm_, p_);
   }
   compute_forces();
   if (relaxing_) relax_charges();
-  if (sc_.charging.enabled) check_charges();
-  half_kick(p_, dt_);
+  if (sc_.charging.enabled) {
+    const auto problem = charge_problem();
+    comm_.agree(problem ? &*problem : nullptr);
+  }
+  half_kick(p_, n_owned_, dt_);
   ++steps_;
 }
 
-void Simulation::check_charges() const {
+std::optional<Error> Simulation::charge_problem() const {
   // A grain whose own surface field passes 1 GV/m (300 times air breakdown) has a charge no
   // grain can hold: the exchange ran away.
   constexpr double kLimit = 1e9;
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const std::int64_t n = static_cast<std::int64_t>(n_owned_);
   std::int64_t bad = -1;
   for (std::int64_t ii = 0; ii < n && bad < 0; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     if (!(std::fabs(p_.charge[i]) * kCoulomb <= kLimit * p_.radius[i] * p_.radius[i])) bad = ii;
   }
-  if (bad < 0) return;
+  if (bad < 0) return std::nullopt;
   const auto i = static_cast<std::size_t>(bad);
-  throw Error(fmt::format("runaway charge at t = {:.6g} s (step {}): particle {} holds {:.3g} C, a surface field of "
-                          "{:.3g} V/m, past 1e9 V/m. Lower charging.speedup (now {:g}) or the uniform field, or "
-                          "raise charging.cutoff_distance",
-                          time_, steps_, p_.id[i], p_.charge[i],
-                          std::fabs(p_.charge[i]) * kCoulomb / (p_.radius[i] * p_.radius[i]), sc_.charging.speedup),
-              sc_.place_of("charging.speedup"), "charging.speedup");
+  return Error(fmt::format("runaway charge at t = {:.6g} s (step {}): particle {} holds {:.3g} C, a surface field of "
+                           "{:.3g} V/m, past 1e9 V/m. Lower charging.speedup (now {:g}) or the uniform field, or "
+                           "raise charging.cutoff_distance",
+                           time_, steps_, p_.id[i], p_.charge[i],
+                           std::fabs(p_.charge[i]) * kCoulomb / (p_.radius[i] * p_.radius[i]), sc_.charging.speedup),
+               sc_.place_of("charging.speedup"), "charging.speedup");
 }
 
 void Simulation::relax_charges() {
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  for_each_index(n, [&](std::int64_t ii) {
+  for_each_index(static_cast<std::int64_t>(n_owned_), [&](std::int64_t ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const double q = p_.charge[i];
     const double kept = q * relax_factor_[static_cast<std::size_t>(p_.material[i])];
@@ -264,23 +483,38 @@ void Simulation::relax_charges() {
   });
 }
 
-double Simulation::total_charge() const {
+namespace {
+double wall_charge_of(const RunState &st, std::size_t nw, std::size_t w) {
   double sum = 0;
-  for (std::size_t i = 0; i < p_.size(); ++i) sum += p_.charge[i] + p_.charge_sent_to_ground[i];
-  for (std::size_t w = 0; w < walls_.size(); ++w) sum += contacts_.wall_charge(w);
+  for (std::size_t i = 0; i < st.particles.size(); ++i) sum += st.wall_slots[i * nw + w].charge;
+  return sum;
+}
+}  // namespace
+
+double Simulation::total_charge(const RunState &st) const {
+  const Particles &p = st.particles;
+  double sum = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) sum += p.charge[i] + p.charge_sent_to_ground[i];
+  for (std::size_t w = 0; w < walls_.size(); ++w) sum += wall_charge_of(st, walls_.size(), w);
   return sum;
 }
 
-void Simulation::check_charge_conservation() const {
-  double scale = 0;
-  for (std::size_t i = 0; i < p_.size(); ++i) scale += std::fabs(p_.charge[i]) + std::fabs(p_.charge_sent_to_ground[i]);
-  for (std::size_t w = 0; w < walls_.size(); ++w) scale += std::fabs(contacts_.wall_charge(w));
-  const double drift = total_charge() - initial_charge_;
-  if (std::fabs(drift) > 1e-12 * scale + 1e-30)
-    throw Error(fmt::format("charge is not conserved at t = {:.6g} s: particles, walls and ground hold {:.6g} C, "
-                            "{:.3g} C more than at the start (scale {:.3g} C). This is a bug: please report it "
-                            "with the scenario",
-                            time_, total_charge(), drift, scale));
+void Simulation::check_charge_conservation(const RunState &st) const {
+  std::optional<Error> problem;
+  if (comm_.root()) {
+    const Particles &p = st.particles;
+    double scale = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) scale += std::fabs(p.charge[i]) + std::fabs(p.charge_sent_to_ground[i]);
+    for (std::size_t w = 0; w < walls_.size(); ++w) scale += std::fabs(wall_charge_of(st, walls_.size(), w));
+    const double total = total_charge(st);
+    const double drift = total - initial_charge_;
+    if (std::fabs(drift) > 1e-12 * scale + 1e-30)
+      problem = Error(fmt::format("charge is not conserved at t = {:.6g} s: particles, walls and ground hold {:.6g} C, "
+                                  "{:.3g} C more than at the start (scale {:.3g} C). This is a bug: please report it "
+                                  "with the scenario",
+                                  time_, total, drift, scale));
+  }
+  comm_.agree(problem ? &*problem : nullptr);
 }
 
 void Simulation::settle(double duration) {
@@ -291,9 +525,11 @@ void Simulation::settle(double duration) {
   update_walls();
   const auto n = static_cast<std::int64_t>(std::ceil(duration / dt_ - 1e-9));
   for (std::int64_t s = 0; s < n; ++s) step();
-  check_particles();
+  const auto problem = particle_problem();
+  comm_.agree(problem ? &*problem : nullptr);
   time_ = t0;
   steps_ = 0;
+  balanced_at_ = 0;
   container_moving_ = true;
   contacts_.set_charging(true);
   contacts_.reset_collisions();  // count from time zero
@@ -301,34 +537,38 @@ void Simulation::settle(double duration) {
   compute_forces();
 }
 
-Observables Simulation::observe() const {
+Observables Simulation::observe(const RunState &st) const {
+  const Particles &p = st.particles;
+  const std::size_t nw = walls_.size();
   Observables o;
   o.time = time_;
   double mass = 0, mz = 0;
   o.top_height = -1e300;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    o.ke_translational += 0.5 * p_.mass[i] * norm2(p_.v[i]);
-    o.ke_rotational += 0.5 * p_.inertia[i] * norm2(p_.w[i]);
-    mass += p_.mass[i];
-    mz += p_.mass[i] * p_.x[i].z;
-    o.top_height = std::max(o.top_height, p_.x[i].z + p_.radius[i]);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    o.ke_translational += 0.5 * p.mass[i] * norm2(p.v[i]);
+    o.ke_rotational += 0.5 * p.inertia[i] * norm2(p.w[i]);
+    mass += p.mass[i];
+    mz += p.mass[i] * p.x[i].z;
+    o.top_height = std::max(o.top_height, p.x[i].z + p.radius[i]);
   }
   o.com_height = mass > 0 ? mz / mass : 0;
-  if (p_.size() == 0) o.top_height = 0;
-  for (const auto &h : list_.history_) o.contacts_particle += h.area > 0;
-  o.contacts_wall = contacts_.contacts_with_walls();
+  if (p.size() == 0) o.top_height = 0;
+  o.contacts_particle = st.contacts_particle;
+  for (const WallSlot &s : st.wall_slots) o.contacts_wall += s.h.area > 0;
   o.container_offset = motion_.offset(time_);
-  for (std::size_t w = 0; w < walls_.size(); ++w) {
-    o.wall_normal_force.push_back(0.0 - dot(contacts_.wall_force(w), walls_[w].normal) + 0.0);
-    o.wall_charge.push_back(contacts_.wall_charge(w) + 0.0);
+  for (std::size_t w = 0; w < nw; ++w) {
+    Vec3 force;  // on the wall, summed in id order
+    for (std::size_t i = 0; i < p.size(); ++i) force -= st.wall_slots[i * nw + w].force;
+    o.wall_normal_force.push_back(0.0 - dot(force, walls_[w].normal) + 0.0);
+    o.wall_charge.push_back(wall_charge_of(st, nw, w) + 0.0);
   }
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    o.particle_charge += p_.charge[i];
-    o.charge_to_ground += p_.charge_sent_to_ground[i];
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    o.particle_charge += p.charge[i];
+    o.charge_to_ground += p.charge_sent_to_ground[i];
     // the surface field of a grain from its own charge, plus the uniform field
-    const Vec3 around = external_.at(p_.x[i], time_) + (solver_ ? p_.efield[i] : Vec3{});
+    const Vec3 around = external_.at(p.x[i], time_) + (solver_ ? p.efield[i] : Vec3{});
     o.max_surface_field = std::max(o.max_surface_field,
-                                   std::fabs(p_.charge[i]) * kCoulomb / (p_.radius[i] * p_.radius[i]) + norm(around));
+                                   std::fabs(p.charge[i]) * kCoulomb / (p.radius[i] * p.radius[i]) + norm(around));
   }
   o.field_energy = field_energy_;
   return o;

@@ -2,6 +2,7 @@
 // and advances them by velocity Verlet. step() reads like the physics.
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "contact/contact_forces.hpp"
@@ -11,6 +12,9 @@
 #include "field/field_solver.hpp"
 #include "neighbor/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
+#include "parallel/comm.hpp"
+#include "parallel/decomposition.hpp"
+#include "parallel/exchange.hpp"
 #include "particles/particles.hpp"
 #include "run/timestep.hpp"
 #include "scenario/scenario.hpp"
@@ -34,13 +38,26 @@ struct Observables {
   double field_energy = 0;                // J, of the charges in each other's and the images' field
 };
 
+// The whole run as the outputs see it: every rank's particles gathered on the
+// root in id order (elsewhere empty), with their wall contacts and the counts.
+struct RunState {
+  Particles particles;
+  std::vector<WallSlot> wall_slots;  // index i * walls + w
+  CollisionCounts collisions;        // summed over the ranks
+  std::int64_t contacts_particle = 0;
+};
+
+// Under MPI each rank holds the particles in its region (the owned ones, first
+// in particles()) and ghost copies of its neighbours' near its edge (after
+// them). Every call below that says "collective" must be made on every rank.
 class Simulation {
  public:
   // Places the particles (or loads them from the scenario's CSV).
   explicit Simulation(const Scenario &sc);
   Simulation(const Scenario &sc, Particles particles);
-  // Continues from a checkpoint's payload, as written by save().
+  // Continues from a checkpoint's payload, as written by save(), on any rank count.
   Simulation(const Scenario &sc, ByteReader &checkpoint);
+  // Collective; the root's writer gets the payload.
   void save(ByteWriter &w) const;
 
   void step();
@@ -51,15 +68,22 @@ class Simulation {
   double dt() const { return dt_; }
   std::int64_t steps_done() const { return steps_; }
   const TimeStepReport &timestep_report() const { return timestep_; }
+  // This rank's particles: the owned ones [0, owned()), then the ghosts.
   const Particles &particles() const { return p_; }
   Particles &particles() { return p_; }
+  std::size_t owned() const { return n_owned_; }
+  const Decomposition &decomposition() const { return decomp_; }
+  const Comm &comm() const { return comm_; }
+  // Collective: everything gathered on the root.
+  RunState gather() const;
   const std::vector<Wall> &walls() const { return walls_; }
   std::vector<Vec3> wall_points() const;
   const ContainerMotion &motion() const { return motion_; }
   const NeighborList &neighbors() const { return list_; }
   const Scenario &scenario() const { return sc_; }
   const PairTable &pair_table() const { return pairs_; }
-  Observables observe() const;
+  Observables observe(const RunState &state) const;  // on the root
+  Observables observe() const { return observe(gather()); }  // collective; on one rank, everything
   const ContactForces &contacts() const { return contacts_; }
   // The field solver's grid, when it has one (the mesh solver, for output).
   bool field_grid(GridView &g) const { return solver_ && solver_->grid(g); }
@@ -67,21 +91,34 @@ class Simulation {
   Vec3 external_field(const Vec3 &x) const { return external_.at(x, time_); }
   double external_potential(const Vec3 &x) const { return external_.potential(x, time_); }
   // Particles, walls and ground together hold the charge they held at the start;
-  // throws Error when that drifts past round-off.
-  void check_charge_conservation() const;
-  double total_charge() const;
+  // throws Error (on every rank) when that drifts past round-off. Collective.
+  void check_charge_conservation(const RunState &state) const;
+  void check_charge_conservation() const { check_charge_conservation(gather()); }
+  double total_charge(const RunState &state) const;  // on the root
+  double total_charge() const { return total_charge(gather()); }
 
  private:
-  void init(bool fresh);
+  void init(bool fresh, std::vector<WallSlot> slots, std::vector<PairContact> contacts);
+  void distribute(std::vector<PairContact> contacts, bool rebalance);
   void update_walls();
   void compute_forces();
-  void check_particles() const;
+  std::optional<Error> particle_problem() const;
   void relax_charges();
-  void check_charges() const;
+  std::optional<Error> charge_problem() const;
+  std::optional<Error> contact_problem(const ContactStats &stats) const;
   void update_field();
 
   const Scenario &sc_;
+  const Comm &comm_ = Comm::world();
   Particles p_;
+  std::size_t n_owned_ = 0;
+  Decomposition decomp_;
+  ParticleExchange exchange_;
+  CellLayout layout_;
+  double reach_ = 0;                 // ghosts within this of a region (m): the neighbour cut-off
+  std::int64_t balanced_at_ = 0;     // step of the last rebalance
+  Particles all_;                    // under MPI: every charge, by id, for the field solver
+  std::vector<Vec3> all_field_;
   PairTable pairs_;
   std::vector<Wall> walls_;
   std::vector<WallState> wall_states_;

@@ -47,6 +47,7 @@ Scenario build(Validated v, const std::string &file) {
   sc.max_overlap = num(sim, "max_overlap");
   sc.expected_speed = opt_num(sim, "expected_speed");
   sc.skin = opt_num(sub(r, "neighbor"), "skin");
+  sc.rebalance_every = sub(r, "neighbor")["rebalance_every"].value<std::int64_t>().value();
 
   each(r, "material", [&](const toml::table &m, std::size_t i) {
     MaterialSpec mat;

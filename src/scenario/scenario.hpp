@@ -113,6 +113,7 @@ struct Scenario {
   double max_overlap = 0.1;
   std::optional<double> expected_speed;
   std::optional<double> skin;
+  std::int64_t rebalance_every = 1000;  // steps, under MPI
 
   std::vector<MaterialSpec> materials;
   ContactSpec contact;

@@ -32,6 +32,9 @@ const KeySpec kSchema[] = {
     {"neighbor.skin", K::Quantity, "length", "", false, 0, 1, "",
      "Verlet skin: the list holds pairs closer than r_i + r_j + skin and is rebuilt when a "
      "particle moved skin/2. Default: 0.1 of the smallest diameter."},
+    {"neighbor.rebalance_every", K::Integer, "", "1000", false, 1, 1e12, "",
+     "Under MPI: the regions of the ranks are cut anew (recursive bisection of the particles) at the "
+     "first neighbour-list build after this many steps. Results do not depend on it."},
     // materials
     {"material", K::TableArray, "", "", true, 0, 0, "", "A material; one [[material]] each."},
     {"material[].name", K::String, "", "", true, 0, 0, "", "Name used by species and walls."},

@@ -41,12 +41,12 @@ TEST_P(NeighborListTest, FindsExactlyThePairsWithinTheCutOff) {
   Particles p = random_particles(600, rng, d);
   NeighborList list;
   list.set_skin(0.3e-3);
-  list.build(p, d);
+  list.rebuild(p, d);
   std::set<std::pair<int, int>> found;
   for (std::size_t k = 0; k < list.pair_count(); ++k) {
     const int i = list.owner_[k], j = list.partner_[k];
-    EXPECT_LT(i, j);
-    EXPECT_TRUE(found.insert({i, j}).second) << "pair listed twice";
+    EXPECT_LT(p.id[std::size_t(i)], p.id[std::size_t(j)]) << "a pair belongs to its lower id";
+    EXPECT_TRUE(found.insert({std::min(i, j), std::max(i, j)}).second) << "pair listed twice";
   }
   EXPECT_EQ(found, brute_force(p, d, 0.3e-3));
   // the transposed index lists every pair once under its partner
@@ -57,6 +57,33 @@ TEST_P(NeighborListTest, FindsExactlyThePairsWithinTheCutOff) {
       ++total;
     }
   EXPECT_EQ(total, list.pair_count());
+}
+
+// The sums over a particle's partners run in id order whatever the storage order:
+// what makes the results the same on any rank count.
+TEST(NeighborList, RowsRunInIdOrderWhateverTheStorageOrder) {
+  Rng rng(11);
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = {0.02, 0.02, 0.02};
+  d.periodic[0] = true;
+  Particles p = random_particles(500, rng, d);
+  for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = static_cast<std::int64_t>((i * 7919) % p.size());  // shuffled ids
+  NeighborList list;
+  list.set_skin(0.5e-3);
+  list.rebuild(p, d);
+  ASSERT_GT(list.pair_count(), 500u);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (auto k = list.first_[i]; k < list.first_[i + 1]; ++k) {
+      EXPECT_EQ(list.owner_[std::size_t(k)], int(i));
+      if (k > list.first_[i]) {
+        EXPECT_LT(p.id[std::size_t(list.partner_[std::size_t(k - 1)])], p.id[std::size_t(list.partner_[std::size_t(k)])]);
+      }
+    }
+    for (auto m = list.by_partner_first_[i] + 1; m < list.by_partner_first_[i + 1]; ++m)
+      EXPECT_LT(p.id[std::size_t(list.owner_[std::size_t(list.by_partner_[std::size_t(m - 1)])])],
+                p.id[std::size_t(list.owner_[std::size_t(list.by_partner_[std::size_t(m)])])]);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Periodic, NeighborListTest, ::testing::Values(false, true));
@@ -71,13 +98,13 @@ TEST(NeighborList, HistorySurvivesARebuild) {
   p.add(2, 0, 0, {0.005, 0.005, 0.005}, {}, 1e-3, 1000, 0);
   NeighborList list;
   list.set_skin(0.2e-3);
-  list.build(p, d);
+  list.rebuild(p, d);
   ASSERT_EQ(list.pair_count(), 1u);
   list.history_[0].xi = {1e-6, 2e-6, 3e-6};
   list.history_[0].area = 1e-9;
   p.x[2] = {0.01095, 0.0119, 0.01};  // a third particle comes close: the list changes
-  EXPECT_TRUE(list.needs_rebuild(p));
-  list.build(p, d);
+  EXPECT_TRUE(list.needs_rebuild(p, p.size()));
+  list.rebuild(p, d);
   ASSERT_EQ(list.pair_count(), 3u);
   for (std::size_t k = 0; k < list.pair_count(); ++k) {
     const bool old_pair = list.owner_[k] == 0 && list.partner_[k] == 1;

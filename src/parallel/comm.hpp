@@ -1,0 +1,100 @@
+// The processes of a run and the few collective operations the engine needs.
+// Built with MPI (TRIBODEM_MPI) and started by mpirun or srun, it spans
+// MPI_COMM_WORLD; otherwise it is one rank and every operation is a copy.
+// mpi.h stays in comm.cpp: the rest of the code sees only these calls.
+#pragma once
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "core/error.hpp"
+
+namespace tribo {
+
+class Comm {
+ public:
+  // MPI_COMM_WORLD once MpiSession has started it, else a single rank.
+  static const Comm &world();
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool root() const { return rank_ == 0; }
+  bool parallel() const { return size_ > 1; }
+
+  bool any(bool mine) const;
+  std::int64_t sum(std::int64_t mine) const;
+  void sum(std::vector<std::int64_t> &values) const;  // element-wise, in place
+  double min(double mine) const;
+  double max(double mine) const;
+  void min(std::vector<double> &values) const;  // element-wise, in place
+  void max(std::vector<double> &values) const;
+
+  // Everyone's vector, concatenated in rank order, on every rank.
+  template <typename T>
+  std::vector<T> all_gather(const std::vector<T> &mine) const {
+    static_assert(std::is_trivially_copyable_v<T>);
+    std::vector<T> out;
+    if (!parallel()) return mine;
+    all_gather_bytes(mine.data(), mine.size() * sizeof(T), out, sizeof(T));
+    return out;
+  }
+  // The same, on the root only (empty elsewhere).
+  template <typename T>
+  std::vector<T> gather(const std::vector<T> &mine) const {
+    static_assert(std::is_trivially_copyable_v<T>);
+    if (!parallel()) return mine;
+    std::vector<T> out;
+    gather_bytes(mine.data(), mine.size() * sizeof(T), out, sizeof(T));
+    return out;
+  }
+  // send[r] goes to rank r; returns what each rank sent here, by rank.
+  std::vector<std::vector<unsigned char>> all_to_all(const std::vector<std::vector<unsigned char>> &send) const;
+  // The root's bytes, on every rank.
+  void broadcast(std::vector<unsigned char> &bytes) const;
+
+  // Every rank throws the same Error when any rank has one: the lowest such
+  // rank's, so that no rank is left waiting in a collective the others skipped.
+  void agree(const Error *mine) const;
+
+ private:
+  template <typename T>
+  void all_gather_bytes(const void *data, std::size_t bytes, std::vector<T> &out, std::size_t elem) const {
+    std::vector<unsigned char> raw;
+    all_gather_raw(data, bytes, raw);
+    out.resize(raw.size() / elem);
+    if (!raw.empty()) std::memcpy(out.data(), raw.data(), raw.size());
+  }
+  template <typename T>
+  void gather_bytes(const void *data, std::size_t bytes, std::vector<T> &out, std::size_t elem) const {
+    std::vector<unsigned char> raw;
+    gather_raw(data, bytes, raw);
+    out.resize(raw.size() / elem);
+    if (!raw.empty()) std::memcpy(out.data(), raw.data(), raw.size());
+  }
+  void all_gather_raw(const void *data, std::size_t bytes, std::vector<unsigned char> &out) const;
+  void gather_raw(const void *data, std::size_t bytes, std::vector<unsigned char> &out) const;
+
+  friend class MpiSession;
+  int rank_ = 0, size_ = 1;
+};
+
+// Starts MPI for the life of main() when the process was launched by mpirun
+// or srun (their environment says so); a plain run stays a single process.
+class MpiSession {
+ public:
+  MpiSession(int &argc, char **&argv);
+  ~MpiSession();
+  MpiSession(const MpiSession &) = delete;
+  MpiSession &operator=(const MpiSession &) = delete;
+  // Ends every rank at once after an error on one (MPI_Abort); a no-op alone.
+  static void abort(int code);
+
+ private:
+  bool started_ = false;
+};
+
+// Whether this executable was built with MPI.
+bool built_with_mpi();
+
+}  // namespace tribo
