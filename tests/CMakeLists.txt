@@ -34,5 +34,14 @@ add_test(NAME field_grid_vti
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_field_grid.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/with_electrodes.toml)
 
+# Domain decomposition: the same files on 1, 2 and 3 ranks, restarts across rank counts.
+if(TRIBODEM_MPI)
+  add_test(NAME mpi_ranks_agree
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_mpi.py $<TARGET_FILE:tribodem>
+                   ${MPIEXEC_EXECUTABLE} ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/scenario.toml
+                   ${CMAKE_SOURCE_DIR}/examples/vibrated_bed/scenario.toml)
+  set_tests_properties(mpi_ranks_agree PROPERTIES ENVIRONMENT "${TRIBODEM_TEST_ENV}")
+endif()
+
 set_tests_properties(cli_outputs_and_vtk cli_bad_scenarios paper_case_shortened checkpoint_restart field_grid_vti
                      PROPERTIES ENVIRONMENT "${TRIBODEM_TEST_ENV}")

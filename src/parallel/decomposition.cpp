@@ -50,12 +50,15 @@ void Decomposition::balance(const Comm &comm, const std::vector<Vec3> &x, const 
       }
     }
     if (split.empty()) break;
-    for (int &g : group_of) g = index[static_cast<std::size_t>(g)];
+    // particles of groups that became leaves are settled: -1 from here on
+    for (int &g : group_of)
+      if (g >= 0) g = index[static_cast<std::size_t>(g)];
     const std::size_t groups = split.size();
     // each group's particles: how many, and their bounding box
     std::vector<std::int64_t> total(groups, 0);
     std::vector<double> lo(3 * groups, kInf), hi(3 * groups, -kInf);
     for (std::size_t i = 0; i < x.size(); ++i) {
+      if (group_of[i] < 0) continue;
       const auto g = static_cast<std::size_t>(group_of[i]);
       ++total[g];
       for (int k = 0; k < 3; ++k) {
@@ -93,6 +96,7 @@ void Decomposition::balance(const Comm &comm, const std::vector<Vec3> &x, const 
     for (int iter = 0; iter < 64; ++iter) {
       std::fill(below.begin(), below.end(), 0);
       for (std::size_t i = 0; i < x.size(); ++i) {
+        if (group_of[i] < 0) continue;
         const auto g = static_cast<std::size_t>(group_of[i]);
         below[g] += x[i][axis[g]] < 0.5 * (a[g] + b[g]);
       }
@@ -127,6 +131,7 @@ void Decomposition::balance(const Comm &comm, const std::vector<Vec3> &x, const 
       next.push_back({high_node, mid, G.r1, high});
     }
     for (std::size_t i = 0; i < x.size(); ++i) {
+      if (group_of[i] < 0) continue;
       const auto g = static_cast<std::size_t>(group_of[i]);
       group_of[i] = child[2 * g + (x[i][axis[g]] < b[g] ? 0 : 1)];
     }

@@ -55,6 +55,7 @@ void ParticleExchange::migrate(const Comm &comm, const Decomposition &d, Particl
   p.resize(n_owned);  // the ghosts go
   n_owned_ = n_owned;
   n_ghosts_ = 0;
+  sent_ = 0;
   const std::size_t n = p.size();
   if (!comm.parallel()) return;
   const auto ranks = static_cast<std::size_t>(comm.size());
@@ -71,6 +72,7 @@ void ParticleExchange::migrate(const Comm &comm, const Decomposition &d, Particl
       destination[p.id[i]] = r;
     }
   }
+  sent_ = n - staying.size();
   std::vector<std::vector<unsigned char>> send(ranks);
   std::vector<std::vector<PairContact>> send_contacts(ranks);
   for (const PairContact &c : contacts) {

@@ -32,9 +32,10 @@ class ParticleExchange {
   void update_ghosts(const Comm &comm, Particles &p) const;
   std::size_t owned() const { return n_owned_; }
   std::size_t ghosts() const { return n_ghosts_; }
+  std::size_t sent() const { return sent_; }  // particles the last migrate() sent away
 
  private:
-  std::size_t n_owned_ = 0, n_ghosts_ = 0;
+  std::size_t n_owned_ = 0, n_ghosts_ = 0, sent_ = 0;
   std::vector<std::vector<std::size_t>> send_;  // per rank, the owned particles it holds as ghosts
   std::vector<std::size_t> recv_count_;         // per rank, how many ghosts came from it
 };

@@ -48,7 +48,7 @@ std::string json_string(const std::string &s) {
 struct RunRecord {
   std::string status = "running", message;
   double wall_s = 0, settle_wall_s = 0;
-  std::int64_t steps = 0, particles = 0;
+  std::int64_t steps = 0, particles = 0, migrations = 0;
   int threads = 1;
 };
 
@@ -71,7 +71,8 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
   fmt::format_to(std::back_inserter(out), "  \"threads\": {},\n  \"ranks\": {},\n  \"particles\": {},\n  \"steps\": {},\n",
                  r.threads, Comm::world().size(), static_cast<std::int64_t>(n), r.steps);
   if (sim && Comm::world().parallel())
-    fmt::format_to(std::back_inserter(out), "  \"load_imbalance\": {:.4g},\n", sim->decomposition().imbalance());
+    fmt::format_to(std::back_inserter(out), "  \"load_imbalance\": {:.4g},\n  \"migrations\": {},\n",
+                   sim->decomposition().imbalance(), r.migrations);
   if (sim) {
     const auto &ts = sim->timestep_report();
     fmt::format_to(std::back_inserter(out),
@@ -203,6 +204,7 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
   auto last_print = t0, last_checkpoint = t0;
   const auto finish = [&](std::int64_t s) {
     rec.steps = s - first + 1;
+    rec.migrations = comm.sum(sim.migrations());
     rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (show) std::fputs("\n", stderr);
   };

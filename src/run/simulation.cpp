@@ -440,6 +440,7 @@ void Simulation::step() {
       p_.x_listed[i] = p_.x[i];
     }
     distribute(std::move(contacts), steps_ - balanced_at_ >= sc_.rebalance_every);
+    migrations_ += static_cast<std::int64_t>(exchange_.sent());
   } else {
     exchange_.update_ghosts(comm_, p_);
   }

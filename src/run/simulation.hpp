@@ -74,6 +74,8 @@ class Simulation {
   std::size_t owned() const { return n_owned_; }
   const Decomposition &decomposition() const { return decomp_; }
   const Comm &comm() const { return comm_; }
+  // Particles this rank sent to another since the start (not counting the first distribution).
+  std::int64_t migrations() const { return migrations_; }
   // Collective: everything gathered on the root.
   RunState gather() const;
   const std::vector<Wall> &walls() const { return walls_; }
@@ -117,6 +119,7 @@ class Simulation {
   CellLayout layout_;
   double reach_ = 0;                 // ghosts within this of a region (m): the neighbour cut-off
   std::int64_t balanced_at_ = 0;     // step of the last rebalance
+  std::int64_t migrations_ = 0;
   Particles all_;                    // under MPI: every charge, by id, for the field solver
   std::vector<Vec3> all_field_;
   PairTable pairs_;
