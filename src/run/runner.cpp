@@ -48,7 +48,8 @@ std::string json_string(const std::string &s) {
 struct RunRecord {
   std::string status = "running", message;
   double wall_s = 0, settle_wall_s = 0;
-  std::int64_t steps = 0, particles = 0, migrations = 0;
+  std::int64_t steps = 0, particles = 0, migrations = 0, ghosts = 0;  // ghosts: on all ranks, at the end
+  StepTimes times;  // the slowest rank's of each
   int threads = 1;
 };
 
@@ -71,8 +72,8 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
   fmt::format_to(std::back_inserter(out), "  \"threads\": {},\n  \"ranks\": {},\n  \"particles\": {},\n  \"steps\": {},\n",
                  r.threads, Comm::world().size(), static_cast<std::int64_t>(n), r.steps);
   if (sim && Comm::world().parallel())
-    fmt::format_to(std::back_inserter(out), "  \"load_imbalance\": {:.4g},\n  \"migrations\": {},\n",
-                   sim->decomposition().imbalance(), r.migrations);
+    fmt::format_to(std::back_inserter(out), "  \"load_imbalance\": {:.4g},\n  \"migrations\": {},\n  \"ghosts\": {},\n",
+                   sim->decomposition().imbalance(), r.migrations, r.ghosts);
   if (sim) {
     const auto &ts = sim->timestep_report();
     fmt::format_to(std::back_inserter(out),
@@ -85,6 +86,9 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
   fmt::format_to(std::back_inserter(out),
                  "  \"settle_wall_time_s\": {:.6g},\n  \"wall_time_s\": {:.6g},\n  \"ns_per_particle_step\": {:.6g},\n",
                  r.settle_wall_s, r.wall_s, ns);
+  fmt::format_to(std::back_inserter(out),
+                 "  \"time_split_s\": {{\"exchange\": {:.6g}, \"rebuild\": {:.6g}, \"field\": {:.6g}}},\n",
+                 r.times.exchange, r.times.rebuild, r.times.field);
   out += "  \"resolved_scenario\": " + resolved.str() + "\n}\n";
   write_file_atomically(dir / "run.json", out);
 }
@@ -200,11 +204,15 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
   }
   SignalGuard signals;
   const std::int64_t first = sim.steps_done() + 1;
+  const StepTimes t_start = sim.times();  // (settling is not counted)
   const auto t0 = std::chrono::steady_clock::now();
   auto last_print = t0, last_checkpoint = t0;
   const auto finish = [&](std::int64_t s) {
     rec.steps = s - first + 1;
     rec.migrations = comm.sum(sim.migrations());
+    rec.ghosts = comm.sum(static_cast<std::int64_t>(sim.ghosts()));
+    rec.times = {comm.max(sim.times().exchange - t_start.exchange), comm.max(sim.times().rebuild - t_start.rebuild),
+                 comm.max(sim.times().field - t_start.field)};
     rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (show) std::fputs("\n", stderr);
   };

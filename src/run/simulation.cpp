@@ -1,6 +1,7 @@
 #include "run/simulation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -17,6 +18,10 @@
 namespace tribo {
 
 namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 void sort_by_id(Particles &p) {
   std::vector<std::size_t> order(p.size());
@@ -360,7 +365,11 @@ void Simulation::update_field() {
 
 void Simulation::compute_forces() {
   // the field of the charges as they are before this step's exchange
-  if (solver_ && steps_ % sc_.field_update_interval == 0) update_field();
+  if (solver_ && steps_ % sc_.field_update_interval == 0) {
+    const auto t0 = std::chrono::steady_clock::now();
+    update_field();
+    times_.field += seconds_since(t0);
+  }
   // the electrodes' and the uniform field: one vector when it is the same everywhere, else at each centre
   const Vec3 e = external_.at({}, time_);
   const bool local = !external_.uniform();
@@ -431,7 +440,11 @@ void Simulation::step() {
   drift(p_, n_owned_, dt_);
   time_ += dt_;
   update_walls();
-  if (comm_.any(list_.needs_rebuild(p_, n_owned_))) {
+  auto t0 = std::chrono::steady_clock::now();
+  const bool rebuild = comm_.any(list_.needs_rebuild(p_, n_owned_));
+  times_.exchange += seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  if (rebuild) {
     const auto problem = particle_problem();
     comm_.agree(problem ? &*problem : nullptr);
     std::vector<PairContact> contacts = list_.contacts(p_);  // by id, before the particles move between ranks
@@ -441,14 +454,18 @@ void Simulation::step() {
     }
     distribute(std::move(contacts), steps_ - balanced_at_ >= sc_.rebalance_every);
     migrations_ += static_cast<std::int64_t>(exchange_.sent());
+    times_.rebuild += seconds_since(t0);
   } else {
     exchange_.update_ghosts(comm_, p_);
+    times_.exchange += seconds_since(t0);
   }
   compute_forces();
   if (relaxing_) relax_charges();
   if (sc_.charging.enabled) {
     const auto problem = charge_problem();
+    const auto t1 = std::chrono::steady_clock::now();
     comm_.agree(problem ? &*problem : nullptr);
+    times_.exchange += seconds_since(t1);
   }
   half_kick(p_, n_owned_, dt_);
   ++steps_;

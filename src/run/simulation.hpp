@@ -23,6 +23,14 @@
 
 namespace tribo {
 
+// Where this rank's time went (s), for the scaling model: the rest of a step is
+// the contact and integration work.
+struct StepTimes {
+  double exchange = 0;  // ghost refresh every step, and the agreements between ranks
+  double rebuild = 0;   // migration, ghosts and the neighbour list at each build
+  double field = 0;     // the granules' field (gathering the charges and solving)
+};
+
 struct Observables {
   double time = 0;
   double ke_translational = 0, ke_rotational = 0;  // J
@@ -76,6 +84,8 @@ class Simulation {
   const Comm &comm() const { return comm_; }
   // Particles this rank sent to another since the start (not counting the first distribution).
   std::int64_t migrations() const { return migrations_; }
+  std::size_t ghosts() const { return p_.size() - n_owned_; }
+  const StepTimes &times() const { return times_; }
   // Collective: everything gathered on the root.
   RunState gather() const;
   const std::vector<Wall> &walls() const { return walls_; }
@@ -120,6 +130,7 @@ class Simulation {
   double reach_ = 0;                 // ghosts within this of a region (m): the neighbour cut-off
   std::int64_t balanced_at_ = 0;     // step of the last rebalance
   std::int64_t migrations_ = 0;
+  StepTimes times_;
   Particles all_;                    // under MPI: every charge, by id, for the field solver
   std::vector<Vec3> all_field_;
   PairTable pairs_;
