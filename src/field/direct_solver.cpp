@@ -39,15 +39,16 @@ class DirectSolver final : public FieldSolver {
  public:
   explicit DirectSolver(int image_order) : order_(image_order) {}
 
-  double compute(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e) override {
-    const std::int64_t n = static_cast<std::int64_t>(p.size());
+  double compute_part(const Particles &p, const std::vector<std::size_t> &mine, const std::vector<std::size_t> &targets,
+                      const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e) override {
+    const std::int64_t n = static_cast<std::int64_t>(targets.size());
     e.assign(p.size(), Vec3{});
     // the image set is the same reflection pattern for every charge: store it per particle
     images_.resize(p.size());
     for (std::size_t j = 0; j < p.size(); ++j) images_[j] = images_of(p.x[j], planes, planes.empty() ? 0 : order_);
     phi_.assign(p.size(), 0.0);
     for_each_index(n, [&](std::int64_t ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
+      const std::size_t i = targets[static_cast<std::size_t>(ii)];
       Vec3 field;
       double phi = 0;
       for (std::size_t j = 0; j < p.size(); ++j) {
@@ -69,8 +70,8 @@ class DirectSolver final : public FieldSolver {
       e[i] = field;
       phi_[i] = phi;
     });
-    double energy = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) energy += 0.5 * p.charge[i] * phi_[i];
+    double energy = 0;  // (mine are among the targets: this rank's own particles)
+    for (std::size_t i : mine) energy += 0.5 * p.charge[i] * phi_[i];
     return energy;
   }
 

@@ -32,9 +32,23 @@ class FieldSolver {
   virtual ~FieldSolver() = default;
   // The grid of a mesh solver, for output; none for others.
   virtual bool grid(GridView &) const { return false; }
-  // e[i] = field at particle i's centre (V/m); returns the electrostatic energy (J)
-  // of the charges in their images' field and each other's.
-  virtual double compute(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e) = 0;
+  // e[i] = field at particle i's centre (V/m), for i in `targets`, from every
+  // charge of `all` (x and charge, the same on every rank, in id order) and the
+  // images; e is sized like `all`. `mine` are the charges this rank spreads (each
+  // charge is spread by one rank). Returns the electrostatic energy (J) of the
+  // charges `mine` in their images' field and each other's. Collective under MPI
+  // for a distributed solver.
+  virtual double compute_part(const Particles &all, const std::vector<std::size_t> &mine,
+                              const std::vector<std::size_t> &targets, const std::vector<ConductingPlane> &planes,
+                              std::vector<Vec3> &e) = 0;
+  // One process: every particle's field, and the whole energy.
+  double compute(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e) {
+    std::vector<std::size_t> every(p.size());
+    for (std::size_t i = 0; i < every.size(); ++i) every[i] = i;
+    return compute_part(p, every, every, planes, e);
+  }
+  // Collective: a distributed solver assembles its grid on the root for grid().
+  virtual void gather_grid() {}
 };
 
 // Exact O(N^2) Coulomb sum in free space plus the images of the given planes,

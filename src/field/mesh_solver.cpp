@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include <fftw3.h>
@@ -15,20 +16,38 @@
 #include "field/grid_transform.hpp"
 #include "field/mesh_axis.hpp"
 #include "field/short_range.hpp"
+#include "parallel/comm.hpp"
 
 namespace tribo {
 namespace {
 
 class MeshSolver final : public FieldSolver {
  public:
-  MeshSolver(const Axis axes[3], MeshParameters par, const PeriodicAxes &periodic, bool self_table = true)
-      : par_(par), short_(par.cutoff, par.alpha, periodic) {
+  // comm: the ranks that share the grid (null or one rank: all of it here)
+  MeshSolver(const Axis axes[3], MeshParameters par, const PeriodicAxes &periodic, const Comm *comm,
+             bool self_table = true)
+      : par_(par), short_(par.cutoff, par.alpha, periodic), comm_(comm && comm->parallel() ? comm : nullptr) {
     for (int k = 0; k < 3; ++k) axis_[k] = axes[k];
-    const std::size_t total = static_cast<std::size_t>(axis_[0].n) * axis_[1].n * axis_[2].n;
-    grid_ = fftw_alloc_real(total);
-    green_.resize(total);
+    const int nx = axis_[0].n, ny = axis_[1].n, nz = axis_[2].n;
+    // rank r owns planes c in [c_first_[r], c_first_[r + 1]) and, transposed, rows b in [b_first_[r], ...)
+    const int ranks = comm_ ? comm_->size() : 1;
+    rank_ = comm_ ? comm_->rank() : 0;
+    for (int r = 0; r <= ranks; ++r) {
+      c_first_.push_back(static_cast<int>(static_cast<std::int64_t>(nz) * r / ranks));
+      b_first_.push_back(static_cast<int>(static_cast<std::int64_t>(ny) * r / ranks));
+    }
+    c0_ = c_first_[static_cast<std::size_t>(rank_)];
+    c1_ = c_first_[static_cast<std::size_t>(rank_) + 1];
+    b0_ = b_first_[static_cast<std::size_t>(rank_)];
+    b1_ = b_first_[static_cast<std::size_t>(rank_) + 1];
+    plane_ = static_cast<std::size_t>(nx) * ny;
+    block_ = static_cast<std::size_t>(nx) * nz;
+    // the slab's memory holds the integer charges while they are spread, then the doubles
+    slab_ = static_cast<double *>(fftw_malloc(std::max<std::size_t>(1, static_cast<std::size_t>(c1_ - c0_) * plane_) * 8));
+    if (comm_) rows_.resize(static_cast<std::size_t>(b1_ - b0_) * block_);
     // Green's function of the Gaussian-screened charge, divided by the B-spline
-    // assignment's spectrum twice (spread and gather) and by the node volume (Q to rho)
+    // assignment's spectrum twice (spread and gather) and by the node volume (Q to rho),
+    // for this rank's rows, each row block c-major
     const double norm = axis_[0].norm() * axis_[1].norm() * axis_[2].norm();
     const double h3 = axis_[0].h * axis_[1].h * axis_[2].h;
     const double screen = 1.0 / (4 * par_.alpha * par_.alpha);
@@ -39,30 +58,32 @@ class MeshSolver final : public FieldSolver {
         k2[ax].push_back(kk * kk);
         d[ax].push_back(bspline_spectrum(par_.order, kk * axis_[ax].h));
       }
-    for (int c = 0; c < axis_[2].n; ++c)
-      for (int b = 0; b < axis_[1].n; ++b)
-        for (int a = 0; a < axis_[0].n; ++a) {
+    green_.resize(static_cast<std::size_t>(b1_ - b0_) * block_);
+    for (int b = b0_; b < b1_; ++b)
+      for (int c = 0; c < nz; ++c)
+        for (int a = 0; a < nx; ++a) {
           const double kk = k2[0][a] + k2[1][b] + k2[2][c];
           const double dd = d[0][a] * d[1][b] * d[2][c];
-          green_[index(a, b, c)] =
+          green_[static_cast<std::size_t>(b - b0_) * block_ + static_cast<std::size_t>(c) * nx + a] =
               kk > 0 ? std::exp(-kk * screen) / (kVacuumPermittivity * kk * dd * dd * norm * h3) : 0.0;  // no zero mode
         }
-    const int n[3] = {axis_[0].n, axis_[1].n, axis_[2].n};
+    const int n[3] = {nx, ny, nz};
     const fftw_r2r_kind fw[3] = {axis_[0].forward(), axis_[1].forward(), axis_[2].forward()};
     const fftw_r2r_kind bw[3] = {axis_[0].inverse(), axis_[1].inverse(), axis_[2].inverse()};
-    forward_ = std::make_unique<GridTransform>(n, fw, grid_);
-    inverse_ = std::make_unique<GridTransform>(n, bw, grid_);
+    forward_ = std::make_unique<LineTransforms>(n, fw);
+    inverse_ = std::make_unique<LineTransforms>(n, bw);
     if (self_table) tabulate_self_force();
   }
   ~MeshSolver() override {
     forward_.reset();
     inverse_.reset();
-    fftw_free(grid_);
+    fftw_free(slab_);
   }
   MeshSolver(const MeshSolver &) = delete;
   MeshSolver &operator=(const MeshSolver &) = delete;
 
   bool grid(GridView &g) const override {
+    if (comm_ && full_.empty()) return false;  // under MPI: on the root, after gather_grid()
     for (int k = 0; k < 3; ++k) {
       // unknown j is lattice node m = j + 1 on a Dirichlet axis, m = j on a periodic one
       const double first = axis_[k].kind == AxisKind::Periodic ? 0.0 : 1.0;
@@ -73,30 +94,83 @@ class MeshSolver final : public FieldSolver {
       g.reversed[k] = axis_[k].reversed;
       if (g.reversed[k]) g.origin[k] += (axis_[k].n - 1) * step;  // the lowest node
     }
-    g.potential = grid_;
+    g.potential = comm_ ? full_.data() : slab_;
     return true;
   }
 
-  double compute(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e) override {
+  void gather_grid() override {
+    if (!comm_) return;
+    // the slabs are consecutive planes in rank order: gathered, they are the grid
+    std::vector<double> mine(slab_, slab_ + static_cast<std::size_t>(c1_ - c0_) * plane_);
+    full_ = comm_->gather(mine);
+  }
+
+  double compute_part(const Particles &all, const std::vector<std::size_t> &mine, const std::vector<std::size_t> &targets,
+                      const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e) override {
     // the grid moves with the container: take its shift from the conducting planes' positions
     shift_ = Vec3{};
     if (!planes.empty()) shift_ = planes_shift(planes);
-    long_range(p, e);
-    correct_self_force(p, e);
-    short_.add(p, planes, e);
+    e.assign(all.size(), Vec3{});
+    long_range(all, mine, targets, e);
+    correct_self_force(all, targets, e);
+    short_.add(all, planes, e, &targets);
     return 0.0;
   }
 
  private:
-  // the smooth part: spread, solve, gather
-  void long_range(const Particles &p, std::vector<Vec3> &e) {
-    e.assign(p.size(), Vec3{});
-    spread(p);
-    forward_->execute();
-    const auto total = static_cast<std::int64_t>(green_.size());
-    for_each_index(total, [&](std::int64_t k) { grid_[k] *= green_[static_cast<std::size_t>(k)]; });
-    inverse_->execute();
-    gather(p, e);
+  // The smooth part: spread, solve, gather. Each rank spreads its own charges
+  // onto its brick (the nodes its particles' stencils touch), as integers in
+  // units of 2^-61 of the largest possible node charge, so that the sum at a node
+  // is exact in any order (rank, thread or particle); the bricks go to the slab
+  // owners, which transform their planes, transpose to rows, solve along z and
+  // transpose back; the bricks' potential comes back for the gather.
+  void long_range(const Particles &p, const std::vector<std::size_t> &mine, const std::vector<std::size_t> &targets,
+                  std::vector<Vec3> &e) {
+    double qmax = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) qmax = std::max(qmax, std::fabs(p.charge[i]));
+    scale_ = qmax > 0 ? std::ldexp(1.0, 61) / (qmax * static_cast<double>(std::max<std::size_t>(1, p.size()))) : 1.0;
+    find_brick(p, mine, targets);
+    spread(p, mine);
+    forward_->planes(slab_, c1_ - c0_);
+    solve_rows();
+    inverse_->planes(slab_, c1_ - c0_);
+    potential_to_brick();
+    gather(p, targets, e);
+  }
+
+  // this rank's brick: the unknowns of its charges' and targets' stencils (all of the grid alone)
+  void find_brick(const Particles &p, const std::vector<std::size_t> &mine, const std::vector<std::size_t> &targets) {
+    for (int k = 0; k < 3; ++k) {
+      brick_lo_[k] = 0;
+      brick_hi_[k] = axis_[k].n;
+    }
+    if (!comm_) return;
+    int lo[3] = {axis_[0].n, axis_[1].n, axis_[2].n}, hi[3] = {0, 0, 0};
+    AxisStencil s;
+    auto cover = [&](std::size_t i) {
+      for (int k = 0; k < 3; ++k) {
+        stencil(k, p.x[i][k], s);
+        for (int j = 0; j < par_.order; ++j)
+          if (s.node[j] >= 0) {
+            lo[k] = std::min(lo[k], s.node[j]);
+            hi[k] = std::max(hi[k], s.node[j] + 1);
+          }
+      }
+    };
+    for (std::size_t i : mine) cover(i);
+    for (std::size_t i : targets) cover(i);
+    for (int k = 0; k < 3; ++k) {
+      brick_lo_[k] = std::min(lo[k], hi[k]);
+      brick_hi_[k] = hi[k];
+    }
+  }
+  std::size_t brick_size() const {
+    return static_cast<std::size_t>(brick_hi_[0] - brick_lo_[0]) * (brick_hi_[1] - brick_lo_[1]) *
+           (brick_hi_[2] - brick_lo_[2]);
+  }
+  std::size_t brick_index(int a, int b, int c) const {
+    return (static_cast<std::size_t>(c - brick_lo_[2]) * (brick_hi_[1] - brick_lo_[1]) + (b - brick_lo_[1])) *
+               (brick_hi_[0] - brick_lo_[0]) + (a - brick_lo_[0]);
   }
 
   // A charge gathering from the grid what it spread feels a spurious force of
@@ -115,25 +189,27 @@ class MeshSolver final : public FieldSolver {
       cube[k].length = 16 * axis_[k].h;
     }
     PeriodicAxes none;
-    MeshSolver lattice(cube, par_, none, false);
+    MeshSolver lattice(cube, par_, none, nullptr, false);
     Particles one;
     one.add(0, 0, 0, {}, {}, 1e-3, 1000, 1.0);
-    std::vector<Vec3> e;
+    const std::vector<std::size_t> only{0};
+    std::vector<Vec3> e(1);
     for (int k = 0; k < 3; ++k) {
       self_[k].resize(kSelfSamples + 1);
       for (int s = 0; s < kSelfSamples; ++s) {
         Vec3 x{8 * cube[0].h, 8 * cube[1].h, 8 * cube[2].h};
         x[k] += cube[k].h * s / kSelfSamples;
         one.x[0] = x;
-        lattice.long_range(one, e);
+        e[0] = Vec3{};
+        lattice.long_range(one, only, only, e);
         self_[k][static_cast<std::size_t>(s)] = e[0][k];
       }
       self_[k][kSelfSamples] = self_[k][0];
     }
   }
-  void correct_self_force(const Particles &p, std::vector<Vec3> &e) const {
-    for_each_index(static_cast<std::int64_t>(p.size()), [&](std::int64_t ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
+  void correct_self_force(const Particles &p, const std::vector<std::size_t> &targets, std::vector<Vec3> &e) const {
+    for_each_index(static_cast<std::int64_t>(targets.size()), [&](std::int64_t ii) {
+      const std::size_t i = targets[static_cast<std::size_t>(ii)];
       if (p.charge[i] == 0) return;
       for (int k = 0; k < 3; ++k) {
         const double u = (p.x[i][k] - axis_[k].lo - shift_[k]) / axis_[k].h;
@@ -144,10 +220,6 @@ class MeshSolver final : public FieldSolver {
         e[i][k] -= p.charge[i] * ((1 - f) * tab[static_cast<std::size_t>(s)] + f * tab[static_cast<std::size_t>(s) + 1]);
       }
     });
-  }
-
-  std::size_t index(int a, int b, int c) const {
-    return (static_cast<std::size_t>(c) * axis_[1].n + b) * axis_[0].n + a;
   }
 
   Vec3 planes_shift(const std::vector<ConductingPlane> &planes) const {
@@ -183,21 +255,29 @@ class MeshSolver final : public FieldSolver {
     }
   }
 
-  // Spreading in parallel without a race or a thread-dependent sum: each thread
-  // owns a slab of z planes and adds, in particle order, the part of every
-  // stencil that falls in it; so each node's sum runs in particle order always.
-  void spread(const Particles &p) {
-    std::fill(grid_, grid_ + green_.size(), 0.0);
-    const int nz = axis_[2].n, order = par_.order;
+  // Spreading this rank's charges onto its brick, in integers. Threads own slabs
+  // of the brick's z planes, so no two write a node at once.
+  void spread(const Particles &p, const std::vector<std::size_t> &mine) {
+    const bool alone = comm_ == nullptr;
+    std::int64_t *acc;
+    if (alone) {
+      acc = reinterpret_cast<std::int64_t *>(slab_);  // the brick is the slab: spread in place
+    } else {
+      brick_acc_.assign(brick_size(), 0);
+      acc = brick_acc_.data();
+    }
+    if (alone) std::fill(acc, acc + static_cast<std::size_t>(c1_ - c0_) * plane_, std::int64_t{0});
+    const int order = par_.order, z0 = brick_lo_[2], z1 = brick_hi_[2];
+    const double scale = scale_;
     auto slab = [&](int c0, int c1) {
       AxisStencil sx, sy, sz;
-      for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::size_t i : mine) {
         const double q = p.charge[i];
         if (q == 0) continue;
         stencil(2, p.x[i].z, sz);
-        bool mine = false;
-        for (int c = 0; c < order; ++c) mine = mine || (sz.node[c] >= c0 && sz.node[c] < c1);
-        if (!mine) continue;
+        bool touches = false;
+        for (int c = 0; c < order; ++c) touches = touches || (sz.node[c] >= c0 && sz.node[c] < c1);
+        if (!touches) continue;
         stencil(0, p.x[i].x, sx);
         stencil(1, p.x[i].y, sy);
         for (int c = 0; c < order; ++c) {
@@ -205,30 +285,184 @@ class MeshSolver final : public FieldSolver {
           for (int b = 0; b < order; ++b) {
             if (sy.node[b] < 0) continue;
             const double qzy = q * sz.w[c] * sy.w[b];
-            double *row = grid_ + index(0, sy.node[b], sz.node[c]);
+            std::int64_t *row = acc + brick_index(brick_lo_[0], sy.node[b], sz.node[c]) - brick_lo_[0];
             for (int a = 0; a < order; ++a)
-              if (sx.node[a] >= 0) row[sx.node[a]] += qzy * sx.w[a];
+              if (sx.node[a] >= 0) row[sx.node[a]] += std::llrint(qzy * sx.w[a] * scale);
           }
         }
       }
     };
-    const int threads = worth_threads(static_cast<std::int64_t>(p.size())) ? std::min(omp_get_max_threads(), nz) : 1;
+    const int nzb = z1 - z0;
+    const int threads = worth_threads(static_cast<std::int64_t>(mine.size())) ? std::max(1, std::min(omp_get_max_threads(), nzb)) : 1;
     if (threads == 1) {
-      slab(0, nz);
-      return;
-    }
+      slab(z0, z1);
+    } else {
 #pragma omp parallel num_threads(threads)
-    {
-      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-      slab(nz * t / nt, nz * (t + 1) / nt);
+      {
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+        slab(z0 + nzb * t / nt, z0 + nzb * (t + 1) / nt);
+      }
+    }
+    if (!alone) bricks_to_slabs();
+    // integers to charges, in place
+    const double inv = 1.0 / scale;
+    const auto total = static_cast<std::int64_t>(static_cast<std::size_t>(c1_ - c0_) * plane_);
+    for_each_index(total, [&](std::int64_t k) {
+      std::int64_t v;
+      std::memcpy(&v, slab_ + k, sizeof v);
+      const double d = static_cast<double>(v) * inv;
+      std::memcpy(slab_ + k, &d, sizeof d);
+    });
+  }
+
+  // Under MPI: each rank's brick goes in pieces to the owners of its planes, which add them up.
+  void bricks_to_slabs() {
+    const int ranks = comm_->size();
+    const int ax0 = brick_lo_[0], ax1 = brick_hi_[0], ay0 = brick_lo_[1], ay1 = brick_hi_[1];
+    std::vector<std::vector<unsigned char>> send(static_cast<std::size_t>(ranks));
+    for (int r = 0; r < ranks; ++r) {
+      const int z0 = std::max(brick_lo_[2], c_first_[static_cast<std::size_t>(r)]);
+      const int z1 = std::min(brick_hi_[2], c_first_[static_cast<std::size_t>(r) + 1]);
+      auto &out = send[static_cast<std::size_t>(r)];
+      if (z1 <= z0 || ax1 <= ax0 || ay1 <= ay0) continue;
+      const int head[6] = {ax0, ax1, ay0, ay1, z0, z1};
+      put_bytes(out, head, sizeof head);
+      for (int c = z0; c < z1; ++c)
+        for (int b = ay0; b < ay1; ++b)
+          put_bytes(out, brick_acc_.data() + brick_index(ax0, b, c), static_cast<std::size_t>(ax1 - ax0) * 8);
+    }
+    const auto received = comm_->all_to_all(send);
+    auto *acc = reinterpret_cast<std::int64_t *>(slab_);
+    std::fill(acc, acc + static_cast<std::size_t>(c1_ - c0_) * plane_, std::int64_t{0});
+    const int nx = axis_[0].n;
+    for (const auto &in : received) {
+      if (in.empty()) continue;
+      int head[6];
+      std::memcpy(head, in.data(), sizeof head);
+      std::size_t at = sizeof head;
+      for (int c = head[4]; c < head[5]; ++c)
+        for (int b = head[2]; b < head[3]; ++b) {
+          std::int64_t *row = acc + static_cast<std::size_t>(c - c0_) * plane_ + static_cast<std::size_t>(b) * nx;
+          for (int a = head[0]; a < head[1]; ++a, at += 8) {
+            std::int64_t v;
+            std::memcpy(&v, in.data() + at, 8);
+            row[a] += v;
+          }
+        }
     }
   }
 
+  // Along z: each row block forward, times the Green's function, back. Alone, a
+  // row block is copied out of the planes; under MPI the planes are transposed
+  // to this rank's rows and back.
+  void solve_rows() {
+    const int nx = axis_[0].n, ny = axis_[1].n, nz = axis_[2].n;
+    auto solve = [&](double *block, int b) {
+      forward_->row(block);
+      const double *g = green_.data() + static_cast<std::size_t>(b - b0_) * block_;
+      for (std::size_t k = 0; k < block_; ++k) block[k] *= g[k];
+      inverse_->row(block);
+    };
+    if (!comm_) {
+      const int threads = worth_threads(static_cast<std::int64_t>(plane_) * nz / 64) ? std::min(omp_get_max_threads(), ny) : 1;
+#pragma omp parallel num_threads(threads)
+      {
+        std::vector<double> block(block_);
+#pragma omp for schedule(static)
+        for (int b = 0; b < ny; ++b) {
+          for (int c = 0; c < nz; ++c)
+            std::memcpy(block.data() + static_cast<std::size_t>(c) * nx, slab_ + static_cast<std::size_t>(c) * plane_ + static_cast<std::size_t>(b) * nx, nx * 8);
+          solve(block.data(), b);
+          for (int c = 0; c < nz; ++c)
+            std::memcpy(slab_ + static_cast<std::size_t>(c) * plane_ + static_cast<std::size_t>(b) * nx, block.data() + static_cast<std::size_t>(c) * nx, nx * 8);
+        }
+      }
+      return;
+    }
+    transpose(true);
+    for_each_index(b1_ - b0_, [&](std::int64_t bb) {
+      solve(rows_.data() + static_cast<std::size_t>(bb) * block_, b0_ + static_cast<int>(bb));
+    });
+    transpose(false);
+  }
+
+  // planes [c0, c1) x all rows  <->  all planes x rows [b0, b1)
+  void transpose(bool to_rows) {
+    const int ranks = comm_->size(), nx = axis_[0].n;
+    const std::size_t line = static_cast<std::size_t>(nx) * 8;
+    std::vector<std::vector<unsigned char>> send(static_cast<std::size_t>(ranks));
+    for (int r = 0; r < ranks; ++r) {
+      auto &out = send[static_cast<std::size_t>(r)];
+      if (to_rows) {  // my planes, r's rows
+        const int rb0 = b_first_[static_cast<std::size_t>(r)], rb1 = b_first_[static_cast<std::size_t>(r) + 1];
+        for (int c = c0_; c < c1_; ++c)
+          for (int b = rb0; b < rb1; ++b)
+            put_bytes(out, slab_ + static_cast<std::size_t>(c - c0_) * plane_ + static_cast<std::size_t>(b) * nx, line);
+      } else {  // my rows, r's planes
+        const int rc0 = c_first_[static_cast<std::size_t>(r)], rc1 = c_first_[static_cast<std::size_t>(r) + 1];
+        for (int c = rc0; c < rc1; ++c)
+          for (int b = b0_; b < b1_; ++b)
+            put_bytes(out, rows_.data() + static_cast<std::size_t>(b - b0_) * block_ + static_cast<std::size_t>(c) * nx, line);
+      }
+    }
+    const auto received = comm_->all_to_all(send);
+    for (int r = 0; r < ranks; ++r) {
+      const auto &in = received[static_cast<std::size_t>(r)];
+      std::size_t at = 0;
+      if (to_rows) {
+        for (int c = c_first_[static_cast<std::size_t>(r)]; c < c_first_[static_cast<std::size_t>(r) + 1]; ++c)
+          for (int b = b0_; b < b1_; ++b, at += line)
+            std::memcpy(rows_.data() + static_cast<std::size_t>(b - b0_) * block_ + static_cast<std::size_t>(c) * nx, in.data() + at, line);
+      } else {
+        for (int c = c0_; c < c1_; ++c)
+          for (int b = b_first_[static_cast<std::size_t>(r)]; b < b_first_[static_cast<std::size_t>(r) + 1]; ++b, at += line)
+            std::memcpy(slab_ + static_cast<std::size_t>(c - c0_) * plane_ + static_cast<std::size_t>(b) * nx, in.data() + at, line);
+      }
+    }
+  }
+
+  // Under MPI: the potential on this rank's brick, from the owners of its planes.
+  void potential_to_brick() {
+    if (!comm_) return;
+    const int ranks = comm_->size(), nx = axis_[0].n;
+    // everyone's brick, so each slab owner knows what to send
+    const int mine[6] = {brick_lo_[0], brick_hi_[0], brick_lo_[1], brick_hi_[1], brick_lo_[2], brick_hi_[2]};
+    const auto bricks = comm_->all_gather(std::vector<int>(mine, mine + 6));
+    std::vector<std::vector<unsigned char>> send(static_cast<std::size_t>(ranks));
+    for (int r = 0; r < ranks; ++r) {
+      const int *bk = bricks.data() + 6 * r;
+      const int z0 = std::max(bk[4], c0_), z1 = std::min(bk[5], c1_);
+      if (z1 <= z0 || bk[1] <= bk[0] || bk[3] <= bk[2]) continue;
+      for (int c = z0; c < z1; ++c)
+        for (int b = bk[2]; b < bk[3]; ++b)
+          put_bytes(send[static_cast<std::size_t>(r)],
+                    slab_ + static_cast<std::size_t>(c - c0_) * plane_ + static_cast<std::size_t>(b) * nx + bk[0],
+                    static_cast<std::size_t>(bk[1] - bk[0]) * 8);
+    }
+    const auto received = comm_->all_to_all(send);
+    brick_phi_.assign(brick_size(), 0.0);
+    const std::size_t line = static_cast<std::size_t>(brick_hi_[0] - brick_lo_[0]) * 8;
+    for (int r = 0; r < ranks; ++r) {
+      const int z0 = std::max(brick_lo_[2], c_first_[static_cast<std::size_t>(r)]);
+      const int z1 = std::min(brick_hi_[2], c_first_[static_cast<std::size_t>(r) + 1]);
+      std::size_t at = 0;
+      for (int c = z0; c < z1; ++c)
+        for (int b = brick_lo_[1]; b < brick_hi_[1]; ++b, at += line)
+          std::memcpy(brick_phi_.data() + brick_index(brick_lo_[0], b, c), received[static_cast<std::size_t>(r)].data() + at, line);
+    }
+  }
+
+  static void put_bytes(std::vector<unsigned char> &out, const void *data, std::size_t n) {
+    const auto *b = static_cast<const unsigned char *>(data);
+    out.insert(out.end(), b, b + n);
+  }
+
   // E = -grad of the potential interpolated from the nodes with the same weights
-  void gather(const Particles &p, std::vector<Vec3> &e) const {
+  void gather(const Particles &p, const std::vector<std::size_t> &targets, std::vector<Vec3> &e) const {
     const int order = par_.order;
-    for_each_index(static_cast<std::int64_t>(p.size()), [&](std::int64_t ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
+    const double *phi = comm_ ? brick_phi_.data() : slab_;
+    for_each_index(static_cast<std::int64_t>(targets.size()), [&](std::int64_t ii) {
+      const std::size_t i = targets[static_cast<std::size_t>(ii)];
       AxisStencil sx, sy, sz;
       stencil(0, p.x[i].x, sx);
       stencil(1, p.x[i].y, sy);
@@ -238,7 +472,7 @@ class MeshSolver final : public FieldSolver {
         if (sz.node[c] < 0) continue;
         for (int b = 0; b < order; ++b) {
           if (sy.node[b] < 0) continue;
-          const double *row = grid_ + index(0, sy.node[b], sz.node[c]);
+          const double *row = phi + brick_index(brick_lo_[0], sy.node[b], sz.node[c]) - brick_lo_[0];
           double s = 0, sd = 0;  // the row's interpolated potential and its x derivative
           for (int a = 0; a < order; ++a)
             if (sx.node[a] >= 0) {
@@ -256,11 +490,21 @@ class MeshSolver final : public FieldSolver {
 
   MeshParameters par_;
   Axis axis_[3];
-  double *grid_ = nullptr;
-  std::vector<double> green_;
-  std::unique_ptr<GridTransform> forward_, inverse_;
-  Vec3 shift_;
   ShortRangeField short_;
+  const Comm *comm_ = nullptr;  // null: one process holds the whole grid
+  int rank_ = 0, c0_ = 0, c1_ = 0, b0_ = 0, b1_ = 0;
+  std::vector<int> c_first_, b_first_;
+  std::size_t plane_ = 0, block_ = 0;  // nodes of a plane (nx ny) and of a row block (nx nz)
+  double *slab_ = nullptr;             // this rank's planes: alone, the whole grid
+  std::vector<double> rows_;           // under MPI: this rank's row blocks
+  std::vector<double> green_;          // for this rank's row blocks
+  std::unique_ptr<LineTransforms> forward_, inverse_;
+  double scale_ = 1;                   // integer units per coulomb while spreading
+  int brick_lo_[3] = {0, 0, 0}, brick_hi_[3] = {0, 0, 0};
+  std::vector<std::int64_t> brick_acc_;
+  std::vector<double> brick_phi_;
+  std::vector<double> full_;           // under MPI, on the root: the gathered grid
+  Vec3 shift_;
   std::vector<double> self_[3];  // self field of a unit charge along each axis at kSelfSamples + 1 cell fractions
 };
 
@@ -277,7 +521,8 @@ int smooth_at_least(int m) {
 
 }  // namespace
 
-std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_radius, MeshParameters *chosen) {
+std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_radius, MeshParameters *chosen,
+                                              const Comm *comm) {
   const auto &c = sc.container;
   MeshParameters par;
   const double acc = sc.field_accuracy;
@@ -349,7 +594,7 @@ std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_rad
                               "xyz"[k], c.size[k], par.cutoff),
                   sc.place_of("field.cutoff"), "field.cutoff");
   }
-  return std::make_unique<MeshSolver>(axes, par, periodic);
+  return std::make_unique<MeshSolver>(axes, par, periodic, comm);
 }
 
 }  // namespace tribo

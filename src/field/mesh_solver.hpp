@@ -28,7 +28,10 @@ struct MeshParameters {
   double padding = 0; // how far open faces are moved out (m)
 };
 
+class Comm;
 // The container's mesh solver; `cutoff` <= 0 chooses one from the particle size.
-std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_radius, MeshParameters *chosen = nullptr);
+// With a Comm of several ranks the grid is shared between them (each its planes).
+std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_radius, MeshParameters *chosen = nullptr,
+                                              const Comm *comm = nullptr);
 
 }  // namespace tribo

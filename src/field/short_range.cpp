@@ -127,11 +127,13 @@ Vec3 ShortRangeField::sum_around(const Vec3 &y) const {
   return kCoulomb * Vec3{fx, fy, fz};
 }
 
-void ShortRangeField::add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e) {
+void ShortRangeField::add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e,
+                          const std::vector<std::size_t> *targets) {
   bin(p);
   if (x_.empty()) return;
-  for_each_index(static_cast<std::int64_t>(p.size()), [&](std::int64_t ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
+  const std::size_t count = targets ? targets->size() : p.size();
+  for_each_index(static_cast<std::int64_t>(count), [&](std::int64_t ii) {
+    const std::size_t i = targets ? (*targets)[static_cast<std::size_t>(ii)] : static_cast<std::size_t>(ii);
     Vec3 field = sum_around(p.x[i]);
     // images across any subset of the conducting planes within r_c: with R that
     // reflection and L its linear part, the image R(x_j) acts at x_i along x_i - R(x_j) = L(R(x_i) - x_j)

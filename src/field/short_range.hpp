@@ -24,8 +24,10 @@ class ShortRangeField {
   ShortRangeField(double cutoff, double alpha, const PeriodicAxes &axes);
 
   // e[i] += the erfc field at particle i from the other charges and the images
-  // in the given axis-aligned conducting planes.
-  void add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e);
+  // in the given axis-aligned conducting planes, for i in `targets` (every one
+  // when null). A point's sum does not depend on which points are asked for.
+  void add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e,
+           const std::vector<std::size_t> *targets = nullptr);
 
  private:
   void bin(const Particles &p);

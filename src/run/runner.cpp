@@ -195,6 +195,7 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
       }
     }
     if (csv && out) out->particles_csv(sim, st);
+    if (snap) sim.prepare_grid_output();
     if (snap && out) out->snapshot(sim, st);
   };
   if (fresh) {

@@ -236,7 +236,7 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
     for (auto &w : walls_) w.imaged = sc_.field_images && w.container_face && w.electrical == WallElectrical::Grounded;
   } else if (sc_.field_solver == FieldSolverKind::Mesh) {
     // the mesh takes the box's conducting faces as boundary conditions, and their near images
-    solver_ = make_mesh_solver(sc_, rmax);
+    solver_ = make_mesh_solver(sc_, rmax, nullptr, &comm_);  // under MPI each rank holds its planes of the grid
     for (auto &w : walls_) w.imaged = w.container_face && w.electrical == WallElectrical::Grounded;
   }
   contacts_.configure(sc_.contact.model, &pairs_, charging, static_cast<int>(sc_.species.size()));
@@ -337,8 +337,8 @@ void Simulation::update_field() {
     field_energy_ = solver_->compute(p_, planes_, p_.efield);
     return;
   }
-  // Every charge, in id order as one rank holds them, so the sum is the same on any
-  // rank count; each rank solves for all of them (a distributed mesh is to come).
+  // Every charge, in id order as one rank holds them, so that every sum runs as on one
+  // process; each rank asks for the field at its own particles and its ghosts only.
   struct Charge {
     std::int64_t id;
     Vec3 x;
@@ -356,11 +356,20 @@ void Simulation::update_field() {
     all_.x[k] = all[k].x;
     all_.charge[k] = all[k].q;
   }
-  field_energy_ = solver_->compute(all_, planes_, all_field_);
-  for (std::size_t i = 0; i < p_.size(); ++i) {  // owned and ghosts
-    const auto at = std::lower_bound(all_.id.begin(), all_.id.end(), p_.id[i]) - all_.id.begin();
-    p_.efield[i] = all_field_[static_cast<std::size_t>(at)];
+  std::vector<std::size_t> owned(n_owned_), local(p_.size());
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    local[i] = static_cast<std::size_t>(std::lower_bound(all_.id.begin(), all_.id.end(), p_.id[i]) - all_.id.begin());
+    if (i < n_owned_) owned[i] = local[i];
   }
+  const double my_energy = solver_->compute_part(all_, owned, local, planes_, all_field_);
+  for (std::size_t i = 0; i < p_.size(); ++i) p_.efield[i] = all_field_[local[i]];
+  // the energy, summed in rank order (to round-off of the one-process sum)
+  field_energy_ = 0;
+  for (double e : comm_.all_gather(std::vector<double>{my_energy})) field_energy_ += e;
+}
+
+void Simulation::prepare_grid_output() {
+  if (solver_) solver_->gather_grid();
 }
 
 void Simulation::compute_forces() {

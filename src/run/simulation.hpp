@@ -97,6 +97,8 @@ class Simulation {
   Observables observe(const RunState &state) const;  // on the root
   Observables observe() const { return observe(gather()); }  // collective; on one rank, everything
   const ContactForces &contacts() const { return contacts_; }
+  // Collective: under MPI the mesh's grid is assembled on the root for field_grid().
+  void prepare_grid_output();
   // The field solver's grid, when it has one (the mesh solver, for output).
   bool field_grid(GridView &g) const { return solver_ && solver_->grid(g); }
   // The external field (electrodes, uniform) at x now.
