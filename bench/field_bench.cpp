@@ -3,7 +3,8 @@
 // box growing in all three directions), the mesh's relative rms error against
 // the exact sum at a sample of 400 particles, the mesh step's cost over a
 // step without field, and the fitted growth exponent of each.
-// Usage: bench_field [N ...]   (default 1000 10000 100000)
+// Usage: bench_field [N ...]   (default 1000 10000 100000); under mpirun the
+// solvers share the work between the ranks (the root prints).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,7 @@
 
 #include "charging/charging_law.hpp"
 #include "field/mesh_solver.hpp"
+#include "parallel/comm.hpp"
 #include "run/simulation.hpp"
 #include "scenario/scenario.hpp"
 
@@ -58,8 +60,7 @@ double seconds_per_step(Simulation &sim, int reps) {
 
 // The exact field (free space plus the grounded floor z = 0's images) at a
 // sample of particles, against the solver's: relative rms error over the sample.
-double sampled_error(const Simulation &sim, std::size_t samples) {
-  const Particles &p = sim.particles();
+double sampled_error(const Particles &p, std::size_t samples) {
   const std::size_t n = p.size(), stride = std::max<std::size_t>(1, n / samples);
   double num = 0, den = 0;
   for (std::size_t i = 0; i < n; i += stride) {
@@ -82,10 +83,12 @@ double sampled_error(const Simulation &sim, std::size_t samples) {
 }  // namespace
 
 int main(int argc, char **argv) {
+  MpiSession mpi(argc, argv);
+  const bool root = Comm::world().root();
   std::vector<long> sizes;
   for (int a = 1; a < argc; ++a) sizes.push_back(std::atol(argv[a]));
   if (sizes.empty()) sizes = {1000, 10000, 100000};
-  std::printf("%9s %13s %13s %13s %13s %10s %11s\n", "N", "direct s/step", "mesh s/step", "none s/step",
+  if (root) std::printf("%9s %13s %13s %13s %13s %10s %11s\n", "N", "direct s/step", "mesh s/step", "none s/step",
               "mesh / none", "mesh error", "mesh nodes");
   std::vector<double> ln_n, ln_direct, ln_mesh, ln_nd;
   for (long n : sizes) {
@@ -101,7 +104,8 @@ int main(int argc, char **argv) {
     make_mesh_solver(mesh_sc, 1e-3, &par);
     Simulation mesh(mesh_sc);
     // the field of the first evaluation, before anything moved
-    const double err = sampled_error(mesh, 400);
+    const RunState all = mesh.gather();  // every particle, on the root
+    const double err = root ? sampled_error(all.particles, 400) : 0.0;
     const double t_mesh = seconds_per_step(mesh, reps);
     double t_direct = NAN;
     if (n <= 20000) {
@@ -113,7 +117,7 @@ int main(int argc, char **argv) {
     }
     ln_n.push_back(std::log(static_cast<double>(n)));
     ln_mesh.push_back(std::log(std::max(t_mesh - t_none, 1e-9)));
-    std::printf("%9ld %13.4g %13.4g %13.4g %13.4g %10.3g %11.3g\n", n, t_direct, t_mesh, t_none, t_mesh / t_none, err,
+    if (root) std::printf("%9ld %13.4g %13.4g %13.4g %13.4g %10.3g %11.3g\n", n, t_direct, t_mesh, t_none, t_mesh / t_none, err,
                 static_cast<double>(par.nodes[0]) * par.nodes[1] * par.nodes[2]);
     std::fflush(stdout);
   }
@@ -127,7 +131,7 @@ int main(int argc, char **argv) {
     const double dm = static_cast<double>(m);
     return (dm * sxy - sx * sy) / (dm * sxx - sx * sx);
   };
-  std::printf("growth exponent (field part of a step): direct %.2f, mesh %.2f\n", slope(ln_nd, ln_direct),
+  if (root) std::printf("growth exponent (field part of a step): direct %.2f, mesh %.2f\n", slope(ln_nd, ln_direct),
               slope(ln_n, ln_mesh));
   return 0;
 }

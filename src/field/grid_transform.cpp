@@ -28,10 +28,12 @@ LineTransforms::~LineTransforms() {
   fftw_destroy_plan(z_);
 }
 
-void LineTransforms::planes(double *planes, int count) const {
+void LineTransforms::planes(double *planes, int count, void (*before)(double *, std::size_t, const void *),
+                            const void *arg) const {
   const std::size_t size = static_cast<std::size_t>(n_[0]) * n_[1];
   auto one = [&](std::int64_t c) {
     double *plane = planes + static_cast<std::size_t>(c) * size;
+    if (before) before(plane, size, arg);
     fftw_execute_r2r(x_, plane, plane);
     fftw_execute_r2r(y_, plane, plane);
   };

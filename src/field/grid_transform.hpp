@@ -6,6 +6,8 @@
 // result is the same bits on any rank and thread count (a threaded or MPI 3D plan
 // does not promise that).
 #pragma once
+#include <cstddef>
+
 #include <fftw3.h>
 
 namespace tribo {
@@ -18,8 +20,10 @@ class LineTransforms {
   LineTransforms(const LineTransforms &) = delete;
   LineTransforms &operator=(const LineTransforms &) = delete;
 
-  // x then y lines of `count` consecutive planes starting at `planes`, split between threads
-  void planes(double *planes, int count) const;
+  // x then y lines of `count` consecutive planes starting at `planes`, split
+  // between threads; `before(plane)` runs on each plane first, in the same thread
+  void planes(double *planes, int count, void (*before)(double *, std::size_t, const void *) = nullptr,
+              const void *arg = nullptr) const;
   // the z lines of one row block
   void row(double *block) const;
 

@@ -131,7 +131,9 @@ class MeshSolver final : public FieldSolver {
     scale_ = qmax > 0 ? std::ldexp(1.0, 61) / (qmax * static_cast<double>(std::max<std::size_t>(1, p.size()))) : 1.0;
     find_brick(p, mine, targets);
     spread(p, mine);
-    forward_->planes(slab_, c1_ - c0_);
+    // each plane's integers become charges just before its transforms, while in cache
+    const double inv = 1.0 / scale_;
+    forward_->planes(slab_, c1_ - c0_, &integers_to_charges, &inv);
     solve_rows();
     inverse_->planes(slab_, c1_ - c0_);
     potential_to_brick();
@@ -284,10 +286,10 @@ class MeshSolver final : public FieldSolver {
           if (sz.node[c] < c0 || sz.node[c] >= c1) continue;
           for (int b = 0; b < order; ++b) {
             if (sy.node[b] < 0) continue;
-            const double qzy = q * sz.w[c] * sy.w[b];
+            const double qzy = q * sz.w[c] * sy.w[b] * scale;
             std::int64_t *row = acc + brick_index(brick_lo_[0], sy.node[b], sz.node[c]) - brick_lo_[0];
             for (int a = 0; a < order; ++a)
-              if (sx.node[a] >= 0) row[sx.node[a]] += std::llrint(qzy * sx.w[a] * scale);
+              if (sx.node[a] >= 0) row[sx.node[a]] += std::llrint(qzy * sx.w[a]);
           }
         }
       }
@@ -304,50 +306,64 @@ class MeshSolver final : public FieldSolver {
       }
     }
     if (!alone) bricks_to_slabs();
-    // integers to charges, in place
-    const double inv = 1.0 / scale;
-    const auto total = static_cast<std::int64_t>(static_cast<std::size_t>(c1_ - c0_) * plane_);
-    for_each_index(total, [&](std::int64_t k) {
+  }
+
+  // in place: the spread integers to charges (C), times `inv` = 1 / scale
+  static void integers_to_charges(double *plane, std::size_t n, const void *inv) {
+    const double f = *static_cast<const double *>(inv);
+    for (std::size_t k = 0; k < n; ++k) {
       std::int64_t v;
-      std::memcpy(&v, slab_ + k, sizeof v);
-      const double d = static_cast<double>(v) * inv;
-      std::memcpy(slab_ + k, &d, sizeof d);
-    });
+      std::memcpy(&v, plane + k, sizeof v);
+      const double d = static_cast<double>(v) * f;
+      std::memcpy(plane + k, &d, sizeof d);
+    }
+  }
+
+  // Under MPI: the part of brick `bk` (a0, a1, b0, b1, c0, c1) in rank r's planes
+  int brick_planes(const int *bk, std::size_t r, int &z0, int &z1) const {
+    z0 = std::max(bk[4], c_first_[r]);
+    z1 = std::min(bk[5], c_first_[r + 1]);
+    return (z1 > z0 && bk[1] > bk[0] && bk[3] > bk[2]) ? (z1 - z0) * (bk[3] - bk[2]) : 0;  // lines of the piece
   }
 
   // Under MPI: each rank's brick goes in pieces to the owners of its planes, which add them up.
   void bricks_to_slabs() {
-    const int ranks = comm_->size();
-    const int ax0 = brick_lo_[0], ax1 = brick_hi_[0], ay0 = brick_lo_[1], ay1 = brick_hi_[1];
-    std::vector<std::vector<unsigned char>> send(static_cast<std::size_t>(ranks));
-    for (int r = 0; r < ranks; ++r) {
-      const int z0 = std::max(brick_lo_[2], c_first_[static_cast<std::size_t>(r)]);
-      const int z1 = std::min(brick_hi_[2], c_first_[static_cast<std::size_t>(r) + 1]);
-      auto &out = send[static_cast<std::size_t>(r)];
-      if (z1 <= z0 || ax1 <= ax0 || ay1 <= ay0) continue;
-      const int head[6] = {ax0, ax1, ay0, ay1, z0, z1};
-      put_bytes(out, head, sizeof head);
-      for (int c = z0; c < z1; ++c)
-        for (int b = ay0; b < ay1; ++b)
-          put_bytes(out, brick_acc_.data() + brick_index(ax0, b, c), static_cast<std::size_t>(ax1 - ax0) * 8);
+    const auto ranks = static_cast<std::size_t>(comm_->size());
+    const int me[6] = {brick_lo_[0], brick_hi_[0], brick_lo_[1], brick_hi_[1], brick_lo_[2], brick_hi_[2]};
+    bricks_ = comm_->all_gather(std::vector<int>(me, me + 6));  // everyone's, so that both sides know the sizes
+    std::vector<std::size_t> sent(ranks), got(ranks);
+    std::size_t total_sent = 0, total_got = 0;
+    for (std::size_t r = 0; r < ranks; ++r) {
+      int z0, z1;
+      sent[r] = static_cast<std::size_t>(brick_planes(me, r, z0, z1)) * static_cast<std::size_t>(me[1] - me[0]) * 8;
+      const int *bk = bricks_.data() + 6 * r;
+      got[r] = static_cast<std::size_t>(brick_planes(bk, static_cast<std::size_t>(rank_), z0, z1)) *
+               static_cast<std::size_t>(bk[1] - bk[0]) * 8;
+      total_sent += sent[r];
+      total_got += got[r];
     }
-    const auto received = comm_->all_to_all(send);
+    std::vector<std::int64_t> out(total_sent / 8), in(total_got / 8);
+    std::int64_t *o = out.data();
+    const std::size_t width = static_cast<std::size_t>(me[1] - me[0]);
+    for (std::size_t r = 0; r < ranks; ++r) {
+      int z0, z1;
+      if (!brick_planes(me, r, z0, z1)) continue;
+      for (int c = z0; c < z1; ++c)
+        for (int b = me[2]; b < me[3]; ++b, o += width) std::memcpy(o, brick_acc_.data() + brick_index(me[0], b, c), width * 8);
+    }
+    comm_->all_to_all(out.data(), sent, in.data(), got);
     auto *acc = reinterpret_cast<std::int64_t *>(slab_);
     std::fill(acc, acc + static_cast<std::size_t>(c1_ - c0_) * plane_, std::int64_t{0});
-    const int nx = axis_[0].n;
-    for (const auto &in : received) {
-      if (in.empty()) continue;
-      int head[6];
-      std::memcpy(head, in.data(), sizeof head);
-      std::size_t at = sizeof head;
-      for (int c = head[4]; c < head[5]; ++c)
-        for (int b = head[2]; b < head[3]; ++b) {
+    const std::size_t nx = static_cast<std::size_t>(axis_[0].n);
+    const std::int64_t *from = in.data();
+    for (std::size_t r = 0; r < ranks; ++r) {  // integers: the order of the sums does not matter
+      const int *bk = bricks_.data() + 6 * r;
+      int z0, z1;
+      if (!brick_planes(bk, static_cast<std::size_t>(rank_), z0, z1)) continue;
+      for (int c = z0; c < z1; ++c)
+        for (int b = bk[2]; b < bk[3]; ++b) {
           std::int64_t *row = acc + static_cast<std::size_t>(c - c0_) * plane_ + static_cast<std::size_t>(b) * nx;
-          for (int a = head[0]; a < head[1]; ++a, at += 8) {
-            std::int64_t v;
-            std::memcpy(&v, in.data() + at, 8);
-            row[a] += v;
-          }
+          for (int a = bk[0]; a < bk[1]; ++a) row[a] += *from++;
         }
     }
   }
@@ -386,76 +402,96 @@ class MeshSolver final : public FieldSolver {
     transpose(false);
   }
 
-  // planes [c0, c1) x all rows  <->  all planes x rows [b0, b1)
+  // planes [c0, c1) x all rows  <->  all planes x rows [b0, b1), through one
+  // buffer each way (rank by rank, plane by plane, row by row)
   void transpose(bool to_rows) {
-    const int ranks = comm_->size(), nx = axis_[0].n;
-    const std::size_t line = static_cast<std::size_t>(nx) * 8;
-    std::vector<std::vector<unsigned char>> send(static_cast<std::size_t>(ranks));
-    for (int r = 0; r < ranks; ++r) {
-      auto &out = send[static_cast<std::size_t>(r)];
+    const auto ranks = static_cast<std::size_t>(comm_->size());
+    const std::size_t nx = static_cast<std::size_t>(axis_[0].n), line = nx * 8;
+    std::vector<std::size_t> sent(ranks), got(ranks);
+    for (std::size_t r = 0; r < ranks; ++r) {
+      const std::size_t their_planes = static_cast<std::size_t>(c_first_[r + 1] - c_first_[r]);
+      const std::size_t their_rows = static_cast<std::size_t>(b_first_[r + 1] - b_first_[r]);
+      const std::size_t my_planes = static_cast<std::size_t>(c1_ - c0_), my_rows = static_cast<std::size_t>(b1_ - b0_);
+      sent[r] = (to_rows ? my_planes * their_rows : my_rows * their_planes) * line;
+      got[r] = (to_rows ? their_planes * my_rows : their_rows * my_planes) * line;
+    }
+    std::size_t total_sent = 0, total_got = 0;
+    for (std::size_t r = 0; r < ranks; ++r) {
+      total_sent += sent[r];
+      total_got += got[r];
+    }
+    send_buf_.resize(total_sent / 8);
+    recv_buf_.resize(total_got / 8);
+    double *out = send_buf_.data();
+    for (std::size_t r = 0; r < ranks; ++r) {
       if (to_rows) {  // my planes, r's rows
-        const int rb0 = b_first_[static_cast<std::size_t>(r)], rb1 = b_first_[static_cast<std::size_t>(r) + 1];
         for (int c = c0_; c < c1_; ++c)
-          for (int b = rb0; b < rb1; ++b)
-            put_bytes(out, slab_ + static_cast<std::size_t>(c - c0_) * plane_ + static_cast<std::size_t>(b) * nx, line);
+          for (int b = b_first_[r]; b < b_first_[r + 1]; ++b, out += nx)
+            std::memcpy(out, slab_ + static_cast<std::size_t>(c - c0_) * plane_ + static_cast<std::size_t>(b) * nx, line);
       } else {  // my rows, r's planes
-        const int rc0 = c_first_[static_cast<std::size_t>(r)], rc1 = c_first_[static_cast<std::size_t>(r) + 1];
-        for (int c = rc0; c < rc1; ++c)
-          for (int b = b0_; b < b1_; ++b)
-            put_bytes(out, rows_.data() + static_cast<std::size_t>(b - b0_) * block_ + static_cast<std::size_t>(c) * nx, line);
+        for (int c = c_first_[r]; c < c_first_[r + 1]; ++c)
+          for (int b = b0_; b < b1_; ++b, out += nx)
+            std::memcpy(out, rows_.data() + static_cast<std::size_t>(b - b0_) * block_ + static_cast<std::size_t>(c) * nx, line);
       }
     }
-    const auto received = comm_->all_to_all(send);
-    for (int r = 0; r < ranks; ++r) {
-      const auto &in = received[static_cast<std::size_t>(r)];
-      std::size_t at = 0;
+    comm_->all_to_all(send_buf_.data(), sent, recv_buf_.data(), got);
+    const double *in = recv_buf_.data();
+    for (std::size_t r = 0; r < ranks; ++r) {
       if (to_rows) {
-        for (int c = c_first_[static_cast<std::size_t>(r)]; c < c_first_[static_cast<std::size_t>(r) + 1]; ++c)
-          for (int b = b0_; b < b1_; ++b, at += line)
-            std::memcpy(rows_.data() + static_cast<std::size_t>(b - b0_) * block_ + static_cast<std::size_t>(c) * nx, in.data() + at, line);
+        for (int c = c_first_[r]; c < c_first_[r + 1]; ++c)
+          for (int b = b0_; b < b1_; ++b, in += nx)
+            std::memcpy(rows_.data() + static_cast<std::size_t>(b - b0_) * block_ + static_cast<std::size_t>(c) * nx, in, line);
       } else {
         for (int c = c0_; c < c1_; ++c)
-          for (int b = b_first_[static_cast<std::size_t>(r)]; b < b_first_[static_cast<std::size_t>(r) + 1]; ++b, at += line)
-            std::memcpy(slab_ + static_cast<std::size_t>(c - c0_) * plane_ + static_cast<std::size_t>(b) * nx, in.data() + at, line);
+          for (int b = b_first_[r]; b < b_first_[r + 1]; ++b, in += nx)
+            std::memcpy(slab_ + static_cast<std::size_t>(c - c0_) * plane_ + static_cast<std::size_t>(b) * nx, in, line);
       }
     }
   }
 
-  // Under MPI: the potential on this rank's brick, from the owners of its planes.
+  // Under MPI: the potential on this rank's brick, from the owners of its planes
+  // (the bricks' exchange backwards).
   void potential_to_brick() {
     if (!comm_) return;
-    const int ranks = comm_->size(), nx = axis_[0].n;
-    // everyone's brick, so each slab owner knows what to send
-    const int mine[6] = {brick_lo_[0], brick_hi_[0], brick_lo_[1], brick_hi_[1], brick_lo_[2], brick_hi_[2]};
-    const auto bricks = comm_->all_gather(std::vector<int>(mine, mine + 6));
-    std::vector<std::vector<unsigned char>> send(static_cast<std::size_t>(ranks));
-    for (int r = 0; r < ranks; ++r) {
-      const int *bk = bricks.data() + 6 * r;
-      const int z0 = std::max(bk[4], c0_), z1 = std::min(bk[5], c1_);
-      if (z1 <= z0 || bk[1] <= bk[0] || bk[3] <= bk[2]) continue;
-      for (int c = z0; c < z1; ++c)
-        for (int b = bk[2]; b < bk[3]; ++b)
-          put_bytes(send[static_cast<std::size_t>(r)],
-                    slab_ + static_cast<std::size_t>(c - c0_) * plane_ + static_cast<std::size_t>(b) * nx + bk[0],
-                    static_cast<std::size_t>(bk[1] - bk[0]) * 8);
+    const auto ranks = static_cast<std::size_t>(comm_->size());
+    const int *me = bricks_.data() + 6 * rank_;
+    std::vector<std::size_t> sent(ranks), got(ranks);
+    std::size_t total_sent = 0, total_got = 0;
+    for (std::size_t r = 0; r < ranks; ++r) {
+      int z0, z1;
+      const int *bk = bricks_.data() + 6 * r;
+      sent[r] = static_cast<std::size_t>(brick_planes(bk, static_cast<std::size_t>(rank_), z0, z1)) *
+                static_cast<std::size_t>(bk[1] - bk[0]) * 8;
+      got[r] = static_cast<std::size_t>(brick_planes(me, r, z0, z1)) * static_cast<std::size_t>(me[1] - me[0]) * 8;
+      total_sent += sent[r];
+      total_got += got[r];
     }
-    const auto received = comm_->all_to_all(send);
+    std::vector<double> out(total_sent / 8);
     brick_phi_.assign(brick_size(), 0.0);
-    const std::size_t line = static_cast<std::size_t>(brick_hi_[0] - brick_lo_[0]) * 8;
-    for (int r = 0; r < ranks; ++r) {
-      const int z0 = std::max(brick_lo_[2], c_first_[static_cast<std::size_t>(r)]);
-      const int z1 = std::min(brick_hi_[2], c_first_[static_cast<std::size_t>(r) + 1]);
-      std::size_t at = 0;
+    std::vector<double> in(total_got / 8);
+    const std::size_t nx = static_cast<std::size_t>(axis_[0].n);
+    double *o = out.data();
+    for (std::size_t r = 0; r < ranks; ++r) {
+      const int *bk = bricks_.data() + 6 * r;
+      int z0, z1;
+      if (!brick_planes(bk, static_cast<std::size_t>(rank_), z0, z1)) continue;
+      const std::size_t width = static_cast<std::size_t>(bk[1] - bk[0]);
       for (int c = z0; c < z1; ++c)
-        for (int b = brick_lo_[1]; b < brick_hi_[1]; ++b, at += line)
-          std::memcpy(brick_phi_.data() + brick_index(brick_lo_[0], b, c), received[static_cast<std::size_t>(r)].data() + at, line);
+        for (int b = bk[2]; b < bk[3]; ++b, o += width)
+          std::memcpy(o, slab_ + static_cast<std::size_t>(c - c0_) * plane_ + static_cast<std::size_t>(b) * nx + bk[0], width * 8);
+    }
+    comm_->all_to_all(out.data(), sent, in.data(), got);
+    const double *from = in.data();
+    const std::size_t width = static_cast<std::size_t>(me[1] - me[0]);
+    for (std::size_t r = 0; r < ranks; ++r) {
+      int z0, z1;
+      if (!brick_planes(me, r, z0, z1)) continue;
+      for (int c = z0; c < z1; ++c)
+        for (int b = me[2]; b < me[3]; ++b, from += width)
+          std::memcpy(brick_phi_.data() + brick_index(me[0], b, c), from, width * 8);
     }
   }
 
-  static void put_bytes(std::vector<unsigned char> &out, const void *data, std::size_t n) {
-    const auto *b = static_cast<const unsigned char *>(data);
-    out.insert(out.end(), b, b + n);
-  }
 
   // E = -grad of the potential interpolated from the nodes with the same weights
   void gather(const Particles &p, const std::vector<std::size_t> &targets, std::vector<Vec3> &e) const {
@@ -497,12 +533,14 @@ class MeshSolver final : public FieldSolver {
   std::size_t plane_ = 0, block_ = 0;  // nodes of a plane (nx ny) and of a row block (nx nz)
   double *slab_ = nullptr;             // this rank's planes: alone, the whole grid
   std::vector<double> rows_;           // under MPI: this rank's row blocks
+  std::vector<double> send_buf_, recv_buf_;  // under MPI: the transposes' messages
   std::vector<double> green_;          // for this rank's row blocks
   std::unique_ptr<LineTransforms> forward_, inverse_;
   double scale_ = 1;                   // integer units per coulomb while spreading
   int brick_lo_[3] = {0, 0, 0}, brick_hi_[3] = {0, 0, 0};
   std::vector<std::int64_t> brick_acc_;
   std::vector<double> brick_phi_;
+  std::vector<int> bricks_;            // under MPI: every rank's brick (a0, a1, b0, b1, c0, c1)
   std::vector<double> full_;           // under MPI, on the root: the gathered grid
   Vec3 shift_;
   std::vector<double> self_[3];  // self field of a unit charge along each axis at kSelfSamples + 1 cell fractions

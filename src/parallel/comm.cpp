@@ -145,6 +145,20 @@ std::vector<std::vector<unsigned char>> Comm::all_to_all(const std::vector<std::
   return out;
 }
 
+void Comm::all_to_all(const void *send, const std::vector<std::size_t> &send_bytes, void *recv,
+                      const std::vector<std::size_t> &recv_bytes) const {
+  const std::size_t n = static_cast<std::size_t>(size_);
+  std::vector<int> sc(n), rc(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    sc[r] = as_int(send_bytes[r]);
+    rc[r] = as_int(recv_bytes[r]);
+  }
+  const auto sd = displacements(sc), rd = displacements(rc);
+  as_int(static_cast<std::size_t>(sd.back()) + send_bytes.back());
+  as_int(static_cast<std::size_t>(rd.back()) + recv_bytes.back());
+  MPI_Alltoallv(send, sc.data(), sd.data(), MPI_BYTE, recv, rc.data(), rd.data(), MPI_BYTE, MPI_COMM_WORLD);
+}
+
 void Comm::broadcast(std::vector<unsigned char> &bytes) const {
   if (!parallel()) return;
   std::uint64_t n = bytes.size();
@@ -177,6 +191,10 @@ void Comm::gather_raw(const void *data, std::size_t bytes, std::vector<unsigned 
 }
 std::vector<std::vector<unsigned char>> Comm::all_to_all(const std::vector<std::vector<unsigned char>> &send) const {
   return send;
+}
+void Comm::all_to_all(const void *send, const std::vector<std::size_t> &send_bytes, void *recv,
+                      const std::vector<std::size_t> &) const {
+  if (!send_bytes.empty() && send_bytes[0]) std::memcpy(recv, send, send_bytes[0]);
 }
 void Comm::broadcast(std::vector<unsigned char> &) const {}
 

@@ -50,6 +50,10 @@ class Comm {
   }
   // send[r] goes to rank r; returns what each rank sent here, by rank.
   std::vector<std::vector<unsigned char>> all_to_all(const std::vector<std::vector<unsigned char>> &send) const;
+  // The same with the sizes known on both sides, without copies: send holds the
+  // bytes for rank 0, then rank 1, ...; recv gets rank 0's, then rank 1's, ...
+  void all_to_all(const void *send, const std::vector<std::size_t> &send_bytes, void *recv,
+                  const std::vector<std::size_t> &recv_bytes) const;
   // The root's bytes, on every rank.
   void broadcast(std::vector<unsigned char> &bytes) const;
 
