@@ -159,6 +159,21 @@ void Comm::all_to_all(const void *send, const std::vector<std::size_t> &send_byt
   MPI_Alltoallv(send, sc.data(), sd.data(), MPI_BYTE, recv, rc.data(), rd.data(), MPI_BYTE, MPI_COMM_WORLD);
 }
 
+void Comm::exchange(const std::vector<int> &to, const std::vector<std::vector<unsigned char>> &sends,
+                    const std::vector<int> &from, std::vector<std::vector<unsigned char>> &recvs) const {
+  std::vector<MPI_Request> requests;
+  requests.reserve(to.size() + from.size());
+  for (std::size_t k = 0; k < from.size(); ++k) {
+    requests.emplace_back();
+    MPI_Irecv(recvs[k].data(), as_int(recvs[k].size()), MPI_BYTE, from[k], 7, MPI_COMM_WORLD, &requests.back());
+  }
+  for (std::size_t k = 0; k < to.size(); ++k) {
+    requests.emplace_back();
+    MPI_Isend(sends[k].data(), as_int(sends[k].size()), MPI_BYTE, to[k], 7, MPI_COMM_WORLD, &requests.back());
+  }
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+}
+
 void Comm::broadcast(std::vector<unsigned char> &bytes) const {
   if (!parallel()) return;
   std::uint64_t n = bytes.size();
@@ -196,6 +211,8 @@ void Comm::all_to_all(const void *send, const std::vector<std::size_t> &send_byt
                       const std::vector<std::size_t> &) const {
   if (!send_bytes.empty() && send_bytes[0]) std::memcpy(recv, send, send_bytes[0]);
 }
+void Comm::exchange(const std::vector<int> &, const std::vector<std::vector<unsigned char>> &, const std::vector<int> &,
+                    std::vector<std::vector<unsigned char>> &) const {}
 void Comm::broadcast(std::vector<unsigned char> &) const {}
 
 #endif

@@ -54,6 +54,11 @@ class Comm {
   // bytes for rank 0, then rank 1, ...; recv gets rank 0's, then rank 1's, ...
   void all_to_all(const void *send, const std::vector<std::size_t> &send_bytes, void *recv,
                   const std::vector<std::size_t> &recv_bytes) const;
+  // Point to point with a few ranks only: sends[k] goes to rank to[k]; recvs[k]
+  // (sized by the caller) comes from rank from[k]. For the ghosts of every step,
+  // which only the ranks whose regions touch exchange.
+  void exchange(const std::vector<int> &to, const std::vector<std::vector<unsigned char>> &sends,
+                const std::vector<int> &from, std::vector<std::vector<unsigned char>> &recvs) const;
   // The root's bytes, on every rank.
   void broadcast(std::vector<unsigned char> &bytes) const;
 

@@ -138,24 +138,41 @@ void ParticleExchange::make_ghosts(const Comm &comm, const Decomposition &d, con
   n_ghosts_ = p.size() - n_owned_;
 }
 
-void ParticleExchange::update_ghosts(const Comm &comm, Particles &p) const {
+void ParticleExchange::update_ghosts(const Comm &comm, Particles &p) {
   if (!comm.parallel()) return;
+  // only the ranks whose regions touch: the ones this rank sends ghosts to and receives them from
   const auto ranks = static_cast<std::size_t>(comm.size());
-  std::vector<std::vector<unsigned char>> send(ranks);
+  to_.clear();
+  from_.clear();
+  sends_.resize(ranks);
+  recvs_.resize(ranks);
+  std::size_t ns = 0, nr = 0;
   for (std::size_t r = 0; r < ranks; ++r) {
-    send[r].reserve(send_[r].size() * sizeof(Moving));
-    for (std::size_t i : send_[r]) put(send[r], Moving{p.x[i], p.v[i], p.w[i], p.charge[i]});
+    if (!send_[r].empty()) {
+      to_.push_back(static_cast<int>(r));
+      auto &out = sends_[ns++];
+      out.clear();
+      out.reserve(send_[r].size() * sizeof(Moving));
+      for (std::size_t i : send_[r]) put(out, Moving{p.x[i], p.v[i], p.w[i], p.charge[i]});
+    }
+    if (recv_count_[r] > 0) {
+      from_.push_back(static_cast<int>(r));
+      recvs_[nr++].resize(recv_count_[r] * sizeof(Moving));
+    }
   }
-  const auto received = comm.all_to_all(send);
+  sends_.resize(ns);
+  recvs_.resize(nr);
+  comm.exchange(to_, sends_, from_, recvs_);
   std::size_t g = n_owned_;
-  for (std::size_t r = 0; r < ranks; ++r) {
+  for (const auto &in : recvs_) {  // by rank, as make_ghosts appended them
     std::size_t at = 0;
-    for (std::size_t k = 0; k < recv_count_[r]; ++k, ++g) {
-      const Moving m = take<Moving>(received[r], at);
+    while (at < in.size()) {
+      const Moving m = take<Moving>(in, at);
       p.x[g] = m.x;
       p.v[g] = m.v;
       p.w[g] = m.w;
       p.charge[g] = m.charge;
+      ++g;
     }
   }
 }

@@ -28,8 +28,9 @@ class ParticleExchange {
   // Appends the ghosts: every other rank's particles within `reach` of this
   // rank's region (at x_listed).
   void make_ghosts(const Comm &comm, const Decomposition &d, const Domain &domain, Particles &p, double reach);
-  // Refreshes the ghosts' x, v, w and charge from their owners.
-  void update_ghosts(const Comm &comm, Particles &p) const;
+  // Refreshes the ghosts' x, v, w and charge from their owners (messages only
+  // between the ranks whose regions touch).
+  void update_ghosts(const Comm &comm, Particles &p);
   std::size_t owned() const { return n_owned_; }
   std::size_t ghosts() const { return n_ghosts_; }
   std::size_t sent() const { return sent_; }  // particles the last migrate() sent away
@@ -38,6 +39,9 @@ class ParticleExchange {
   std::size_t n_owned_ = 0, n_ghosts_ = 0, sent_ = 0;
   std::vector<std::vector<std::size_t>> send_;  // per rank, the owned particles it holds as ghosts
   std::vector<std::size_t> recv_count_;         // per rank, how many ghosts came from it
+  // the refresh's messages, kept between steps
+  std::vector<int> to_, from_;
+  std::vector<std::vector<unsigned char>> sends_, recvs_;
 };
 
 // Copies particles `which` of `p` into a byte buffer, every per-particle array, and back.
