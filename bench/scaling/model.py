@@ -10,9 +10,10 @@ calibrated on it, projected to 64 and 1024 ranks for 1e6 and 1e8 particles.
 Model of one step on one rank holding n = N / P particles (docs/scaling.md):
 
     T = c n (1 + g / 2n)                     contact work; a pair across a boundary is computed on both sides
-      + a_msg m(P) + b_ghost g / B           ghost refresh: m(P) messages, b_ghost bytes per ghost
+      + a_msg 26 + b_ghost g / B             ghost refresh: one message to each rank whose region touches
       + s a_red log2(P)                      s agreements (allreduce) per step
       + (a_msg m(P) + b_mig (g + n f) / B) / k_rebuild    migration and new ghosts at each list build
+                                             (an all-to-all today: m(P) = P - 1)
       + T_field / k_field                    the granules' field, refreshed every k_field steps
 
 with g the ghosts of a rank: its region's surface times the reach (2 R_max + skin) times the
@@ -41,28 +42,36 @@ CLUSTER = dict(a_msg=2e-6, a_red=3e-6, bw=1.5e9)
 T_MESH_PER_PARTICLE = 9e-6  # bench/field: 4.6 us on two cores at 1e5..1e6
 K_FIELD = 20
 GRID_BYTES_PER_PARTICLE = 130 * 8  # nodes per particle of bench/field's padded grid, doubles
+SHORT_BIN_S = 10e-9         # binning one charge for the erfc part (s)
+FIELD_GHOSTS = 3.0          # charges within the erfc cut-off (8 R) of a region, per owned one, at 1e4 per rank
 
 
 def ghosts(n):
     return 6 * n ** (2 / 3) * RHO ** (1 / 3) * W
 
 
-def step_time(N, P, net, messages="neighbours", field="none"):
+def step_time(N, P, net, rebuild_messages="all", field="none"):
     n = N / P
     g = ghosts(n) if P > 1 else 0.0
-    m = (26 if messages == "neighbours" else P - 1) if P > 1 else 0
+    m_step = 26 if P > 1 else 0
+    m_build = (P - 1 if rebuild_messages == "all" else 26) if P > 1 else 0
     lg = math.log2(P) if P > 1 else 0.0
     t = {}
     t["compute"] = C_NS * 1e-9 * n * (1 + g / (2 * n))
-    t["ghosts"] = net["a_msg"] * m + B_GHOST * g / net["bw"]
+    t["ghosts"] = net["a_msg"] * m_step + B_GHOST * g / net["bw"]
     t["agree"] = AGREEMENTS * net["a_red"] * lg
-    t["rebuild"] = (net["a_msg"] * m + B_MIG * (g + MIGRATE_FRACTION * n) / net["bw"]) / K_REBUILD
+    t["rebuild"] = (net["a_msg"] * m_build + B_MIG * (g + MIGRATE_FRACTION * n) / net["bw"]) / K_REBUILD
     if field != "none" and P == 1:
         t["field"] = T_MESH_PER_PARTICLE * N / K_FIELD
-    elif field == "replicated":  # today's mesh: every rank gathers every charge and solves the whole grid
-        t["field"] = (32 * N / net["bw"] + T_MESH_PER_PARTICLE * N) / K_FIELD
-    elif field == "distributed":  # pencil FFTs: the solve divides, two grid transposes per transform pair
-        t["field"] = (T_MESH_PER_PARTICLE * n + 4 * GRID_BYTES_PER_PARTICLE * n / net["bw"] + 4 * net["a_msg"] * math.sqrt(P)) / K_FIELD
+    elif field == "today":
+        # the grid's solve divides (slabs, then rows after a transpose; two transposes and two brick
+        # exchanges per evaluation, all-to-all), but every rank gathers every charge (32 bytes) for the
+        # erfc part's sources and bins them (SHORT_BIN_S each)
+        t["field"] = (T_MESH_PER_PARTICLE * n + 4 * GRID_BYTES_PER_PARTICLE * n / net["bw"] + 4 * net["a_msg"] * (P - 1)
+                      + 32 * N / net["bw"] + SHORT_BIN_S * N) / K_FIELD
+    elif field == "next":  # the erfc sources from ghosts within its cut-off, messages to neighbours and pencils
+        t["field"] = (T_MESH_PER_PARTICLE * n + 4 * GRID_BYTES_PER_PARTICLE * n / net["bw"] + 4 * net["a_msg"] * math.sqrt(P)
+                      + 32 * FIELD_GHOSTS * n / net["bw"]) / K_FIELD
     else:
         t["field"] = 0.0
     return t
@@ -109,23 +118,23 @@ def main():
             print(f"| {N:.0e} | {P} | {N / P:.0f} | {ghosts(N / P) if P > 1 else 0:.0f} | {T * 1e3:.3f} | {T * P / N * 1e9:.1f} | "
                   f"{t1 / (P * T):.0%} | " + " | ".join(f"{t[k] / T:.0%}" for k in ("compute", "ghosts", "agree", "rebuild")) + " |")
     print("\n## Projected: weak scaling (fixed n per rank), from 64 to 1024 ranks\n")
-    print("| n per rank | ranks | N | step (ms) | efficiency vs 1 rank | with today's all-to-all messages |")
+    print("| n per rank | ranks | N | step (ms) | efficiency vs 1 rank | with neighbour-only messages at builds too |")
     print("|---|---|---|---|---|---|")
     for n in (1e6 / 64, 1e8 / 1024):
         t1 = sum(step_time(n, 1, CLUSTER).values())
         for P in (64, 1024):
             T = sum(step_time(n * P, P, CLUSTER).values())
-            Ta = sum(step_time(n * P, P, CLUSTER, messages="all").values())
-            print(f"| {n:.0f} | {P} | {n * P:.0e} | {T * 1e3:.3f} | {t1 / T:.0%} | {t1 / Ta:.0%} |")
-    print("\n## Projected: the charged bed with the mesh field (refreshed every 20 steps), 1e6 particles\n")
-    print("| ranks | today's replicated mesh: step (ms), efficiency | distributed mesh (pencils): step (ms), efficiency |")
-    print("|---|---|---|")
-    N = 1e6
-    r1 = sum(step_time(N, 1, CLUSTER, field="replicated").values())
-    for P in (1, 64, 1024):
-        a = sum(step_time(N, P, CLUSTER, field="replicated").values())
-        b = sum(step_time(N, P, CLUSTER, field="distributed").values())
-        print(f"| {P} | {a * 1e3:.2f}, {r1 / (P * a):.0%} | {b * 1e3:.2f}, {r1 / (P * b):.0%} |")
+            Tn = sum(step_time(n * P, P, CLUSTER, rebuild_messages="neighbours").values())
+            print(f"| {n:.0f} | {P} | {n * P:.0e} | {T * 1e3:.3f} | {t1 / T:.0%} | {t1 / Tn:.0%} |")
+    print("\n## Projected: the charged bed with the mesh field (refreshed every 20 steps)\n")
+    print("| N | ranks | today: step (ms), efficiency | erfc sources from ghosts, pencils: step (ms), efficiency |")
+    print("|---|---|---|---|")
+    for N in (1e6, 1e8):
+        r1 = sum(step_time(N, 1, CLUSTER, field="today").values())
+        for P in (1, 64, 1024):
+            a = sum(step_time(N, P, CLUSTER, field="today").values())
+            b = sum(step_time(N, P, CLUSTER, field="next").values())
+            print(f"| {N:.0e} | {P} | {a * 1e3:.2f}, {r1 / (P * a):.0%} | {b * 1e3:.2f}, {r1 / (P * b):.0%} |")
 
 
 if __name__ == "__main__":

@@ -59,15 +59,15 @@ void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain
   const std::size_t n_owned = list.owned();
   const int used = for_each_range(npairs, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &mine = per_thread_[static_cast<std::size_t>(thread)];
-    CollisionCounts &elsewhere = per_thread_ghost_[static_cast<std::size_t>(thread)];
     double my_worst = 0;
     std::int64_t my_k = -1;
     for (std::int64_t kk = begin; kk < end; ++kk) {
       const std::size_t k = static_cast<std::size_t>(kk);
       const std::size_t i = static_cast<std::size_t>(list.owner_[k]);
       const std::size_t j = static_cast<std::size_t>(list.partner_[k]);
-      // a collision is counted by the rank that owns its lower-id member
-      CollisionCounts &counts = i < n_owned ? mine : elsewhere;
+      // a pair is computed, and its collision counted, by the rank that owns its lower-id member
+      if (i >= n_owned) continue;  // its result comes from there
+      CollisionCounts &counts = mine;
       ContactHistory &h = list.history_[k];
       const Vec3 d = domain.minimum_image(p.x[i] - p.x[j]);
       const double r2 = norm2(d);
@@ -268,9 +268,11 @@ ContactStats ContactForces::run(Particles &p, NeighborList &list, const Domain &
   ContactStats stats;
   if (charging_.enabled) {
     pairs<Law, true>(p, list, domain, dt, stats);
+    if (exchange_results_) exchange_results_(result_);
     particles_and_walls<Law, true>(p, list, walls, ws, dt, stats);
   } else {
     pairs<Law, false>(p, list, domain, dt, stats);
+    if (exchange_results_) exchange_results_(result_);
     particles_and_walls<Law, false>(p, list, walls, ws, dt, stats);
   }
   return stats;
@@ -283,11 +285,9 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
     throw Error("bug: the wall contacts do not match the owned particles");
   const std::size_t threads = static_cast<std::size_t>(omp_get_max_threads());
   if (per_thread_.size() != threads) per_thread_.resize(threads);
-  if (per_thread_ghost_.size() != threads) per_thread_ghost_.resize(threads);
   scratch_.resize(threads);
-  for (auto *v : {&per_thread_, &per_thread_ghost_})
-    for (auto &c : *v)
-      if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
+  for (auto &c : per_thread_)
+    if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
   const ContactStats stats = model_ == ContactModel::Linear
                                  ? run<LinearSpringDashpot>(p, list, domain, walls, wall_states, dt)
                                  : run<HertzMindlin>(p, list, domain, walls, wall_states, dt);
@@ -296,7 +296,6 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
     collisions_.add(c);
     c.resize(collisions_.n_species, collisions_.n_walls);
   }
-  for (auto &c : per_thread_ghost_) c.resize(collisions_.n_species, collisions_.n_walls);
   return stats;
 }
 

@@ -7,6 +7,8 @@
 #pragma once
 #include <cstdint>
 
+#include <functional>
+
 #include <omp.h>
 #include <vector>
 
@@ -52,6 +54,15 @@ struct CollisionCounts {
   void add(const CollisionCounts &o);
 };
 
+// What a pair contributes: the force on its lower-id member i (j gets -f), the
+// torques on each, and the charge i gains (j loses it).
+struct PairResult {
+  Vec3 f, ti, tj;
+  double dq;
+};
+
+using PairResultExchange = std::function<void(std::vector<PairResult> &)>;
+
 // One particle against one wall: the contact's history, the last force on the
 // particle, and the charge the wall has taken from it so far.
 struct WallSlot {
@@ -65,6 +76,9 @@ class ContactForces {
   void configure(ContactModel model, const PairTable *pairs, ChargingSetup charging, int n_species);
   void resize_walls(std::size_t n_particles, std::size_t n_walls);
   void set_charging(bool on) { charging_.enabled = on && charging_allowed_; }
+  // Under MPI: sends the results of the pairs computed here whose partner is a
+  // ghost, and fills those computed by the ghosts' ranks (indexed like the list).
+  void set_pair_exchange(PairResultExchange fn) { exchange_results_ = std::move(fn); }
   void set_external_field(Vec3 e, const std::vector<Vec3> *at_particles = nullptr) {
     charging_.external_field = e;
     charging_.external_at = at_particles;
@@ -72,8 +86,9 @@ class ContactForces {
 
   // Fills p.f and p.t of the owned particles (the list's first ones) with the
   // contact forces and torques (overwriting them) and adds the exchanged charges
-  // to their p.charge. A pair across a rank boundary is computed on both ranks,
-  // identically, and each side keeps its own particle's share.
+  // to their p.charge. A pair whose lower-id member is a ghost is not computed
+  // here: its result comes from that member's rank, through `set_pair_exchange`'s
+  // function, called between the pair loop and the gather.
   ContactStats compute(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                        const std::vector<WallState> &wall_states, double dt);
 
@@ -107,13 +122,10 @@ class ContactForces {
   bool charging_allowed_ = false;
   std::size_t n_particles_ = 0, n_walls_ = 0;
   int n_species_ = 1;
-  struct PairResult {
-    Vec3 f, ti, tj;
-    double dq;  // charge gained by the owner i; the partner j gets -dq
-  };
   std::vector<PairResult> result_;
+  PairResultExchange exchange_results_;
   CollisionCounts collisions_;
-  std::vector<CollisionCounts> per_thread_, per_thread_ghost_;
+  std::vector<CollisionCounts> per_thread_;
   struct Scratch {
     double worst;              // largest overlap ratio in this thread's range
     std::int64_t worst_index;  // pair (pair loop) or particle (wall loop) that has it

@@ -190,7 +190,7 @@ void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n
 }
 
 void NeighborList::rebuild(Particles &p, const Domain &domain) {
-  const std::vector<PairContact> kept = first_.size() == p.size() + 1 ? contacts(p) : std::vector<PairContact>{};
+  const std::vector<PairContact> kept = first_.size() == p.size() + 1 ? contacts(p, p.size()) : std::vector<PairContact>{};
   for (std::size_t i = 0; i < p.size(); ++i) {
     domain.wrap(p.x[i]);
     p.x_listed[i] = p.x[i];
@@ -200,9 +200,10 @@ void NeighborList::rebuild(Particles &p, const Domain &domain) {
   build(p, domain, p.size(), kept, layout);
 }
 
-std::vector<PairContact> NeighborList::contacts(const Particles &p) const {
+std::vector<PairContact> NeighborList::contacts(const Particles &p, std::size_t n_owned) const {
   std::vector<PairContact> out;
   for (std::size_t k = 0; k < history_.size(); ++k) {
+    if (static_cast<std::size_t>(owner_[k]) >= n_owned) continue;
     const ContactHistory &h = history_[k];
     if (h.area == 0 && h.area_peak == 0 && h.xi.x == 0 && h.xi.y == 0 && h.xi.z == 0) continue;
     out.push_back({p.id[static_cast<std::size_t>(owner_[k])], p.id[static_cast<std::size_t>(partner_[k])], h});

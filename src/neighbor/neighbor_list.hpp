@@ -47,8 +47,10 @@ class NeighborList {
   // One process, every particle owned: wraps the positions into the periodic
   // directions, marks them as listed, and rebuilds keeping the histories.
   void rebuild(Particles &p, const Domain &domain);
-  // The pairs that hold a history (in contact, or just out of it), sorted.
-  std::vector<PairContact> contacts(const Particles &p) const;
+  // The pairs that hold a history (in contact, or just out of it), sorted; of
+  // those whose lower-id member is among the first n_owned (the rank that computes
+  // them), so that each pair is reported by one rank.
+  std::vector<PairContact> contacts(const Particles &p, std::size_t n_owned) const;
 
   std::size_t pair_count() const { return partner_.size(); }
   std::size_t owned() const { return n_owned_; }

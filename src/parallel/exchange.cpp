@@ -75,12 +75,14 @@ void ParticleExchange::migrate(const Comm &comm, const Decomposition &d, Particl
   sent_ = n - staying.size();
   std::vector<std::vector<unsigned char>> send(ranks);
   std::vector<std::vector<PairContact>> send_contacts(ranks);
+  // a contact lives with its lower-id member, whose rank computes it
+  std::vector<PairContact> kept;
   for (const PairContact &c : contacts) {
-    const auto a = destination.find(c.a), b = destination.find(c.b);
+    const auto a = destination.find(c.a);
     if (a != destination.end()) send_contacts[static_cast<std::size_t>(a->second)].push_back(c);
-    if (b != destination.end() && (a == destination.end() || a->second != b->second))
-      send_contacts[static_cast<std::size_t>(b->second)].push_back(c);
+    else kept.push_back(c);
   }
+  contacts = std::move(kept);
   for (std::size_t r = 0; r < ranks; ++r) {
     if (leaving[r].empty() && send_contacts[r].empty()) continue;
     pack_particles(p, leaving[r], send[r]);
@@ -174,6 +176,62 @@ void ParticleExchange::update_ghosts(const Comm &comm, Particles &p) {
       p.charge[g] = m.charge;
       ++g;
     }
+  }
+}
+
+void ParticleExchange::index_shared_pairs(const NeighborList &list, const Particles &p) {
+  const std::size_t ranks = recv_count_.size();
+  pairs_out_.assign(ranks, {});
+  pairs_in_.assign(ranks, {});
+  if (n_ghosts_ == 0) return;
+  // the rank each ghost came from: they were appended by rank
+  std::vector<std::size_t> first(ranks + 1, n_owned_);
+  for (std::size_t r = 0; r < ranks; ++r) first[r + 1] = first[r] + recv_count_[r];
+  auto rank_of = [&](std::size_t g) {
+    return static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), g) - first.begin()) - 1;
+  };
+  for (std::size_t k = 0; k < list.pair_count(); ++k) {
+    const auto i = static_cast<std::size_t>(list.owner_[k]), j = static_cast<std::size_t>(list.partner_[k]);
+    if (i < n_owned_ && j >= n_owned_) pairs_out_[rank_of(j)].push_back(k);
+    else if (i >= n_owned_) pairs_in_[rank_of(i)].push_back(k);
+  }
+  auto by_ids = [&](std::size_t x, std::size_t y) {
+    const std::int64_t ax = p.id[static_cast<std::size_t>(list.owner_[x])], ay = p.id[static_cast<std::size_t>(list.owner_[y])];
+    return ax < ay || (ax == ay && p.id[static_cast<std::size_t>(list.partner_[x])] < p.id[static_cast<std::size_t>(list.partner_[y])]);
+  };
+  for (std::size_t r = 0; r < ranks; ++r) {
+    std::sort(pairs_out_[r].begin(), pairs_out_[r].end(), by_ids);
+    std::sort(pairs_in_[r].begin(), pairs_in_[r].end(), by_ids);
+  }
+}
+
+void ParticleExchange::exchange_pair_results(const Comm &comm, std::vector<PairResult> &results) {
+  const std::size_t ranks = pairs_out_.size();
+  pair_to_.clear();
+  pair_from_.clear();
+  pair_sends_.resize(ranks);
+  pair_recvs_.resize(ranks);
+  std::size_t ns = 0, nr = 0;
+  for (std::size_t r = 0; r < ranks; ++r) {
+    if (!pairs_out_[r].empty()) {
+      pair_to_.push_back(static_cast<int>(r));
+      auto &out = pair_sends_[ns++];
+      out.clear();
+      out.reserve(pairs_out_[r].size() * sizeof(PairResult));
+      for (std::size_t k : pairs_out_[r]) put(out, results[k]);
+    }
+    if (!pairs_in_[r].empty()) {
+      pair_from_.push_back(static_cast<int>(r));
+      pair_recvs_[nr++].resize(pairs_in_[r].size() * sizeof(PairResult));
+    }
+  }
+  pair_sends_.resize(ns);
+  pair_recvs_.resize(nr);
+  comm.exchange(pair_to_, pair_sends_, pair_from_, pair_recvs_);
+  for (std::size_t m = 0; m < pair_from_.size(); ++m) {
+    const auto &list = pairs_in_[static_cast<std::size_t>(pair_from_[m])];
+    std::size_t at = 0;
+    for (std::size_t k : list) results[k] = take<PairResult>(pair_recvs_[m], at);
   }
 }
 

@@ -34,6 +34,13 @@ class ParticleExchange {
   std::size_t owned() const { return n_owned_; }
   std::size_t ghosts() const { return n_ghosts_; }
   std::size_t sent() const { return sent_; }  // particles the last migrate() sent away
+  // After a list build: the pairs this rank shares with each other one (one member
+  // owned here, the other a ghost from there), in (lower id, higher id) order, the
+  // same order on both sides.
+  void index_shared_pairs(const NeighborList &list, const Particles &p);
+  // Each shared pair is computed by the rank that owns its lower-id member: sends
+  // those results, and fills in the ones computed by the other ranks.
+  void exchange_pair_results(const Comm &comm, std::vector<PairResult> &results);
 
  private:
   std::size_t n_owned_ = 0, n_ghosts_ = 0, sent_ = 0;
@@ -42,6 +49,10 @@ class ParticleExchange {
   // the refresh's messages, kept between steps
   std::vector<int> to_, from_;
   std::vector<std::vector<unsigned char>> sends_, recvs_;
+  // shared pairs, by rank: computed here (results sent), computed there (results received)
+  std::vector<std::vector<std::size_t>> pairs_out_, pairs_in_;
+  std::vector<int> pair_to_, pair_from_;
+  std::vector<std::vector<unsigned char>> pair_sends_, pair_recvs_;
 };
 
 // Copies particles `which` of `p` into a byte buffer, every per-particle array, and back.

@@ -161,7 +161,7 @@ RunState Simulation::gather() const {
 void Simulation::save(ByteWriter &w) const {
   const RunState st = gather();
   // every rank's contacts, one entry per pair
-  std::vector<PairContact> contacts = comm_.gather(list_.contacts(p_));
+  std::vector<PairContact> contacts = comm_.gather(list_.contacts(p_, n_owned_));
   sort_contacts(contacts);
   if (!comm_.root()) return;
   w.value(time_);
@@ -240,6 +240,13 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
     for (auto &w : walls_) w.imaged = w.container_face && w.electrical == WallElectrical::Grounded;
   }
   contacts_.configure(sc_.contact.model, &pairs_, charging, static_cast<int>(sc_.species.size()));
+  // a pair across a rank boundary is computed by the rank of its lower-id member, which sends the result
+  if (comm_.parallel())
+    contacts_.set_pair_exchange([this](std::vector<PairResult> &results) {
+      const auto t0 = std::chrono::steady_clock::now();
+      exchange_.exchange_pair_results(comm_, results);
+      times_.exchange += seconds_since(t0);
+    });
   // each grain's work function: its material's, plus a seeded normal spread
   Rng spread(sc_.seed ^ 0x5eed5eed5eedULL);
   relaxing_ = false;
@@ -311,6 +318,7 @@ void Simulation::distribute(std::vector<PairContact> contacts, bool rebalance) {
     layout_.centre[k] = layout_.shift[k] ? 0.5 * (mine.lo[k] + mine.hi[k]) : 0.0;
   }
   list_.build(p_, domain_, n_owned_, contacts, layout_);
+  exchange_.index_shared_pairs(list_, p_);
 }
 
 std::vector<Vec3> Simulation::wall_points() const {
@@ -456,7 +464,7 @@ void Simulation::step() {
   if (rebuild) {
     const auto problem = particle_problem();
     comm_.agree(problem ? &*problem : nullptr);
-    std::vector<PairContact> contacts = list_.contacts(p_);  // by id, before the particles move between ranks
+    std::vector<PairContact> contacts = list_.contacts(p_, n_owned_);  // by id, before the particles move between ranks
     for (std::size_t i = 0; i < n_owned_; ++i) {
       domain_.wrap(p_.x[i]);
       p_.x_listed[i] = p_.x[i];
