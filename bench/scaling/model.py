@@ -9,8 +9,10 @@ calibrated on it, projected to 64 and 1024 ranks for 1e6 and 1e8 particles.
 
 Model of one step on one rank holding n = N / P particles (docs/scaling.md):
 
-    T = c n (1 + g / 2n)                     contact work; a pair across a boundary is computed on both sides
-      + a_msg 26 + b_ghost g / B             ghost refresh: one message to each rank whose region touches
+    T = c n                                  contact work (a pair across a boundary computed once)
+      + 2 a_msg 26 + (b_ghost + 1.5 b_pair) g / B
+                                             ghost refresh, and the results of the shared pairs sent back:
+                                             one message each way to each rank whose region touches
       + s a_red log2(P)                      s agreements (allreduce) per step
       + (a_msg m(P) + b_mig (g + n f) / B) / k_rebuild    migration and new ghosts at each list build
                                              (an all-to-all today: m(P) = P - 1)
@@ -32,6 +34,8 @@ W = 2 * R + SKIN            # ghost reach (m)
 RHO = PHI / (4 / 3 * math.pi * R ** 3)  # grains per m^3
 C_NS = 75.0                 # contact work per particle-step on one core (ns): the 20000 bed's period average
 B_GHOST = 80                # bytes per ghost per step (position, two velocities, charge)
+B_PAIR = 80                 # bytes per shared pair result (force, two torques, charge)
+PAIRS_PER_GHOST = 1.5       # listed pairs between a ghost and the owned particles (half of the ~3 neighbours inward)
 B_MIG = 300                 # bytes per particle sent at a build (every array, wall contacts, histories)
 MIGRATE_FRACTION = 0.01     # owned particles that change rank per build
 K_REBUILD = 60              # steps per neighbour-list build (the vibrated bed)
@@ -57,8 +61,8 @@ def step_time(N, P, net, rebuild_messages="all", field="none"):
     m_build = (P - 1 if rebuild_messages == "all" else 26) if P > 1 else 0
     lg = math.log2(P) if P > 1 else 0.0
     t = {}
-    t["compute"] = C_NS * 1e-9 * n * (1 + g / (2 * n))
-    t["ghosts"] = net["a_msg"] * m_step + B_GHOST * g / net["bw"]
+    t["compute"] = C_NS * 1e-9 * n
+    t["ghosts"] = 2 * net["a_msg"] * m_step + (B_GHOST + PAIRS_PER_GHOST * B_PAIR) * g / net["bw"]
     t["agree"] = AGREEMENTS * net["a_red"] * lg
     t["rebuild"] = (net["a_msg"] * m_build + B_MIG * (g + MIGRATE_FRACTION * n) / net["bw"]) / K_REBUILD
     if field != "none" and P == 1:
