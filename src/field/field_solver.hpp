@@ -49,6 +49,18 @@ class FieldSolver {
   }
   // Collective: a distributed solver assembles its grid on the root for grid().
   virtual void gather_grid() {}
+  // A solver that splits the field into a smooth far part and a short-range near
+  // part: after compute_part, far_part() holds the far part at every particle of
+  // `all` (null for a solver that does not split).
+  virtual const std::vector<Vec3> *far_part() const { return nullptr; }
+  // e[i] = far[i] + the near part now, for i in `targets` (far indexed like `all`).
+  virtual void near_part(const Particles &all, const std::vector<std::size_t> &targets,
+                         const std::vector<ConductingPlane> &planes, const std::vector<Vec3> &far, std::vector<Vec3> &e) {
+    (void)far;
+    std::vector<std::size_t> every(all.size());
+    for (std::size_t i = 0; i < every.size(); ++i) every[i] = i;
+    compute_part(all, every, targets, planes, e);  // no split: the whole field
+  }
 };
 
 // Exact O(N^2) Coulomb sum in free space plus the images of the given planes,

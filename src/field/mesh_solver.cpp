@@ -113,8 +113,18 @@ class MeshSolver final : public FieldSolver {
     e.assign(all.size(), Vec3{});
     long_range(all, mine, targets, e);
     correct_self_force(all, targets, e);
+    far_ = e;
     short_.add(all, planes, e, &targets);
     return 0.0;
+  }
+
+  const std::vector<Vec3> *far_part() const override { return &far_; }
+
+  void near_part(const Particles &all, const std::vector<std::size_t> &targets, const std::vector<ConductingPlane> &planes,
+                 const std::vector<Vec3> &far, std::vector<Vec3> &e) override {
+    e.assign(all.size(), Vec3{});
+    for (std::size_t i : targets) e[i] = far[i];
+    short_.add(all, planes, e, &targets);
   }
 
  private:
@@ -542,6 +552,7 @@ class MeshSolver final : public FieldSolver {
   std::vector<double> brick_phi_;
   std::vector<int> bricks_;            // under MPI: every rank's brick (a0, a1, b0, b1, c0, c1)
   std::vector<double> full_;           // under MPI, on the root: the gathered grid
+  std::vector<Vec3> far_;              // the smooth part (with the self-force correction) of the last compute
   Vec3 shift_;
   std::vector<double> self_[3];  // self field of a unit charge along each axis at kSelfSamples + 1 cell fractions
 };

@@ -25,6 +25,7 @@ struct Particles {
   // per step, not state
   std::vector<Vec3> f, t;      // force (N), torque (N m)
   std::vector<Vec3> efield;    // field of the other charges and the images at the centre (V/m)
+  std::vector<Vec3> efield_far;  // its smooth (far) part at the last whole refresh, for a solver that splits (V/m)
 
   std::size_t size() const { return id.size(); }
   bool empty() const { return id.empty(); }
@@ -49,7 +50,7 @@ struct Particles {
     fn(s.id); fn(s.species); fn(s.material); fn(s.x); fn(s.v); fn(s.w);
     fn(s.radius); fn(s.mass); fn(s.inertia); fn(s.charge); fn(s.work_function); fn(s.charge_sent_to_ground);
     fn(s.x_listed);
-    fn(s.f); fn(s.t); fn(s.efield);
+    fn(s.f); fn(s.t); fn(s.efield); fn(s.efield_far);
   }
 };
 

@@ -336,13 +336,20 @@ void Simulation::update_walls() {
   }
 }
 
-void Simulation::update_field() {
+void Simulation::update_field(bool near_only) {
   // the conducting faces where they are now: the images move with the container
   planes_.clear();
   for (std::size_t w = 0; w < walls_.size(); ++w)
     if (walls_[w].imaged) planes_.push_back({wall_states_[w].point, walls_[w].normal});
   if (!comm_.parallel()) {  // the particles are in id order already
+    if (near_only) {
+      std::vector<std::size_t> every(p_.size());
+      for (std::size_t i = 0; i < every.size(); ++i) every[i] = i;
+      solver_->near_part(p_, every, planes_, p_.efield_far, p_.efield);
+      return;
+    }
     field_energy_ = solver_->compute(p_, planes_, p_.efield);
+    if (const auto *far = solver_->far_part()) p_.efield_far = *far;
     return;
   }
   // Every charge, in id order as one rank holds them, so that every sum runs as on one
@@ -369,8 +376,17 @@ void Simulation::update_field() {
     local[i] = static_cast<std::size_t>(std::lower_bound(all_.id.begin(), all_.id.end(), p_.id[i]) - all_.id.begin());
     if (i < n_owned_) owned[i] = local[i];
   }
+  if (near_only) {
+    far_all_.assign(all_.size(), Vec3{});
+    for (std::size_t i = 0; i < p_.size(); ++i) far_all_[local[i]] = p_.efield_far[i];
+    solver_->near_part(all_, local, planes_, far_all_, all_field_);
+    for (std::size_t i = 0; i < p_.size(); ++i) p_.efield[i] = all_field_[local[i]];
+    return;
+  }
   const double my_energy = solver_->compute_part(all_, owned, local, planes_, all_field_);
   for (std::size_t i = 0; i < p_.size(); ++i) p_.efield[i] = all_field_[local[i]];
+  if (const auto *far = solver_->far_part())
+    for (std::size_t i = 0; i < p_.size(); ++i) p_.efield_far[i] = (*far)[local[i]];
   // the energy, summed in rank order (to round-off of the one-process sum)
   field_energy_ = 0;
   for (double e : comm_.all_gather(std::vector<double>{my_energy})) field_energy_ += e;
@@ -382,9 +398,12 @@ void Simulation::prepare_grid_output() {
 
 void Simulation::compute_forces() {
   // the field of the charges as they are before this step's exchange
-  if (solver_ && steps_ % sc_.field_update_interval == 0) {
+  // (the far part every field.update_interval steps; the near part alone in between, when asked)
+  const bool whole = steps_ % sc_.field_update_interval == 0;
+  const bool near = !whole && sc_.short_range_interval > 0 && steps_ % sc_.short_range_interval == 0;
+  if (solver_ && (whole || near)) {
     const auto t0 = std::chrono::steady_clock::now();
-    update_field();
+    update_field(near);
     times_.field += seconds_since(t0);
   }
   // the electrodes' and the uniform field: one vector when it is the same everywhere, else at each centre

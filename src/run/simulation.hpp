@@ -120,7 +120,7 @@ class Simulation {
   void relax_charges();
   std::optional<Error> charge_problem() const;
   std::optional<Error> contact_problem(const ContactStats &stats) const;
-  void update_field();
+  void update_field(bool near_only = false);
 
   const Scenario &sc_;
   const Comm &comm_ = Comm::world();
@@ -134,7 +134,7 @@ class Simulation {
   std::int64_t migrations_ = 0;
   StepTimes times_;
   Particles all_;                    // under MPI: every charge, by id, for the field solver
-  std::vector<Vec3> all_field_;
+  std::vector<Vec3> all_field_, far_all_;
   PairTable pairs_;
   std::vector<Wall> walls_;
   std::vector<WallState> wall_states_;

@@ -182,6 +182,7 @@ Scenario build(Validated v, const std::string &file) {
   sc.field_images = fld["images"].value<bool>().value();
   sc.image_order = static_cast<int>(fld["image_order"].value<std::int64_t>().value());
   sc.field_update_interval = static_cast<int>(fld["update_interval"].value<std::int64_t>().value());
+  sc.short_range_interval = static_cast<int>(fld["short_range_interval"].value<std::int64_t>().value());
   each(fld, "electrode", [&](const toml::table &t, std::size_t i) {
     ElectrodeSpec e;
     const std::string face = str(t, "face");

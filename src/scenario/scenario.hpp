@@ -126,6 +126,7 @@ struct Scenario {
   bool field_images = true;
   int image_order = 1;
   int field_update_interval = 1;
+  int short_range_interval = 0;  // mesh: refresh the erfc part alone every this many steps (0: with the whole field)
   double field_accuracy = 1e-4;
   double field_cutoff = 0;  // m; 0: chosen from the particle size
   std::optional<double> field_padding;  // m

@@ -172,6 +172,9 @@ const KeySpec kSchema[] = {
      "Reflections of each charge across the conducting faces (1: one image per face)."},
     {"field.update_interval", K::Integer, "", "1", false, 1, 1e6, "",
      "Steps between refreshes of the granules' field (the pair's own term at contacts is evaluated every step)."},
+    {"field.short_range_interval", K::Integer, "", "0", false, 0, 1e6, "",
+     "mesh: steps between refreshes of the field's short-range (erfc) part alone, on top of the smooth part "
+     "kept from the last whole refresh; 1 refreshes it every step. 0: only with the whole field."},
     {"field.electrode", K::TableArray, "", "", false, 0, 0, "", "A face of the box held at a potential."},
     {"field.electrode[].face", K::Choice, "", "", true, 0, 0, "x-|x+|y-|y+|z-|z+", "Which face of the box."},
     {"field.electrode[].potential", K::Waveform, "voltage", "", true, -1e8, 1e8, "",

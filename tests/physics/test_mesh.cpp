@@ -151,3 +151,30 @@ TEST(Mesh, AConductingLidAboveAnInsulatingFloorMirrorsTheGroundedFloor) {
   EXPECT_LT(std::sqrt(num / den), 1e-9);
   EXPECT_GT(den, 0.0);
 }
+
+// Issue 4: the far part may be refreshed every k steps while the short-range part
+// is refreshed every step (field.short_range_interval = 1).
+TEST(Mesh, ShortRangePartRefreshedBetweenWholeRefreshes) {
+  auto run = [](int every, int near) {
+    const std::string extra = "update_interval = " + std::to_string(every) +
+                              "\nshort_range_interval = " + std::to_string(near) + "\n[placement]\ninitial_speed = \"5 m/s\"\n";
+    auto sc = std::make_unique<Scenario>(parse_scenario(charged_box("mesh", extra, 600, true), "t"));
+    auto sim = std::make_unique<Simulation>(*sc);
+    for (int s = 0; s < 39; ++s) sim->step();  // step 39: no whole refresh since step 0 unless every = 1
+    return std::make_pair(std::move(sc), std::move(sim));
+  };
+  const auto whole = run(1, 0), near = run(40, 1), stale = run(40, 0);
+  const Particles &a = whole.second->particles(), &b = near.second->particles(), &c = stale.second->particles();
+  std::vector<Vec3> near_a, near_b;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    near_a.push_back(a.efield[i] - a.efield_far[i]);
+    near_b.push_back(b.efield[i] - b.efield_far[i]);
+  }
+  // the near part is today's; the far part is step 0's, the same as the stale run's
+  EXPECT_LT(relative_rms(near_b, near_a), 1e-6);
+  EXPECT_EQ(std::memcmp(b.efield_far.data(), c.efield_far.data(), b.size() * sizeof(Vec3)), 0);
+  const double err_near = relative_rms(b.efield, a.efield), err_stale = relative_rms(c.efield, a.efield);
+  std::printf("after 39 steps at 5 m/s: field error %.3g with the near part refreshed, %.3g without\n", err_near, err_stale);
+  EXPECT_GT(err_stale, 0.0);
+  EXPECT_LT(err_near, 0.5 * err_stale);
+}

@@ -29,7 +29,7 @@ env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
 small = ["--set", 'species.0.mass="1.5 g"', "--set", 'species.1.mass="1.5 g"',
          "--set", "container.size=[0.02, 0.02, 0.04]", "--set", "simulation.duration=0.003",
          "--set", "placement.settle=0.002", "--set", "charging.speedup=100.0", "--set", 'field.solver="mesh"',
-         "--set", "field.update_interval=10", "--set", "output.series_every=0.0002",
+         "--set", "field.update_interval=10", "--set", "field.short_range_interval=3", "--set", "output.series_every=0.0002",
          "--set", "output.snapshot_every=0.001", "--set", "output.particles_csv_every=0.001",
          "--set", "neighbor.rebalance_every=500"]
 
