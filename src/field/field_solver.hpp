@@ -47,6 +47,13 @@ class FieldSolver {
     for (std::size_t i = 0; i < every.size(); ++i) every[i] = i;
     return compute_part(p, every, every, planes, e);
   }
+  // Under MPI, a solver whose field at a point needs only the charges within
+  // this distance of it (besides what it shares on its own): the others need not
+  // be in `all`. Zero: it needs every charge.
+  virtual double reach() const { return 0.0; }
+  // The count of charges and the largest |charge| over every rank, when `all`
+  // holds only some of them.
+  virtual void set_totals(std::size_t count, double largest) { (void)count; (void)largest; }
   // Collective: a distributed solver assembles its grid on the root for grid().
   virtual void gather_grid() {}
   // A solver that splits the field into a smooth far part and a short-range near

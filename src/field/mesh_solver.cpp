@@ -120,6 +120,14 @@ class MeshSolver final : public FieldSolver {
 
   const std::vector<Vec3> *far_part() const override { return &far_; }
 
+  // the erfc part's sources: the charges within r_c of a point, and of its images
+  // in the faces within r_c (up to 3 r_c away); the smooth part is shared on the grid
+  double reach() const override { return 3 * par_.cutoff; }
+  void set_totals(std::size_t count, double largest) override {
+    total_count_ = count;
+    total_largest_ = largest;
+  }
+
   void near_part(const Particles &all, const std::vector<std::size_t> &targets, const std::vector<ConductingPlane> &planes,
                  const std::vector<Vec3> &far, std::vector<Vec3> &e) override {
     e.assign(all.size(), Vec3{});
@@ -137,8 +145,13 @@ class MeshSolver final : public FieldSolver {
   void long_range(const Particles &p, const std::vector<std::size_t> &mine, const std::vector<std::size_t> &targets,
                   std::vector<Vec3> &e) {
     double qmax = 0;
+    std::size_t count = p.size();
     for (std::size_t i = 0; i < p.size(); ++i) qmax = std::max(qmax, std::fabs(p.charge[i]));
-    scale_ = qmax > 0 ? std::ldexp(1.0, 61) / (qmax * static_cast<double>(std::max<std::size_t>(1, p.size()))) : 1.0;
+    if (total_count_ > 0) {  // `p` holds some of the charges: the bound must be every rank's
+      qmax = total_largest_;
+      count = total_count_;
+    }
+    scale_ = qmax > 0 ? std::ldexp(1.0, 61) / (qmax * static_cast<double>(std::max<std::size_t>(1, count))) : 1.0;
     find_brick(p, mine, targets);
     spread(p, mine);
     // each plane's integers become charges just before its transforms, while in cache
@@ -553,6 +566,8 @@ class MeshSolver final : public FieldSolver {
   std::vector<int> bricks_;            // under MPI: every rank's brick (a0, a1, b0, b1, c0, c1)
   std::vector<double> full_;           // under MPI, on the root: the gathered grid
   std::vector<Vec3> far_;              // the smooth part (with the self-force correction) of the last compute
+  std::size_t total_count_ = 0;        // under MPI: every rank's count of charges and largest |charge|
+  double total_largest_ = 0;
   Vec3 shift_;
   std::vector<double> self_[3];  // self field of a unit charge along each axis at kSelfSamples + 1 cell fractions
 };

@@ -11,6 +11,8 @@ namespace tribo {
 
 ShortRangeField::ShortRangeField(double cutoff, double alpha, const PeriodicAxes &axes)
     : rc_(cutoff), rc2_(cutoff * cutoff), alpha_(alpha), axes_(axes) {
+  // cells a little over r_c / 2: the 5 x 5 x 5 cells around a point's hold all within r_c
+  for (int k = 0; k < 3; ++k) inv_cell_[k] = 1.0 / (0.5 * rc_ * (1 + 1e-9));
   // K(r) tabulated in r^2 from r_c / 8 (a quarter of the closest approach of two
   // spheres at the default cut-off) to r_c, linear between samples: the relative
   // error, about (dr^2 / r^2)^2 / 2, stays under 1e-5 there
@@ -60,11 +62,13 @@ void ShortRangeField::bin(const Particles &p) {
       hi[k] = std::max(hi[k], x[k]);
     }
   if (xs.empty()) lo_ = hi = Vec3{};
+  // Cells on one lattice for every rank (cell m spans [m w, (m + 1) w) along each
+  // axis), so that a point's sources are visited in the same order whichever
+  // other charges a rank holds; only the cells the charges span are kept.
   for (int k = 0; k < 3; ++k) {
-    const double span = hi[k] - lo_[k];
-    nc_[k] = std::clamp(static_cast<int>(span / (0.5 * rc_)), 1, 1 << 20);
-    inv_cell_[k] = nc_[k] / std::max(span, 1e-300);
-    if (span <= 0) inv_cell_[k] = 0;
+    first_cell_[k] = static_cast<std::int64_t>(std::floor(lo_[k] * inv_cell_[k]));
+    const std::int64_t last = static_cast<std::int64_t>(std::floor(hi[k] * inv_cell_[k]));
+    nc_[k] = static_cast<int>(std::clamp<std::int64_t>(last - first_cell_[k] + 1, 1, 1 << 20));
   }
   const std::size_t ncell = static_cast<std::size_t>(nc_[0]) * nc_[1] * nc_[2];
   // counting sort by cell: the binned order depends only on the positions
@@ -88,7 +92,8 @@ void ShortRangeField::bin(const Particles &p) {
 }
 
 int ShortRangeField::cell_coord(int k, double x) const {
-  return std::clamp(static_cast<int>(std::floor((x - lo_[k]) * inv_cell_[k])), 0, nc_[k] - 1);
+  const std::int64_t m = static_cast<std::int64_t>(std::floor(x * inv_cell_[k])) - first_cell_[k];
+  return static_cast<int>(std::clamp<std::int64_t>(m, 0, nc_[k] - 1));
 }
 
 // sum over binned charges j within r_c of y of q_j K(|y - x_j|) (y - x_j); r = 0 (the point's own charge) is skipped

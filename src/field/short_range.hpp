@@ -2,7 +2,9 @@
 // the charges within the cut-off r_c, with their images in the conducting faces
 // near the point. The charges are binned in cells of at least r_c / 2, with
 // copies across periodic faces, so every neighbour search scans 5 x 5 rows of
-// contiguous memory and needs no minimum image.
+// contiguous memory and needs no minimum image. The cells lie on one lattice
+// for every rank and the charges come in id order, so a point's sum does not
+// depend on which faraway charges a rank holds.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -40,7 +42,8 @@ class ShortRangeField {
   // binned charges (with periodic copies), sorted by cell
   Vec3 lo_, hi_;
   int nc_[3] = {1, 1, 1};
-  double inv_cell_[3] = {1, 1, 1};
+  double inv_cell_[3] = {1, 1, 1};        // 1 / cell width, the same on every rank
+  std::int64_t first_cell_[3] = {0, 0, 0};  // lattice index of the first cell kept
   std::vector<std::int64_t> start_;
   std::vector<Vec3> x_;
   std::vector<double> q_;

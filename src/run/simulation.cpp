@@ -352,16 +352,44 @@ void Simulation::update_field(bool near_only) {
     if (const auto *far = solver_->far_part()) p_.efield_far = *far;
     return;
   }
-  // Every charge, in id order as one rank holds them, so that every sum runs as on one
-  // process; each rank asks for the field at its own particles and its ghosts only.
+  // The charges in id order, as one process holds them, so that every sum runs as
+  // there: every charge, or for a solver with a reach (the mesh) the ones near this
+  // rank's particles. Each rank asks for the field at its own particles and ghosts.
   struct Charge {
     std::int64_t id;
     Vec3 x;
     double q;
   };
   std::vector<Charge> mine(n_owned_);
-  for (std::size_t i = 0; i < n_owned_; ++i) mine[i] = {p_.id[i], p_.x[i], p_.charge[i]};
-  std::vector<Charge> all = comm_.all_gather(mine);
+  double largest = 0;
+  for (std::size_t i = 0; i < n_owned_; ++i) {
+    mine[i] = {p_.id[i], p_.x[i], p_.charge[i]};
+    largest = std::max(largest, std::fabs(p_.charge[i]));
+  }
+  std::vector<Charge> all;
+  if (const double reach = solver_->reach(); reach > 0) {
+    // the solver needs only the charges near this rank's particles: each rank sends
+    // its own within reach (plus the ghosts' reach) of another's region
+    const double margin = reach + reach_ + list_.skin();
+    std::vector<std::vector<unsigned char>> send(static_cast<std::size_t>(comm_.size()));
+    for (std::size_t i = 0; i < n_owned_; ++i)
+      for (int r = 0; r < comm_.size(); ++r)
+        if (r != comm_.rank() && decomp_.distance(p_.x[i], r, domain_) < margin) {
+          auto &out = send[static_cast<std::size_t>(r)];
+          const auto *b = reinterpret_cast<const unsigned char *>(&mine[i]);
+          out.insert(out.end(), b, b + sizeof(Charge));
+        }
+    all = mine;
+    for (const auto &in : comm_.all_to_all(send))
+      for (std::size_t at = 0; at + sizeof(Charge) <= in.size(); at += sizeof(Charge)) {
+        Charge c;
+        std::memcpy(&c, in.data() + at, sizeof c);
+        all.push_back(c);
+      }
+    solver_->set_totals(static_cast<std::size_t>(comm_.sum(static_cast<std::int64_t>(n_owned_))), comm_.max(largest));
+  } else {
+    all = comm_.all_gather(mine);
+  }
   std::sort(all.begin(), all.end(), [](const Charge &a, const Charge &b) { return a.id < b.id; });
   all_.id.resize(all.size());
   all_.x.resize(all.size());

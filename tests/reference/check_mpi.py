@@ -2,7 +2,8 @@
 """Domain decomposition under mpirun: the same run on 1, 2 and 3 ranks.
 - With charging and the mesh field on, every output file is the same byte for
   byte on 1, 2 and 3 ranks, and on 2 ranks of 2 threads each; so is a periodic
-  bed, whose periodic directions are cut between the ranks.
+  bed, whose periodic directions are cut between the ranks, and a bed whose mesh
+  short-range part each rank sums from the charges near its region only.
 - Particles, walls and ground hold the charge they started with (series.csv).
 - A checkpoint written on 2 ranks resumes on 3 (and on 1) to the same files.
 - A collision whose particle crosses from one rank's region to the other's
@@ -85,6 +86,16 @@ with tempfile.TemporaryDirectory() as tmp:
     to_walls = sum(abs(float(series[-1][c])) for c in charge_cols if c != "particle_charge_C")
     check(to_walls > 1e-3 * scale and max(abs(t - totals[0]) for t in totals) < 1e-12 * scale,
           f"total charge conserved on 3 ranks: drift {max(abs(t - totals[0]) for t in totals):.2e} C over {len(series)} rows")
+
+    # a short erfc cut-off (3 mm) in a 50 mm box: a rank gets only the charges near
+    # its region for the mesh's short-range part (about 110 to 145 of 183 on 3
+    # ranks), and the files stay the same
+    near = small + ["--set", "field.cutoff=0.003", "--set", "container.size=[0.05, 0.05, 0.04]",
+                    "--set", "placement.settle=0.0", "--set", "simulation.duration=0.0015"]
+    n1, n3 = os.path.join(tmp, "near1"), os.path.join(tmp, "near3")
+    check(run(1, ["run", pa_pc, "--out", n1] + near) == 0 and run(3, ["run", pa_pc, "--out", n3] + near) == 0,
+          "the mesh with a 3 mm cut-off runs on 1 and 3 ranks")
+    same(n1, n3, "mesh from nearby charges only, 1 and 3 ranks")
 
     # periodic in x and y, cut between the ranks
     periodic = ["--set", 'container.periodic=["x", "y"]', "--set", "container.size=[0.03, 0.03, 0.06]",
