@@ -46,7 +46,6 @@ CLUSTER = dict(a_msg=2e-6, a_red=3e-6, bw=1.5e9)
 T_MESH_PER_PARTICLE = 9e-6  # bench/field: 4.6 us on two cores at 1e5..1e6
 K_FIELD = 20
 GRID_BYTES_PER_PARTICLE = 130 * 8  # nodes per particle of bench/field's padded grid, doubles
-SHORT_BIN_S = 10e-9         # binning one charge for the erfc part (s)
 FIELD_GHOSTS = 3.0          # charges within the erfc cut-off (8 R) of a region, per owned one, at 1e4 per rank
 
 
@@ -69,12 +68,14 @@ def step_time(N, P, net, rebuild_messages="all", field="none"):
         t["field"] = T_MESH_PER_PARTICLE * N / K_FIELD
     elif field == "today":
         # the grid's solve divides (slabs, then rows after a transpose; two transposes and two brick
-        # exchanges per evaluation, all-to-all), but every rank gathers every charge (32 bytes) for the
-        # erfc part's sources and bins them (SHORT_BIN_S each)
-        t["field"] = (T_MESH_PER_PARTICLE * n + 4 * GRID_BYTES_PER_PARTICLE * n / net["bw"] + 4 * net["a_msg"] * (P - 1)
-                      + 32 * N / net["bw"] + SHORT_BIN_S * N) / K_FIELD
-    elif field == "next":  # the erfc sources from ghosts within its cut-off, messages to neighbours and pencils
-        t["field"] = (T_MESH_PER_PARTICLE * n + 4 * GRID_BYTES_PER_PARTICLE * n / net["bw"] + 4 * net["a_msg"] * math.sqrt(P)
+        # exchanges per evaluation), the erfc part's sources are the charges near the region
+        # (32 bytes each); the exchanges are all-to-all: P - 1 messages each, five per evaluation
+        # at most nz ranks share the grid, nz = (130 N)^(1/3) planes
+        grid_ranks = min(P, (GRID_BYTES_PER_PARTICLE / 8 * N) ** (1 / 3))
+        t["field"] = (T_MESH_PER_PARTICLE * N / grid_ranks + 4 * GRID_BYTES_PER_PARTICLE * N / grid_ranks / net["bw"]
+                      + 5 * net["a_msg"] * (P - 1) + 32 * FIELD_GHOSTS * n / net["bw"]) / K_FIELD
+    elif field == "next":  # pencils, and messages only to the ranks whose regions or grid parts touch
+        t["field"] = (T_MESH_PER_PARTICLE * n + 4 * GRID_BYTES_PER_PARTICLE * n / net["bw"] + 5 * net["a_msg"] * 2 * math.sqrt(P)
                       + 32 * FIELD_GHOSTS * n / net["bw"]) / K_FIELD
     else:
         t["field"] = 0.0
@@ -131,7 +132,7 @@ def main():
             Tn = sum(step_time(n * P, P, CLUSTER, rebuild_messages="neighbours").values())
             print(f"| {n:.0f} | {P} | {n * P:.0e} | {T * 1e3:.3f} | {t1 / T:.0%} | {t1 / Tn:.0%} |")
     print("\n## Projected: the charged bed with the mesh field (refreshed every 20 steps)\n")
-    print("| N | ranks | today: step (ms), efficiency | erfc sources from ghosts, pencils: step (ms), efficiency |")
+    print("| N | ranks | today (slabs, all-to-all): step (ms), efficiency | pencils, neighbour messages: step (ms), efficiency |")
     print("|---|---|---|---|")
     for N in (1e6, 1e8):
         r1 = sum(step_time(N, 1, CLUSTER, field="today").values())
