@@ -23,15 +23,20 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void sort_by_id(Particles &p) {
+// Puts the particles in id order (and their wall slots, `walls` per particle, with them).
+void sort_by_id(Particles &p, std::vector<WallSlot> *slots = nullptr, std::size_t walls = 0) {
+  if (std::is_sorted(p.id.begin(), p.id.end())) return;
   std::vector<std::size_t> order(p.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  if (std::is_sorted(p.id.begin(), p.id.end())) return;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
   p.for_each_field([&](auto &a) {
     auto copy = a;
     for (std::size_t k = 0; k < order.size(); ++k) a[k] = copy[order[k]];
   });
+  if (!slots) return;
+  const auto copy = *slots;
+  for (std::size_t k = 0; k < order.size(); ++k)
+    for (std::size_t w = 0; w < walls; ++w) (*slots)[k * walls + w] = copy[order[k] * walls + w];
 }
 
 // This rank's block of particles [r N / P, (r + 1) N / P), before they go to their regions.
@@ -135,17 +140,7 @@ RunState Simulation::gather() const {
       if (ns) std::memcpy(st.wall_slots.data() + first, piece.data() + end, ns * sizeof(WallSlot));
       at += l;
     }
-    // by id, as one rank holds them
-    std::vector<std::size_t> order(st.particles.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return st.particles.id[a] < st.particles.id[b]; });
-    st.particles.for_each_field([&](auto &a) {
-      auto copy = a;
-      for (std::size_t k = 0; k < order.size(); ++k) a[k] = copy[order[k]];
-    });
-    const auto slots = st.wall_slots;
-    for (std::size_t k = 0; k < order.size(); ++k)
-      for (std::size_t w = 0; w < nw; ++w) st.wall_slots[k * nw + w] = slots[order[k] * nw + w];
+    sort_by_id(st.particles, &st.wall_slots, nw);  // as one rank holds them
   }
   const std::size_t types = contacts_.collisions().started.size();
   st.collisions.resize(contacts_.collisions().n_species, contacts_.collisions().n_walls);
@@ -336,25 +331,11 @@ void Simulation::update_walls() {
   }
 }
 
-void Simulation::update_field(bool near_only) {
-  // the conducting faces where they are now: the images move with the container
-  planes_.clear();
-  for (std::size_t w = 0; w < walls_.size(); ++w)
-    if (walls_[w].imaged) planes_.push_back({wall_states_[w].point, walls_[w].normal});
-  if (!comm_.parallel()) {  // the particles are in id order already
-    if (near_only) {
-      std::vector<std::size_t> every(p_.size());
-      for (std::size_t i = 0; i < every.size(); ++i) every[i] = i;
-      solver_->near_part(p_, every, planes_, p_.efield_far, p_.efield);
-      return;
-    }
-    field_energy_ = solver_->compute(p_, planes_, p_.efield);
-    if (const auto *far = solver_->far_part()) p_.efield_far = *far;
-    return;
-  }
-  // The charges in id order, as one process holds them, so that every sum runs as
-  // there: every charge, or for a solver with a reach (the mesh) the ones near this
-  // rank's particles. Each rank asks for the field at its own particles and ghosts.
+// Under MPI: the charges the field solver needs, in id order, as one process holds
+// them, so that every sum runs as there: every charge, or for a solver with a reach
+// (the mesh) the ones near this rank's particles. owned and local: where this rank's
+// own particles, and all of its particles (ghosts too), are in all_.
+void Simulation::collect_charges(std::vector<std::size_t> &owned, std::vector<std::size_t> &local) {
   struct Charge {
     std::int64_t id;
     Vec3 x;
@@ -399,11 +380,32 @@ void Simulation::update_field(bool near_only) {
     all_.x[k] = all[k].x;
     all_.charge[k] = all[k].q;
   }
-  std::vector<std::size_t> owned(n_owned_), local(p_.size());
+  owned.resize(n_owned_);
+  local.resize(p_.size());
   for (std::size_t i = 0; i < p_.size(); ++i) {
     local[i] = static_cast<std::size_t>(std::lower_bound(all_.id.begin(), all_.id.end(), p_.id[i]) - all_.id.begin());
     if (i < n_owned_) owned[i] = local[i];
   }
+}
+
+void Simulation::update_field(bool near_only) {
+  // the conducting faces where they are now: the images move with the container
+  planes_.clear();
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    if (walls_[w].imaged) planes_.push_back({wall_states_[w].point, walls_[w].normal});
+  if (!comm_.parallel()) {  // the particles are in id order already
+    if (near_only) {
+      std::vector<std::size_t> every(p_.size());
+      for (std::size_t i = 0; i < every.size(); ++i) every[i] = i;
+      solver_->near_part(p_, every, planes_, p_.efield_far, p_.efield);
+      return;
+    }
+    field_energy_ = solver_->compute(p_, planes_, p_.efield);
+    if (const auto *far = solver_->far_part()) p_.efield_far = *far;
+    return;
+  }
+  std::vector<std::size_t> owned, local;
+  collect_charges(owned, local);
   if (near_only) {
     far_all_.assign(all_.size(), Vec3{});
     for (std::size_t i = 0; i < p_.size(); ++i) far_all_[local[i]] = p_.efield_far[i];

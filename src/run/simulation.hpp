@@ -121,6 +121,7 @@ class Simulation {
   std::optional<Error> charge_problem() const;
   std::optional<Error> contact_problem(const ContactStats &stats) const;
   void update_field(bool near_only = false);
+  void collect_charges(std::vector<std::size_t> &owned, std::vector<std::size_t> &local);
 
   const Scenario &sc_;
   const Comm &comm_ = Comm::world();
