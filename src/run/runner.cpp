@@ -154,6 +154,22 @@ std::string resolved_text(const Scenario &sc) {
   return "# The scenario as run: every key, SI units, defaults filled.\n" + resolved.str() + "\n";
 }
 
+// What only the root does (writing files), made collective: when it fails there,
+// every rank throws the same Error instead of waiting for the root forever.
+template <typename Fn>
+void on_root(const Comm &comm, Fn &&fn) {
+  std::optional<Error> problem;
+  if (comm.root()) {
+    try {
+      fn();
+    } catch (const Error &e) {
+      problem = e;
+    }
+  }
+  if (comm.parallel()) comm.agree(problem ? &*problem : nullptr);
+  else if (problem) throw *problem;
+}
+
 // Collective; the root writes the file.
 void write_run_checkpoint(const std::filesystem::path &dir, const Scenario &sc, const Simulation &sim,
                           const RunOutputs *out, bool warned_field) {
@@ -161,9 +177,10 @@ void write_run_checkpoint(const std::filesystem::path &dir, const Scenario &sc, 
   w.string(resolved_text(sc));
   w.value(warned_field);
   sim.save(w);
-  if (!out) return;
-  out->save(w);
-  write_checkpoint(dir / "checkpoint.bin", w);
+  on_root(sim.comm(), [&] {
+    out->save(w);
+    write_checkpoint(dir / "checkpoint.bin", w);
+  });
 }
 
 // The timed loop, from the simulation's current step to the end, with outputs,
@@ -183,9 +200,10 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
                snap = k_snap && s % k_snap == 0;
     if (!series && !csv && !snap) return;
     const RunState st = sim.gather();
-    if (series) {
-      sim.check_charge_conservation(st);
-      if (out) {
+    if (series) sim.check_charge_conservation(st);
+    if (snap) sim.prepare_grid_output();
+    on_root(comm, [&] {
+      if (series) {
         const Observables o = out->series_row(sim, st);
         if (!warned_field && o.max_surface_field > 3e6) {
           warned_field = true;
@@ -193,10 +211,9 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
                                "(3 MV/m): real grains would discharge there\n", o.time, o.max_surface_field / 1e6);
         }
       }
-    }
-    if (csv && out) out->particles_csv(sim, st);
-    if (snap) sim.prepare_grid_output();
-    if (snap && out) out->snapshot(sim, st);
+      if (csv) out->particles_csv(sim, st);
+      if (snap) out->snapshot(sim, st);
+    });
   };
   if (fresh) {
     outputs(0, false);
@@ -276,16 +293,13 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
   const Comm &comm = Comm::world();
   RunRecord rec;
   rec.threads = set_threads(sc, opt);
-  std::optional<Error> problem;
-  if (comm.root()) {
+  on_root(comm, [&] {
     std::error_code ec;
     std::filesystem::create_directories(opt.out, ec);
     if (ec || !std::filesystem::is_directory(opt.out))
-      problem = Error(fmt::format("cannot create the run folder '{}': {}", opt.out.string(), ec ? ec.message() : "not a folder"));
-    else
-      write_file_atomically(opt.out / "scenario.resolved.toml", resolved_text(sc));
-  }
-  comm.agree(problem ? &*problem : nullptr);
+      throw Error(fmt::format("cannot create the run folder '{}': {}", opt.out.string(), ec ? ec.message() : "not a folder"));
+    write_file_atomically(opt.out / "scenario.resolved.toml", resolved_text(sc));
+  });
   std::unique_ptr<Simulation> sim;
   try {
     sim = std::make_unique<Simulation>(sc);
@@ -297,13 +311,7 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
     }
     // before settling: an unwritable folder fails at once
     std::optional<RunOutputs> out;
-    problem.reset();
-    try {
-      if (comm.root()) out.emplace(opt.out, *sim);
-    } catch (const Error &e) {
-      problem = e;
-    }
-    comm.agree(problem ? &*problem : nullptr);
+    on_root(comm, [&] { out.emplace(opt.out, *sim); });
     const auto t_settle = std::chrono::steady_clock::now();
     if (sc.settle > 0) sim->settle(sc.settle);
     rec.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_settle).count();
@@ -327,13 +335,7 @@ int resume_run(const std::filesystem::path &dir, const RunOptions &options) {
   const Scenario sc = load_scenario(file);
   // the root reads the file and every rank takes its part (on any rank count)
   std::vector<unsigned char> payload;
-  std::optional<Error> problem;
-  try {
-    if (comm.root()) payload = read_checkpoint(dir / "checkpoint.bin");
-  } catch (const Error &e) {
-    problem = e;
-  }
-  comm.agree(problem ? &*problem : nullptr);
+  on_root(comm, [&] { payload = read_checkpoint(dir / "checkpoint.bin"); });
   comm.broadcast(payload);
   ByteReader r(payload.data(), payload.size(), fmt::format("checkpoint '{}'", (dir / "checkpoint.bin").string()));
   if (r.string() != resolved_text(sc))
@@ -344,11 +346,11 @@ int resume_run(const std::filesystem::path &dir, const RunOptions &options) {
   rec.threads = set_threads(sc, opt);
   Simulation sim(sc, r);
   std::optional<RunOutputs> out;
-  if (comm.root()) {
+  on_root(comm, [&] {
     out.emplace(dir, sim);
     out->load(r);
     if (!r.done()) throw Error("the checkpoint has data past its end (damaged file)");
-  }
+  });
   if (!opt.quiet && comm.root())
     std::fprintf(stderr, "resuming %s at step %lld, t = %.6g s\n", dir.c_str(), static_cast<long long>(sim.steps_done()),
                  sim.time());
