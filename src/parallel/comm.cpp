@@ -53,6 +53,10 @@ MpiSession::MpiSession(int &argc, char **&argv) {
   started_ = true;
   MPI_Comm_rank(MPI_COMM_WORLD, &g_world.rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &g_world.size_);
+  MPI_Comm node;
+  MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node);
+  MPI_Comm_size(node, &g_world.ranks_here_);
+  MPI_Comm_free(&node);
 }
 
 MpiSession::~MpiSession() {

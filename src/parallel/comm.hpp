@@ -21,6 +21,8 @@ class Comm {
   int size() const { return size_; }
   bool root() const { return rank_ == 0; }
   bool parallel() const { return size_ > 1; }
+  // How many of the ranks run on this machine (they share its cores).
+  int ranks_here() const { return ranks_here_; }
 
   bool any(bool mine) const;
   std::int64_t sum(std::int64_t mine) const;
@@ -85,7 +87,7 @@ class Comm {
   void gather_raw(const void *data, std::size_t bytes, std::vector<unsigned char> &out) const;
 
   friend class MpiSession;
-  int rank_ = 0, size_ = 1;
+  int rank_ = 0, size_ = 1, ranks_here_ = 1;
 };
 
 // Starts MPI for the life of main() when the process was launched by mpirun

@@ -282,7 +282,11 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
 }
 
 int set_threads(const Scenario &sc, const RunOptions &opt) {
-  const int threads = opt.threads > 0 ? opt.threads : (sc.threads > 0 ? sc.threads : omp_get_num_procs());
+  // by default all cores, shared between the ranks on this machine (spinning
+  // threads on a core another rank also uses slow both down many times)
+  const int cores = std::min(omp_get_num_procs(), static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  const int share = std::max(1, cores / std::max(1, Comm::world().ranks_here()));
+  const int threads = opt.threads > 0 ? opt.threads : (sc.threads > 0 ? sc.threads : share);
   omp_set_num_threads(threads);
   return threads;
 }

@@ -22,7 +22,7 @@ const KeySpec kSchema[] = {
     {"simulation.gravity", K::Quantity, "acceleration", "9.81", false, 0, 1e4, "",
      "Gravity, acting along -z."},
     {"simulation.threads", K::Integer, "", "0", false, 0, 4096, "",
-     "OpenMP threads; 0 takes all cores. Results do not depend on it."},
+     "OpenMP threads; 0 takes all cores (under MPI, shared between the ranks on a machine). Results do not depend on it."},
     {"simulation.max_overlap", K::Quantity, "dimensionless", "0.1", false, 1e-6, 0.9, "",
      "Largest overlap, as a fraction of the smaller radius, before the run stops as unstable."},
     {"simulation.expected_speed", K::Quantity, "velocity", "", false, 0, 1e4, "",
