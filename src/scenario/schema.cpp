@@ -1,11 +1,8 @@
 #include "scenario/schema.hpp"
 
-#include <limits>
-
 namespace tribo {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 using K = KeyType;
 
 // key, type, dimension, default, required, min, max, choices, help
