@@ -36,19 +36,19 @@ class Comm {
   template <typename T>
   std::vector<T> all_gather(const std::vector<T> &mine) const {
     static_assert(std::is_trivially_copyable_v<T>);
-    std::vector<T> out;
     if (!parallel()) return mine;
-    all_gather_bytes(mine.data(), mine.size() * sizeof(T), out, sizeof(T));
-    return out;
+    std::vector<unsigned char> raw;
+    all_gather_raw(mine.data(), mine.size() * sizeof(T), raw);
+    return from_bytes<T>(raw);
   }
   // The same, on the root only (empty elsewhere).
   template <typename T>
   std::vector<T> gather(const std::vector<T> &mine) const {
     static_assert(std::is_trivially_copyable_v<T>);
     if (!parallel()) return mine;
-    std::vector<T> out;
-    gather_bytes(mine.data(), mine.size() * sizeof(T), out, sizeof(T));
-    return out;
+    std::vector<unsigned char> raw;
+    gather_raw(mine.data(), mine.size() * sizeof(T), raw);
+    return from_bytes<T>(raw);
   }
   // send[r] goes to rank r; returns what each rank sent here, by rank.
   std::vector<std::vector<unsigned char>> all_to_all(const std::vector<std::vector<unsigned char>> &send) const;
@@ -70,18 +70,10 @@ class Comm {
 
  private:
   template <typename T>
-  void all_gather_bytes(const void *data, std::size_t bytes, std::vector<T> &out, std::size_t elem) const {
-    std::vector<unsigned char> raw;
-    all_gather_raw(data, bytes, raw);
-    out.resize(raw.size() / elem);
+  static std::vector<T> from_bytes(const std::vector<unsigned char> &raw) {
+    std::vector<T> out(raw.size() / sizeof(T));
     if (!raw.empty()) std::memcpy(out.data(), raw.data(), raw.size());
-  }
-  template <typename T>
-  void gather_bytes(const void *data, std::size_t bytes, std::vector<T> &out, std::size_t elem) const {
-    std::vector<unsigned char> raw;
-    gather_raw(data, bytes, raw);
-    out.resize(raw.size() / elem);
-    if (!raw.empty()) std::memcpy(out.data(), raw.data(), raw.size());
+    return out;
   }
   void all_gather_raw(const void *data, std::size_t bytes, std::vector<unsigned char> &out) const;
   void gather_raw(const void *data, std::size_t bytes, std::vector<unsigned char> &out) const;

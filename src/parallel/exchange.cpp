@@ -140,43 +140,58 @@ void ParticleExchange::make_ghosts(const Comm &comm, const Decomposition &d, con
   n_ghosts_ = p.size() - n_owned_;
 }
 
-void ParticleExchange::update_ghosts(const Comm &comm, Particles &p) {
-  if (!comm.parallel()) return;
-  // only the ranks whose regions touch: the ones this rank sends ghosts to and receives them from
-  const auto ranks = static_cast<std::size_t>(comm.size());
-  to_.clear();
-  from_.clear();
-  sends_.resize(ranks);
-  recvs_.resize(ranks);
+namespace {
+
+// Point to point with the ranks this one has items for (out[r] not empty) and
+// those it expects items from (in_count[r] > 0): item i of out[r] goes as pack(i),
+// a T; what comes from rank r is handed in order to unpack(r, j, value).
+template <typename T, typename Pack, typename Unpack>
+void exchange_items(const Comm &comm, Messages &m, const std::vector<std::vector<std::size_t>> &out,
+                    const std::vector<std::size_t> &in_count, Pack &&pack, Unpack &&unpack) {
+  const std::size_t ranks = out.size();
+  m.to.clear();
+  m.from.clear();
+  m.sends.resize(ranks);
+  m.recvs.resize(ranks);
   std::size_t ns = 0, nr = 0;
   for (std::size_t r = 0; r < ranks; ++r) {
-    if (!send_[r].empty()) {
-      to_.push_back(static_cast<int>(r));
-      auto &out = sends_[ns++];
-      out.clear();
-      out.reserve(send_[r].size() * sizeof(Moving));
-      for (std::size_t i : send_[r]) put(out, Moving{p.x[i], p.v[i], p.w[i], p.charge[i]});
+    if (!out[r].empty()) {
+      m.to.push_back(static_cast<int>(r));
+      auto &bytes = m.sends[ns++];
+      bytes.clear();
+      bytes.reserve(out[r].size() * sizeof(T));
+      for (std::size_t i : out[r]) put(bytes, pack(i));
     }
-    if (recv_count_[r] > 0) {
-      from_.push_back(static_cast<int>(r));
-      recvs_[nr++].resize(recv_count_[r] * sizeof(Moving));
+    if (in_count[r] > 0) {
+      m.from.push_back(static_cast<int>(r));
+      m.recvs[nr++].resize(in_count[r] * sizeof(T));
     }
   }
-  sends_.resize(ns);
-  recvs_.resize(nr);
-  comm.exchange(to_, sends_, from_, recvs_);
-  std::size_t g = n_owned_;
-  for (const auto &in : recvs_) {  // by rank, as make_ghosts appended them
+  m.sends.resize(ns);
+  m.recvs.resize(nr);
+  comm.exchange(m.to, m.sends, m.from, m.recvs);
+  for (std::size_t k = 0; k < nr; ++k) {
     std::size_t at = 0;
-    while (at < in.size()) {
-      const Moving m = take<Moving>(in, at);
-      p.x[g] = m.x;
-      p.v[g] = m.v;
-      p.w[g] = m.w;
-      p.charge[g] = m.charge;
-      ++g;
-    }
+    for (std::size_t j = 0; at < m.recvs[k].size(); ++j)
+      unpack(static_cast<std::size_t>(m.from[k]), j, take<T>(m.recvs[k], at));
   }
+}
+
+}  // namespace
+
+void ParticleExchange::update_ghosts(const Comm &comm, Particles &p) {
+  if (!comm.parallel()) return;
+  // only the ranks whose regions touch; the ghosts came in rank order
+  std::size_t g = n_owned_;
+  exchange_items<Moving>(
+      comm, ghost_messages_, send_, recv_count_, [&](std::size_t i) { return Moving{p.x[i], p.v[i], p.w[i], p.charge[i]}; },
+      [&](std::size_t, std::size_t, const Moving &m) {
+        p.x[g] = m.x;
+        p.v[g] = m.v;
+        p.w[g] = m.w;
+        p.charge[g] = m.charge;
+        ++g;
+      });
 }
 
 void ParticleExchange::index_shared_pairs(const NeighborList &list, const Particles &p) {
@@ -206,33 +221,11 @@ void ParticleExchange::index_shared_pairs(const NeighborList &list, const Partic
 }
 
 void ParticleExchange::exchange_pair_results(const Comm &comm, std::vector<PairResult> &results) {
-  const std::size_t ranks = pairs_out_.size();
-  pair_to_.clear();
-  pair_from_.clear();
-  pair_sends_.resize(ranks);
-  pair_recvs_.resize(ranks);
-  std::size_t ns = 0, nr = 0;
-  for (std::size_t r = 0; r < ranks; ++r) {
-    if (!pairs_out_[r].empty()) {
-      pair_to_.push_back(static_cast<int>(r));
-      auto &out = pair_sends_[ns++];
-      out.clear();
-      out.reserve(pairs_out_[r].size() * sizeof(PairResult));
-      for (std::size_t k : pairs_out_[r]) put(out, results[k]);
-    }
-    if (!pairs_in_[r].empty()) {
-      pair_from_.push_back(static_cast<int>(r));
-      pair_recvs_[nr++].resize(pairs_in_[r].size() * sizeof(PairResult));
-    }
-  }
-  pair_sends_.resize(ns);
-  pair_recvs_.resize(nr);
-  comm.exchange(pair_to_, pair_sends_, pair_from_, pair_recvs_);
-  for (std::size_t m = 0; m < pair_from_.size(); ++m) {
-    const auto &list = pairs_in_[static_cast<std::size_t>(pair_from_[m])];
-    std::size_t at = 0;
-    for (std::size_t k : list) results[k] = take<PairResult>(pair_recvs_[m], at);
-  }
+  std::vector<std::size_t> in_count(pairs_in_.size());
+  for (std::size_t r = 0; r < pairs_in_.size(); ++r) in_count[r] = pairs_in_[r].size();
+  exchange_items<PairResult>(
+      comm, pair_messages_, pairs_out_, in_count, [&](std::size_t k) { return results[k]; },
+      [&](std::size_t r, std::size_t j, const PairResult &v) { results[pairs_in_[r][j]] = v; });
 }
 
 }  // namespace tribo

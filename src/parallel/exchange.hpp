@@ -17,6 +17,12 @@
 
 namespace tribo {
 
+// Point-to-point messages kept between steps (their buffers are reused).
+struct Messages {
+  std::vector<int> to, from;
+  std::vector<std::vector<unsigned char>> sends, recvs;
+};
+
 class ParticleExchange {
  public:
   // Drops the ghosts (all but the first n_owned), then sends each owned particle
@@ -46,13 +52,9 @@ class ParticleExchange {
   std::size_t n_owned_ = 0, n_ghosts_ = 0, sent_ = 0;
   std::vector<std::vector<std::size_t>> send_;  // per rank, the owned particles it holds as ghosts
   std::vector<std::size_t> recv_count_;         // per rank, how many ghosts came from it
-  // the refresh's messages, kept between steps
-  std::vector<int> to_, from_;
-  std::vector<std::vector<unsigned char>> sends_, recvs_;
+  Messages ghost_messages_, pair_messages_;
   // shared pairs, by rank: computed here (results sent), computed there (results received)
   std::vector<std::vector<std::size_t>> pairs_out_, pairs_in_;
-  std::vector<int> pair_to_, pair_from_;
-  std::vector<std::vector<unsigned char>> pair_sends_, pair_recvs_;
 };
 
 // Copies particles `which` of `p` into a byte buffer, every per-particle array, and back.
