@@ -8,6 +8,11 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# The same bits on every machine and in every code path: no fused multiply-adds
+# (a vector body and its scalar remainder, or an AVX clone and the plain one,
+# would round differently). No errno from sqrt and no trapping maths, so that
+# branch-free kernels compile to vector instructions; neither changes a value.
+add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
 option(TRIBODEM_WERROR "Treat warnings as errors" ON)
 option(TRIBODEM_NATIVE "Tune for this machine's CPU" OFF)
 option(TRIBODEM_FUZZ "Build the libFuzzer targets (clang), everything under ASan and UBSan" OFF)

@@ -68,7 +68,7 @@ static void BM_HertzMindlinKernel(benchmark::State &state) {
   PairMaterial pm;
   pm.e_star = 1.37e9;
   pm.g_star = 0.5e9;
-  pm.alpha = alpha_for_restitution(kHertzDamping, 0.8);
+  pm.set_damping(alpha_for_restitution(kHertzDamping, 0.8));
   pm.friction = 0.5;
   ContactGeometry g{1e-6, {0, 0, 1}, {0.01, 0.02, -0.1}, {1, 2, 3}, 7.5e-4, 8.5e-6};
   ContactHistory h;

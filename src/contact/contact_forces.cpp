@@ -5,6 +5,7 @@
 
 
 #include "contact/laws/hertz_mindlin.hpp"
+#include "contact/pair_batch.hpp"
 #include "core/parallel.hpp"
 
 namespace tribo {
@@ -47,213 +48,237 @@ void ContactForces::resize_walls(std::size_t n_particles, std::size_t n_walls) {
   collisions_.resize(n_species_, static_cast<int>(n_walls));
 }
 
-template <typename Law, bool Charging>
-void ContactForces::pairs(Particles &p, NeighborList &list, const Domain &domain, double dt, ContactStats &stats) {
-  const std::int64_t npairs = static_cast<std::int64_t>(list.pair_count());
-  result_.resize(static_cast<std::size_t>(npairs));
-  const PairTable &table = *pairs_;
-  const ChargingLaw law = charging_.law;
-  const Vec3 e_uniform = charging_.external_field;
-  const Vec3 *e_local = charging_.external_at ? charging_.external_at->data() : nullptr;
-  const bool particle_field = charging_.particle_field;
-  const std::size_t n_owned = list.owned();
-  const int used = for_each_range(npairs, [&](std::int64_t begin, std::int64_t end, int thread) {
-    CollisionCounts &mine = per_thread_[static_cast<std::size_t>(thread)];
-    double my_worst = 0;
-    std::int64_t my_k = -1;
-    for (std::int64_t kk = begin; kk < end; ++kk) {
-      const std::size_t k = static_cast<std::size_t>(kk);
-      const std::size_t i = static_cast<std::size_t>(list.owner_[k]);
-      const std::size_t j = static_cast<std::size_t>(list.partner_[k]);
-      // a pair is computed, and its collision counted, by the rank that owns its lower-id member
-      if (i >= n_owned) continue;  // its result comes from there
-      CollisionCounts &counts = mine;
-      ContactHistory &h = list.history_[k];
-      const Vec3 d = domain.minimum_image(p.x[i] - p.x[j]);
-      const double r2 = norm2(d);
-      const double rsum = p.radius[i] + p.radius[j];
-      if (r2 >= rsum * rsum) {
-        double dq = 0;
-        if (h.area > 0) {  // the contact ended this step
-          const int type = counts.pair_type(p.species[i], p.species[j]);
-          ++counts.ended[static_cast<std::size_t>(type)];
-          counts.peak_area_sum[static_cast<std::size_t>(type)] += area_units(h.area_peak);
-          if constexpr (Charging) {
-            if (law.rule == TransferRule::Reversible) {  // the area shrinks to zero: give back
-              const Vec3 n = d * (1.0 / std::sqrt(r2));
-              const double e_n = dot(e_uniform, n) + kCoulomb * (p.charge[j] / (p.radius[j] * p.radius[j]) -
-                                                                 p.charge[i] / (p.radius[i] * p.radius[i]));
-              dq = law.exchanged(-h.area, p.work_function[i], p.work_function[j], e_n);
-            }
-          }
-          h = ContactHistory{};
-        }
-        result_[k] = PairResult{{}, {}, {}, dq};
-        continue;  // (a pair never in contact keeps its zero history untouched)
-      }
-      const double r = std::sqrt(r2);
-      const Vec3 n = d * (1.0 / r);
-      const double delta = rsum - r;
-      const double li = p.radius[i] - 0.5 * delta, lj = p.radius[j] - 0.5 * delta;
-      ContactGeometry g;
-      g.delta = delta;
-      g.n = n;
-      g.v_rel = p.v[i] - p.v[j] - cross(li * p.w[i] + lj * p.w[j], n);
-      g.w_rel = p.w[i] - p.w[j];
-      g.r_star = p.radius[i] * p.radius[j] / rsum;
-      g.m_star = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-      const PairMaterial &pm = table(p.material[i], p.material[j]);
-      const ContactForce cf = Law::force(pm, g, h, dt);
-      const Vec3 c = cross(n, cf.tangential);
+namespace {
 
-      const double area = pm.area_factor * pair_contact_area(law.area, g.r_star, delta, r, p.radius[i], p.radius[j]);
-      if (h.area == 0) ++counts.started[static_cast<std::size_t>(counts.pair_type(p.species[i], p.species[j]))];
-      double dq = 0;
-      if constexpr (Charging) {
-        const double grow = law.effective_growth(area, h.area, h.area_peak);
-        if (grow != 0) {
-          // field at the contact point: external (the mean of the two centres' where it varies), plus the
-          // pair's own charges at their centres
-          const Vec3 e_ext = e_local ? 0.5 * (e_local[i] + e_local[j]) : e_uniform;
-          double e_n = dot(e_ext, n) + kCoulomb * (p.charge[j] / (lj * lj) - p.charge[i] / (li * li));
-          if (particle_field) {
-            // the other charges' field at the contact point: the mean of the two centres' fields,
-            // each without the partner's own contribution (k q n / r^2)
-            const Vec3 others = 0.5 * (p.efield[i] + p.efield[j]) + (0.5 * kCoulomb * (p.charge[i] - p.charge[j]) / r2) * n;
-            e_n += dot(others, n);
-          }
-          dq = law.exchanged(grow, p.work_function[i], p.work_function[j], e_n);
-        }
-      }
-      h.area = area;
-      h.area_peak = std::max(h.area_peak, area);
-      result_[k] = PairResult{cf.force, -li * c + cf.rolling, -lj * c - cf.rolling, dq};
-      const double ratio = delta / std::min(p.radius[i], p.radius[j]);
-      if (ratio > my_worst) { my_worst = ratio; my_k = kk; }
-    }
-    scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_k, -1, -1};
-  });
-  // merged in thread order: the largest overlap, the first pair that has it
-  double worst = 0;
-  std::int64_t worst_k = -1;
-  for (int t = 0; t < used; ++t)
-    if (scratch_[static_cast<std::size_t>(t)].worst > worst) {
-      worst = scratch_[static_cast<std::size_t>(t)].worst;
-      worst_k = scratch_[static_cast<std::size_t>(t)].worst_index;
-    }
-  stats.max_overlap_ratio = worst;
-  stats.worst_particle = worst_k >= 0 ? list.owner_[static_cast<std::size_t>(worst_k)] : -1;
+// Particles per block of the pair pass. A block's pairs are sorted into touching
+// and not in one branch-free sweep, so that the kernel's loop runs over contacts
+// only (a pair near contact is a coin toss for the branch predictor).
+constexpr std::int64_t kBlock = 64;
+
+// The larger overlap, or at equal overlaps the lower index: the same answer
+// whatever order the candidates are seen in.
+inline void keep_worst(double ratio, std::int64_t i, double &worst, std::int64_t &worst_i) {
+  if (ratio > worst || (ratio == worst && ratio > 0 && i < worst_i)) {
+    worst = ratio;
+    worst_i = i;
+  }
 }
 
+}  // namespace
+
 template <typename Law, bool Charging>
-void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, const std::vector<Wall> &walls,
-                                        const std::vector<WallState> &ws, double dt, ContactStats &stats) {
+void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
+                         const std::vector<WallState> &ws, double dt, ContactStats &stats) {
   const std::int64_t n = static_cast<std::int64_t>(list.owned());
+  share_.resize(list.pair_count());
+  if constexpr (Charging) own_dq_.resize(static_cast<std::size_t>(n));
   const PairTable &table = *pairs_;
   const ChargingLaw law = charging_.law;
   const Vec3 e_uniform = charging_.external_field;
   const Vec3 *e_local = charging_.external_at ? charging_.external_at->data() : nullptr;
   const bool particle_field = charging_.particle_field;
   const std::size_t nw = walls.size();
+  const MinimumImage image(domain);
+  // raw arrays: the loops below store doubles, and would otherwise reload every vector's start
+  const Vec3 *x = p.x.data();
+  const double *radius = p.radius.data();
+  const int *owner = list.owner_.data(), *partner = list.partner_.data();
+  ContactHistory *history = list.history_.data();
+  PartnerShare *share = share_.data();
   const int used = for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
+    std::vector<std::int64_t> &touching = touching_[static_cast<std::size_t>(thread)];
     double my_worst = 0;
     std::int64_t my_i = -1, my_behind = -1;
     int my_behind_wall = -1;
-    for (std::int64_t ii = begin; ii < end; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      const double q_i = p.charge[i];  // the field at a contact is the one of the step before
-      Vec3 f, t;
-      double dq = 0;
-      for (std::int64_t k = list.first_[i]; k < list.first_[i + 1]; ++k) {
-        const auto &r = result_[static_cast<std::size_t>(k)];
-        f += r.f;
-        t += r.ti;
-        dq += r.dq;
+    Vec3 f_acc[kBlock], t_acc[kBlock];
+    double dq_acc[kBlock];
+    PairBatch &batch = batches_[static_cast<std::size_t>(thread)];
+    for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
+      const std::int64_t b1 = std::min(end, b0 + kBlock);
+      const std::int64_t k0 = list.first_[static_cast<std::size_t>(b0)], k1 = list.first_[static_cast<std::size_t>(b1)];
+      if (touching.size() < static_cast<std::size_t>(k1 - k0)) touching.resize(static_cast<std::size_t>(k1 - k0));
+      std::int64_t *pending = touching.data();
+      for (std::int64_t m = 0; m < b1 - b0; ++m) {
+        f_acc[m] = Vec3{};
+        t_acc[m] = Vec3{};
+        dq_acc[m] = 0;
       }
-      for (std::int64_t m = list.by_partner_first_[i]; m < list.by_partner_first_[i + 1]; ++m) {
-        const auto &r = result_[static_cast<std::size_t>(list.by_partner_[static_cast<std::size_t>(m)])];
-        f -= r.f;
-        t += r.tj;
-        dq -= r.dq;
+      // 1. which of the block's pairs touch; the others give their partners nothing
+      std::int64_t m = 0;
+      for (std::int64_t kk = k0; kk < k1; ++kk) {
+        const std::size_t k = static_cast<std::size_t>(kk);
+        const std::size_t i = static_cast<std::size_t>(owner[k]), j = static_cast<std::size_t>(partner[k]);
+        const Vec3 d = image(x[i] - x[j]);
+        const double r2 = norm2(d), rsum = radius[i] + radius[j];
+        const bool touches = r2 < rsum * rsum;
+        pending[m] = kk;
+        m += touches;
+        share[k] = PartnerShare{};
+        ContactHistory &h = history[k];
+        // one branch, almost never taken: ended = had an area and does not touch
+        if ((h.area > 0) > touches) {  // the contact ended this step
+          const int type = counts.pair_type(p.species[i], p.species[j]);
+          ++counts.ended[static_cast<std::size_t>(type)];
+          counts.peak_area_sum[static_cast<std::size_t>(type)] += area_units(h.area_peak);
+          if constexpr (Charging) {
+            if (law.rule == TransferRule::Reversible) {  // the area shrinks to zero: give back
+              const Vec3 nrm = d * (1.0 / std::sqrt(r2));
+              const double e_n = dot(e_uniform, nrm) + kCoulomb * (p.charge[j] / (radius[j] * radius[j]) -
+                                                                   p.charge[i] / (radius[i] * radius[i]));
+              const double dq_pair = law.exchanged(-h.area, p.work_function[i], p.work_function[j], e_n);
+              dq_acc[static_cast<std::int64_t>(i) - b0] += dq_pair;
+              share[k].dq = -dq_pair;
+            }
+          }
+          h = ContactHistory{};  // (a pair never in contact keeps its zero history untouched)
+        }
       }
-      for (std::size_t w = 0; w < nw; ++w) {
-        WallSlot &slot = wall_slots_[i * nw + w];
-        ContactHistory &h = slot.h;
-        const Vec3 nrm = walls[w].normal;
-        const double dist = dot(p.x[i] - ws[w].point, nrm);
-        const double ri = p.radius[i];
-        const WallElectrical kind = walls[w].electrical;
-        if (dist >= ri) {
-          if (h.area != 0) {
-            const int type = counts.wall_type(p.species[i], static_cast<int>(w));
-            ++counts.ended[static_cast<std::size_t>(type)];
-            counts.peak_area_sum[static_cast<std::size_t>(type)] += area_units(h.area_peak);
-            if constexpr (Charging) {
-              if (law.rule == TransferRule::Reversible && kind != WallElectrical::Inert) {
-                const double own = kCoulomb * q_i / (ri * ri) * (kind == WallElectrical::Grounded ? 2.0 : 1.0);
-                const double dqw = law.exchanged(-h.area, p.work_function[i],
-                                                 table.work_function[static_cast<std::size_t>(walls[w].material)],
-                                                 dot(e_uniform, nrm) - own);
-                dq += dqw;
-                slot.charge -= dqw;
+      // 2. the contacts, in list order (each particle's sum runs over its partners in id order), in
+      // batches: gathered, the law on all of them at once, then applied
+      for (std::int64_t c0 = 0; c0 < m; c0 += PairBatch::kSize) {
+        batch.n = static_cast<int>(std::min<std::int64_t>(PairBatch::kSize, m - c0));
+        for (int q = 0; q < batch.n; ++q) {
+          const std::size_t k = static_cast<std::size_t>(pending[c0 + q]);
+          const std::size_t i = static_cast<std::size_t>(owner[k]), j = static_cast<std::size_t>(partner[k]);
+          const Vec3 d = image(x[i] - x[j]);
+          const Vec3 v = p.v[i] - p.v[j], &wi = p.w[i], &wj = p.w[j], &xi = history[k].xi;
+          batch.dx[q] = d.x, batch.dy[q] = d.y, batch.dz[q] = d.z;
+          batch.ri[q] = radius[i], batch.rj[q] = radius[j], batch.mi[q] = p.mass[i], batch.mj[q] = p.mass[j];
+          batch.vx[q] = v.x, batch.vy[q] = v.y, batch.vz[q] = v.z;
+          batch.wix[q] = wi.x, batch.wiy[q] = wi.y, batch.wiz[q] = wi.z;
+          batch.wjx[q] = wj.x, batch.wjy[q] = wj.y, batch.wjz[q] = wj.z;
+          batch.xix[q] = xi.x, batch.xiy[q] = xi.y, batch.xiz[q] = xi.z;
+          batch.set_material(q, table(p.material[i], p.material[j]));
+        }
+        pair_forces<Law>(batch, dt);
+        for (int q = 0; q < batch.n; ++q) {
+          const std::size_t k = static_cast<std::size_t>(pending[c0 + q]);
+          const std::size_t i = static_cast<std::size_t>(owner[k]), j = static_cast<std::size_t>(partner[k]);
+          const std::int64_t local = static_cast<std::int64_t>(i) - b0;
+          ContactHistory &h = history[k];
+          const double ri = radius[i], rj = radius[j], delta = batch.delta[q], r = batch.r[q];
+          h.xi = Vec3{batch.xix[q], batch.xiy[q], batch.xiz[q]};
+          const Vec3 f{batch.fx[q], batch.fy[q], batch.fz[q]};
+          const PairMaterial &pm = table(p.material[i], p.material[j]);
+          const double area = pm.area_factor * pair_contact_area(law.area, batch.r_star[q], delta, r, ri, rj);
+          if (h.area == 0) ++counts.started[static_cast<std::size_t>(counts.pair_type(p.species[i], p.species[j]))];
+          double dq_pair = 0;
+          if constexpr (Charging) {
+            const double grow = law.effective_growth(area, h.area, h.area_peak);
+            if (grow != 0) {
+              // field at the contact point: external (the mean of the two centres' where it varies), plus the
+              // pair's own charges at their centres (the field is the one of the step before)
+              const Vec3 nrm{batch.nx[q], batch.ny[q], batch.nz[q]};
+              const double li = ri - 0.5 * delta, lj = rj - 0.5 * delta;
+              const double q_i = p.charge[i], q_j = p.charge[j];
+              const Vec3 e_ext = e_local ? 0.5 * (e_local[i] + e_local[j]) : e_uniform;
+              double e_n = dot(e_ext, nrm) + kCoulomb * (q_j / (lj * lj) - q_i / (li * li));
+              if (particle_field) {
+                // the other charges' field at the contact point: the mean of the two centres' fields,
+                // each without the partner's own contribution (k q n / r^2)
+                const Vec3 others = 0.5 * (p.efield[i] + p.efield[j]) + (0.5 * kCoulomb * (q_i - q_j) / (r * r)) * nrm;
+                e_n += dot(others, nrm);
               }
+              dq_pair = law.exchanged(grow, p.work_function[i], p.work_function[j], e_n);
             }
-            h = ContactHistory{};
           }
-          slot.force = Vec3{};
-          continue;
+          h.area = area;
+          h.area_peak = std::max(h.area_peak, area);
+          f_acc[local] += f;
+          t_acc[local] += Vec3{batch.tix[q], batch.tiy[q], batch.tiz[q]};
+          dq_acc[local] += dq_pair;
+          share[k] = PartnerShare{-f, Vec3{batch.tjx[q], batch.tjy[q], batch.tjz[q]}, -dq_pair};
+          keep_worst(delta / std::min(ri, rj), static_cast<std::int64_t>(i), my_worst, my_i);
         }
-        if (dist < 0 && my_behind < 0 && walls[w].container_face) { my_behind = ii; my_behind_wall = static_cast<int>(w); }
-        const double delta = ri - dist;
-        ContactGeometry g;
-        g.delta = delta;
-        g.n = nrm;
-        g.v_rel = p.v[i] - ws[w].velocity - dist * cross(p.w[i], nrm);
-        g.w_rel = p.w[i];
-        g.r_star = ri;
-        g.m_star = p.mass[i];
-        const PairMaterial &pm = table(p.material[i], walls[w].material);
-        const ContactForce cf = Law::force(pm, g, h, dt);
-        f += cf.force;
-        t += -dist * cross(nrm, cf.tangential) + cf.rolling;
-        slot.force = cf.force;
-        const double area = pm.area_factor * wall_contact_area(law.area, ri, delta, dist);
-        if (h.area == 0) ++counts.started[static_cast<std::size_t>(counts.wall_type(p.species[i], static_cast<int>(w)))];
-        if constexpr (Charging) {
-          const double grow = law.effective_growth(area, h.area, h.area_peak);
-          if (grow != 0 && kind != WallElectrical::Inert) {
-            // the particle's own charge at the contact point, and its image in a grounded wall
-            const double own = kCoulomb * q_i / (dist * dist) * (kind == WallElectrical::Grounded ? 2.0 : 1.0);
-            double e_n = dot(e_local ? e_local[i] : e_uniform, nrm) - own;
-            if (particle_field) {
-              // the other charges at the centre, less this wall's image of the particle (counted in `own`)
-              const double image = walls[w].imaged ? kCoulomb * q_i / (4 * dist * dist) : 0.0;
-              e_n += dot(p.efield[i], nrm) + image;
-            }
-            const double dqw = law.exchanged(grow, p.work_function[i],
-                                             table.work_function[static_cast<std::size_t>(walls[w].material)], e_n);
-            dq += dqw;
-            slot.charge -= dqw;
-          }
-        }
-        h.area = area;
-        h.area_peak = std::max(h.area_peak, area);
-        if (delta / ri > my_worst) { my_worst = delta / ri; my_i = ii; }
       }
-      p.f[i] = f;
-      p.t[i] = t;
-      if constexpr (Charging) p.charge[i] = q_i + dq;
+      // 3. each particle's walls
+      for (std::int64_t ii = b0; ii < b1; ++ii) {
+        const std::size_t i = static_cast<std::size_t>(ii);
+        const std::int64_t local = ii - b0;
+        const Vec3 xi = x[i];
+        const double ri = radius[i];
+        const double q_i = p.charge[i];
+        Vec3 f = f_acc[local], t = t_acc[local];
+        double dq = dq_acc[local];
+        for (std::size_t w = 0; w < nw; ++w) {
+          WallSlot &slot = wall_slots_[i * nw + w];
+          ContactHistory &h = slot.h;
+          const Vec3 &nrm = walls[w].normal;
+          const double dist = dot(xi - ws[w].point, nrm);
+          const WallElectrical kind = walls[w].electrical;
+          if (dist >= ri) {
+            if (h.area != 0) {
+              const int type = counts.wall_type(p.species[i], static_cast<int>(w));
+              ++counts.ended[static_cast<std::size_t>(type)];
+              counts.peak_area_sum[static_cast<std::size_t>(type)] += area_units(h.area_peak);
+              if constexpr (Charging) {
+                if (law.rule == TransferRule::Reversible && kind != WallElectrical::Inert) {
+                  const double own = kCoulomb * q_i / (ri * ri) * (kind == WallElectrical::Grounded ? 2.0 : 1.0);
+                  const double dqw = law.exchanged(-h.area, p.work_function[i],
+                                                   table.work_function[static_cast<std::size_t>(walls[w].material)],
+                                                   dot(e_uniform, nrm) - own);
+                  dq += dqw;
+                  slot.charge -= dqw;
+                }
+              }
+              h = ContactHistory{};
+            }
+            slot.force = Vec3{};
+            continue;
+          }
+          if (dist < 0 && my_behind < 0 && walls[w].container_face) { my_behind = ii; my_behind_wall = static_cast<int>(w); }
+          const double delta = ri - dist;
+          ContactGeometry g;
+          g.delta = delta;
+          g.n = nrm;
+          g.v_rel = p.v[i] - ws[w].velocity - dist * cross(p.w[i], nrm);
+          g.w_rel = p.w[i];
+          g.r_star = ri;
+          g.m_star = p.mass[i];
+          const PairMaterial &pm = table(p.material[i], walls[w].material);
+          const ContactForce cf = Law::force(pm, g, h, dt);
+          f += cf.force;
+          t += -dist * cross(nrm, cf.tangential) + cf.rolling;
+          slot.force = cf.force;
+          const double area = pm.area_factor * wall_contact_area(law.area, ri, delta, dist);
+          if (h.area == 0) ++counts.started[static_cast<std::size_t>(counts.wall_type(p.species[i], static_cast<int>(w)))];
+          if constexpr (Charging) {
+            const double grow = law.effective_growth(area, h.area, h.area_peak);
+            if (grow != 0 && kind != WallElectrical::Inert) {
+              // the particle's own charge at the contact point, and its image in a grounded wall
+              const double own = kCoulomb * q_i / (dist * dist) * (kind == WallElectrical::Grounded ? 2.0 : 1.0);
+              double e_n = dot(e_local ? e_local[i] : e_uniform, nrm) - own;
+              if (particle_field) {
+                // the other charges at the centre, less this wall's image of the particle (counted in `own`)
+                const double image_field = walls[w].imaged ? kCoulomb * q_i / (4 * dist * dist) : 0.0;
+                e_n += dot(p.efield[i], nrm) + image_field;
+              }
+              const double dqw = law.exchanged(grow, p.work_function[i],
+                                               table.work_function[static_cast<std::size_t>(walls[w].material)], e_n);
+              dq += dqw;
+              slot.charge -= dqw;
+            }
+          }
+          h.area = area;
+          h.area_peak = std::max(h.area_peak, area);
+          keep_worst(delta / ri, ii, my_worst, my_i);
+        }
+        p.f[i] = f;
+        p.t[i] = t;
+        if constexpr (Charging) own_dq_[i] = dq;
+      }
     }
     scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_i, my_behind, my_behind_wall};
   });
-  double worst = stats.max_overlap_ratio;
-  std::int64_t worst_i = stats.worst_particle;
-  std::int64_t behind = -1;
+  // merged in thread order (the threads' ranges are in index order): the largest
+  // overlap and the lowest particle that has it, the first particle behind a wall
+  double worst = 0;
+  std::int64_t worst_i = -1, behind = -1;
   int behind_wall = -1;
-  for (int t = 0; t < used; ++t) {
-    const Scratch &sc = scratch_[static_cast<std::size_t>(t)];
-    if (sc.worst > worst) { worst = sc.worst; worst_i = sc.worst_index; }
+  for (int th = 0; th < used; ++th) {
+    const Scratch &sc = scratch_[static_cast<std::size_t>(th)];
+    if (sc.worst_index >= 0) keep_worst(sc.worst, sc.worst_index, worst, worst_i);
     if (sc.behind >= 0 && behind < 0) { behind = sc.behind; behind_wall = sc.behind_wall; }
   }
   stats.max_overlap_ratio = worst;
@@ -262,18 +287,53 @@ void ContactForces::particles_and_walls(Particles &p, const NeighborList &list, 
   stats.through_wall = behind_wall;
 }
 
+template <bool Charging>
+void ContactForces::add_shares(Particles &p, const NeighborList &list) {
+  const std::int64_t n = static_cast<std::int64_t>(list.owned());
+  for_each_range(n, [&](std::int64_t begin, std::int64_t end, int) {
+    Vec3 f_acc[kBlock], t_acc[kBlock];
+    double dq_acc[kBlock];
+    for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
+      const std::int64_t b1 = std::min(end, b0 + kBlock);
+      for (std::int64_t m = 0; m < b1 - b0; ++m) {
+        f_acc[m] = Vec3{};
+        t_acc[m] = Vec3{};
+        dq_acc[m] = 0;
+      }
+      // the block's transposed rows are one contiguous run, each row in its partners' id order; the
+      // shares are read where the pair loop wrote them, in list order (scattered reads overlap, while
+      // scattered writes would wait on each other)
+      const std::int64_t s0 = list.by_partner_first_[static_cast<std::size_t>(b0)];
+      const std::int64_t s1 = list.by_partner_first_[static_cast<std::size_t>(b1)];
+      for (std::int64_t s = s0; s < s1; ++s) {
+        const PartnerShare &share = share_[static_cast<std::size_t>(list.by_partner_[static_cast<std::size_t>(s)])];
+        const std::int64_t local = list.by_partner_particle_[static_cast<std::size_t>(s)] - b0;
+        f_acc[local] += share.f;
+        t_acc[local] += share.t;
+        if constexpr (Charging) dq_acc[local] += share.dq;
+      }
+      for (std::int64_t jj = b0; jj < b1; ++jj) {
+        const std::size_t j = static_cast<std::size_t>(jj);
+        p.f[j] += f_acc[jj - b0];
+        p.t[j] += t_acc[jj - b0];
+        if constexpr (Charging) p.charge[j] += own_dq_[j] + dq_acc[jj - b0];
+      }
+    }
+  });
+}
+
 template <typename Law>
 ContactStats ContactForces::run(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                                 const std::vector<WallState> &ws, double dt) {
   ContactStats stats;
   if (charging_.enabled) {
-    pairs<Law, true>(p, list, domain, dt, stats);
-    if (exchange_results_) exchange_results_(result_);
-    particles_and_walls<Law, true>(p, list, walls, ws, dt, stats);
+    rows<Law, true>(p, list, domain, walls, ws, dt, stats);
+    if (exchange_shares_) exchange_shares_(share_);
+    add_shares<true>(p, list);
   } else {
-    pairs<Law, false>(p, list, domain, dt, stats);
-    if (exchange_results_) exchange_results_(result_);
-    particles_and_walls<Law, false>(p, list, walls, ws, dt, stats);
+    rows<Law, false>(p, list, domain, walls, ws, dt, stats);
+    if (exchange_shares_) exchange_shares_(share_);
+    add_shares<false>(p, list);
   }
   return stats;
 }
@@ -286,6 +346,8 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   const std::size_t threads = static_cast<std::size_t>(omp_get_max_threads());
   if (per_thread_.size() != threads) per_thread_.resize(threads);
   scratch_.resize(threads);
+  touching_.resize(threads);
+  batches_.resize(threads);
   for (auto &c : per_thread_)
     if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
   const ContactStats stats = model_ == ContactModel::Linear

@@ -1,9 +1,12 @@
-// The contact loops: particle pairs from the neighbour list, then walls, with
-// the charging sub-law at each contact. The law (Hertz-Mindlin or linear) and
-// whether charge is exchanged are template parameters chosen once per step.
-// Pair results (force, torques, dq) are written per pair and gathered per
-// particle in list order, which keeps the sums independent of thread count and
-// makes dq_j = -dq_i hold by construction.
+// The contact loops, with the charging sub-law at each contact. The law
+// (Hertz-Mindlin or linear) and whether charge is exchanged are template
+// parameters chosen once per step. Two passes over the particles:
+//  1. each particle's row of the list (its higher-id partners, in id order) and
+//     its walls, summed on the spot; what a pair gives the partner (force,
+//     torque, dq) is stored in list order;
+//  2. each particle adds the shares of its transposed row, in id order.
+// So every sum runs in a fixed order whatever the thread count, and
+// dq_j = -dq_i holds by construction.
 #pragma once
 #include <cstdint>
 
@@ -14,6 +17,7 @@
 
 #include "charging/charging_law.hpp"
 #include "contact/laws/contact_geometry.hpp"
+#include "contact/pair_batch.hpp"
 #include "contact/pair_material.hpp"
 #include "neighbor/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
@@ -54,14 +58,13 @@ struct CollisionCounts {
   void add(const CollisionCounts &o);
 };
 
-// What a pair contributes: the force on its lower-id member i (j gets -f), the
-// torques on each, and the charge i gains (j loses it).
-struct PairResult {
-  Vec3 f, ti, tj;
+// What a pair gives its higher-id member j: force, torque and charge.
+struct PartnerShare {
+  Vec3 f, t;
   double dq;
 };
 
-using PairResultExchange = std::function<void(std::vector<PairResult> &)>;
+using PartnerShareExchange = std::function<void(std::vector<PartnerShare> &)>;
 
 // One particle against one wall: the contact's history, the last force on the
 // particle, and the charge the wall has taken from it so far.
@@ -76,9 +79,9 @@ class ContactForces {
   void configure(ContactModel model, const PairTable *pairs, ChargingSetup charging, int n_species);
   void resize_walls(std::size_t n_particles, std::size_t n_walls);
   void set_charging(bool on) { charging_.enabled = on && charging_allowed_; }
-  // Under MPI: sends the results of the pairs computed here whose partner is a
+  // Under MPI: sends the shares of the pairs computed here whose partner is a
   // ghost, and fills those computed by the ghosts' ranks (indexed like the list).
-  void set_pair_exchange(PairResultExchange fn) { exchange_results_ = std::move(fn); }
+  void set_pair_exchange(PartnerShareExchange fn) { exchange_shares_ = std::move(fn); }
   void set_external_field(Vec3 e, const std::vector<Vec3> *at_particles = nullptr) {
     charging_.external_field = e;
     charging_.external_at = at_particles;
@@ -87,8 +90,8 @@ class ContactForces {
   // Fills p.f and p.t of the owned particles (the list's first ones) with the
   // contact forces and torques (overwriting them) and adds the exchanged charges
   // to their p.charge. A pair whose lower-id member is a ghost is not computed
-  // here: its result comes from that member's rank, through `set_pair_exchange`'s
-  // function, called between the pair loop and the gather.
+  // here: its share comes from that member's rank, through `set_pair_exchange`'s
+  // function, called between the two passes.
   ContactStats compute(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                        const std::vector<WallState> &wall_states, double dt);
 
@@ -107,11 +110,13 @@ class ContactForces {
   std::vector<WallSlot> wall_slots_;
 
  private:
+  // pass 1: rows and walls
   template <typename Law, bool Charging>
-  void pairs(Particles &p, NeighborList &list, const Domain &domain, double dt, ContactStats &stats);
-  template <typename Law, bool Charging>
-  void particles_and_walls(Particles &p, const NeighborList &list, const std::vector<Wall> &walls,
-                           const std::vector<WallState> &ws, double dt, ContactStats &stats);
+  void rows(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
+            const std::vector<WallState> &ws, double dt, ContactStats &stats);
+  // pass 2: the partners' shares
+  template <bool Charging>
+  void add_shares(Particles &p, const NeighborList &list);
   template <typename Law>
   ContactStats run(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                    const std::vector<WallState> &ws, double dt);
@@ -122,17 +127,20 @@ class ContactForces {
   bool charging_allowed_ = false;
   std::size_t n_particles_ = 0, n_walls_ = 0;
   int n_species_ = 1;
-  std::vector<PairResult> result_;
-  PairResultExchange exchange_results_;
+  std::vector<PartnerShare> share_;  // per pair of the list
+  std::vector<double> own_dq_;       // per owned particle: its rows' and walls' charge, until pass 2
+  PartnerShareExchange exchange_shares_;
   CollisionCounts collisions_;
   std::vector<CollisionCounts> per_thread_;
   struct Scratch {
     double worst;              // largest overlap ratio in this thread's range
-    std::int64_t worst_index;  // pair (pair loop) or particle (wall loop) that has it
+    std::int64_t worst_index;  // the particle that has it (its row or its wall)
     std::int64_t behind;       // first particle behind a wall, or -1
     int behind_wall;
   };
   std::vector<Scratch> scratch_;
+  std::vector<std::vector<std::int64_t>> touching_;  // per thread: a block's pairs in contact
+  std::vector<PairBatch> batches_;                   // per thread
 };
 
 }  // namespace tribo

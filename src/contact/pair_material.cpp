@@ -1,5 +1,7 @@
 #include "contact/pair_material.hpp"
 
+#include <cmath>
+
 #include "charging/charging_law.hpp"
 #include "contact/restitution.hpp"
 
@@ -15,6 +17,12 @@ double effective_shear_modulus(const MaterialSpec &a, const MaterialSpec &b) {
   const double ga = 2 * (2 - a.poisson_ratio) * (1 + a.poisson_ratio) / a.mechanical_youngs_modulus;
   const double gb = 2 * (2 - b.poisson_ratio) * (1 + b.poisson_ratio) / b.mechanical_youngs_modulus;
   return 1.0 / (ga + gb);
+}
+
+void PairMaterial::set_damping(double damping_alpha) {
+  alpha = damping_alpha;
+  damping_n = alpha * std::sqrt(4.0 / 3.0 * e_star);
+  damping_t = alpha * std::sqrt(8.0 * g_star);
 }
 
 PairTable make_pair_table(const Scenario &sc) {
@@ -40,7 +48,8 @@ PairTable make_pair_table(const Scenario &sc) {
           p.friction = o.friction.value_or(p.friction);
           p.rolling_friction = o.rolling_friction.value_or(p.rolling_friction);
         }
-      p.alpha = alpha_for_restitution(law, p.restitution);
+      // the calibration integrates a collision: once per unordered pair
+      p.set_damping(b < a ? t.pairs[static_cast<std::size_t>(b * t.n + a)].alpha : alpha_for_restitution(law, p.restitution));
       p.kn = sc.contact.stiffness.value_or(0.0);
       p.kt = p.kn * sc.contact.tangential_stiffness_ratio;
       using C = ChargingSpec::Correction;

@@ -18,6 +18,11 @@ struct PairMaterial {
   double kn = 0;              // N/m, linear model
   double kt = 0;              // N/m, linear model
   double area_factor = 1;     // charging area at the real modulus / area at the mechanical one
+  // Hertz-Mindlin damping, eta = damping_n sqrt(m* a) and damping_t sqrt(m* a) with
+  // a = sqrt(R* delta): alpha sqrt(4/3 E*) and alpha sqrt(8 G*) (set_damping())
+  double damping_n = 0, damping_t = 0;
+
+  void set_damping(double damping_alpha);  // alpha and the two factors
 };
 
 // Table indexed [a * n + b], symmetric; materials include the walls' ones.

@@ -2,6 +2,7 @@
 // bounds, which directions are periodic, and the minimum-image convention.
 #pragma once
 #include <cmath>
+#include <limits>
 
 #include "core/vec3.hpp"
 
@@ -33,6 +34,27 @@ struct Domain {
       }
   }
   bool any_periodic() const { return periodic[0] || periodic[1] || periodic[2]; }
+};
+
+// minimum_image() as the pair loop wants it: no branch and no test of which
+// axes are periodic (a closed axis shifts by 0 past an infinite half-period).
+struct MinimumImage {
+  double period[3], half[3];
+  explicit MinimumImage(const Domain &d) {
+    for (int k = 0; k < 3; ++k) {
+      period[k] = d.periodic[k] ? d.length(k) : 0.0;
+      half[k] = d.periodic[k] ? 0.5 * d.length(k) : std::numeric_limits<double>::infinity();
+    }
+  }
+  Vec3 operator()(Vec3 d) const {
+    d.x -= d.x > half[0] ? period[0] : 0.0;
+    d.x += d.x < -half[0] ? period[0] : 0.0;
+    d.y -= d.y > half[1] ? period[1] : 0.0;
+    d.y += d.y < -half[1] ? period[1] : 0.0;
+    d.z -= d.z > half[2] ? period[2] : 0.0;
+    d.z += d.z < -half[2] ? period[2] : 0.0;
+    return d;
+  }
 };
 
 }  // namespace tribo

@@ -186,6 +186,8 @@ void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n
                        p.id[static_cast<std::size_t>(owner_[static_cast<std::size_t>(y)])];
               });
   });
+  by_partner_particle_.resize(npairs);
+  for (std::size_t s = 0; s < npairs; ++s) by_partner_particle_[s] = partner_[static_cast<std::size_t>(by_partner_[s])];
   ++builds_;
 }
 

@@ -66,6 +66,7 @@ class NeighborList {
   // by_partner_[by_partner_first_[j] .. by_partner_first_[j+1]]
   std::vector<std::int64_t> by_partner_first_;
   std::vector<std::int64_t> by_partner_;
+  std::vector<int> by_partner_particle_;  // the particle whose transposed row holds place s (the pair's partner)
 
  private:
   void bin(const Particles &p, const Domain &domain, const CellLayout &layout);

@@ -220,12 +220,12 @@ void ParticleExchange::index_shared_pairs(const NeighborList &list, const Partic
   }
 }
 
-void ParticleExchange::exchange_pair_results(const Comm &comm, std::vector<PairResult> &results) {
+void ParticleExchange::exchange_pair_shares(const Comm &comm, std::vector<PartnerShare> &shares) {
   std::vector<std::size_t> in_count(pairs_in_.size());
   for (std::size_t r = 0; r < pairs_in_.size(); ++r) in_count[r] = pairs_in_[r].size();
-  exchange_items<PairResult>(
-      comm, pair_messages_, pairs_out_, in_count, [&](std::size_t k) { return results[k]; },
-      [&](std::size_t r, std::size_t j, const PairResult &v) { results[pairs_in_[r][j]] = v; });
+  exchange_items<PartnerShare>(
+      comm, pair_messages_, pairs_out_, in_count, [&](std::size_t k) { return shares[k]; },
+      [&](std::size_t r, std::size_t j, const PartnerShare &v) { shares[pairs_in_[r][j]] = v; });
 }
 
 }  // namespace tribo

@@ -45,15 +45,15 @@ class ParticleExchange {
   // same order on both sides.
   void index_shared_pairs(const NeighborList &list, const Particles &p);
   // Each shared pair is computed by the rank that owns its lower-id member: sends
-  // those results, and fills in the ones computed by the other ranks.
-  void exchange_pair_results(const Comm &comm, std::vector<PairResult> &results);
+  // the partners' shares, and fills in the ones computed by the other ranks.
+  void exchange_pair_shares(const Comm &comm, std::vector<PartnerShare> &shares);
 
  private:
   std::size_t n_owned_ = 0, n_ghosts_ = 0, sent_ = 0;
   std::vector<std::vector<std::size_t>> send_;  // per rank, the owned particles it holds as ghosts
   std::vector<std::size_t> recv_count_;         // per rank, how many ghosts came from it
   Messages ghost_messages_, pair_messages_;
-  // shared pairs, by rank: computed here (results sent), computed there (results received)
+  // shared pairs, by rank: computed here (their shares sent), computed there (received)
   std::vector<std::vector<std::size_t>> pairs_out_, pairs_in_;
 };
 

@@ -16,11 +16,13 @@ struct HertzMindlin {
   static ContactForce force(const PairMaterial &pm, const ContactGeometry &g, ContactHistory &h, double dt) {
     const double s = std::sqrt(g.r_star * g.delta);  // contact radius a
     const double kn_eff = 4.0 / 3.0 * pm.e_star * s;  // F_el = kn_eff * delta
+    // both dampings are alpha sqrt(m* k) with k proportional to a: one root for the two
+    const double root = std::sqrt(g.m_star * s);
     const double vn = dot(g.v_rel, g.n);
-    double fn = kn_eff * g.delta - pm.alpha * std::sqrt(g.m_star * kn_eff) * vn;
-    fn = fn > 0 ? fn : 0.0;
+    double fn = kn_eff * g.delta - pm.damping_n * root * vn;
+    fn = fn > 0 ? fn : 0.0;  // no tension
     const double kt = 8.0 * pm.g_star * s;
-    const double eta_t = pm.alpha * std::sqrt(g.m_star * kt);
+    const double eta_t = pm.damping_t * root;
     return tangential_and_rolling(pm, g, h, dt, fn, kt, eta_t);
   }
 };
