@@ -100,8 +100,7 @@ BENCHMARK(BM_NeighborBuild)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond
 static void BM_Integration(benchmark::State &state) {
   Particles p = bed(static_cast<int>(state.range(0))).sim->particles();
   for (auto _ : state) {
-    half_kick(p, p.size(), 1e-9);
-    drift(p, p.size(), 1e-9);
+    kick_drift(p, p.size(), 1e-9);
     half_kick(p, p.size(), 1e-9);
   }
   ns_per_item(state, static_cast<double>(state.range(0)));

@@ -1,5 +1,5 @@
-// Velocity Verlet, split into its two moves (model.md section 1):
-//   half kick  v += F/m dt/2, w += T/I dt/2;   drift  x += v dt.
+// Velocity Verlet (model.md section 1): half kick v += F/m dt/2, w += T/I dt/2,
+// drift x += v dt, forces, half kick.
 #pragma once
 #include <cstdint>
 
@@ -19,10 +19,14 @@ inline void half_kick(Particles &p, std::size_t count, double dt) {
   });
 }
 
-inline void drift(Particles &p, std::size_t count, double dt) {
+// The half kick and the drift in one pass over the particles (the same arithmetic).
+inline void kick_drift(Particles &p, std::size_t count, double dt) {
+  const double h = 0.5 * dt;
   const std::int64_t n = static_cast<std::int64_t>(count);
   for_each_index(n, [&](std::int64_t ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
+    p.v[i] += (h / p.mass[i]) * p.f[i];
+    p.w[i] += (h / p.inertia[i]) * p.t[i];
     p.x[i] += dt * p.v[i];
   });
 }

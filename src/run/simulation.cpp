@@ -502,8 +502,7 @@ std::optional<Error> Simulation::particle_problem() const {
 }
 
 void Simulation::step() {
-  half_kick(p_, n_owned_, dt_);
-  drift(p_, n_owned_, dt_);
+  kick_drift(p_, n_owned_, dt_);
   time_ += dt_;
   update_walls();
   auto t0 = std::chrono::steady_clock::now();
