@@ -3,10 +3,13 @@
 // crash never leaves half a file.
 #pragma once
 #include <filesystem>
+#include <initializer_list>
 #include <string_view>
 
 namespace tribo {
 
 void write_file_atomically(const std::filesystem::path &path, std::string_view content);
+// The file is the pieces one after the other (no copy of them is made).
+void write_file_atomically(const std::filesystem::path &path, std::initializer_list<std::string_view> pieces);
 
 }  // namespace tribo

@@ -27,11 +27,20 @@ class ByteWriter {
     const auto *b = reinterpret_cast<const unsigned char *>(v.data());
     bytes_.insert(bytes_.end(), b, b + v.size() * sizeof(T));
   }
+  // the first n items of v, written as vector() writes a vector of n
+  template <typename T>
+  void vector_prefix(const std::vector<T> &v, std::size_t n) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    value<std::uint64_t>(n);
+    const auto *b = reinterpret_cast<const unsigned char *>(v.data());
+    bytes_.insert(bytes_.end(), b, b + n * sizeof(T));
+  }
   void string(const std::string &s) {
     value<std::uint64_t>(s.size());
     bytes_.insert(bytes_.end(), s.begin(), s.end());
   }
   const std::vector<unsigned char> &bytes() const { return bytes_; }
+  void reserve(std::size_t total) { bytes_.reserve(total); }  // when the size is known: no growth by doubling
 
  private:
   std::vector<unsigned char> bytes_;

@@ -20,13 +20,15 @@ void write_checkpoint(const std::filesystem::path &file, const ByteWriter &paylo
   head.string(TRIBODEM_VERSION);
   head.value<std::uint64_t>(payload.bytes().size());
   head.value(fnv1a(payload.bytes().data(), payload.bytes().size()));
-  std::string out(head.bytes().begin(), head.bytes().end());
-  out.append(payload.bytes().begin(), payload.bytes().end());
   // keep the last good checkpoint until the new one is whole on disk
   std::error_code ec;
   if (std::filesystem::exists(file))
     std::filesystem::copy_file(file, file.string() + ".prev", std::filesystem::copy_options::overwrite_existing, ec);
-  write_file_atomically(file, out);
+  // head and payload written as they are: a checkpoint is the largest thing a run holds
+  auto view = [](const std::vector<unsigned char> &b) {
+    return std::string_view(reinterpret_cast<const char *>(b.data()), b.size());
+  };
+  write_file_atomically(file, {view(head.bytes()), view(payload.bytes())});
 }
 
 std::vector<unsigned char> read_checkpoint(const std::filesystem::path &file) {

@@ -154,24 +154,36 @@ RunState Simulation::gather() const {
 }
 
 void Simulation::save(ByteWriter &w) const {
-  const RunState st = gather();
+  // one process holds its particles in id order already: no gathered copy of them
+  const bool alone = !comm_.parallel();
+  const RunState st = alone ? RunState{} : gather();
+  const Particles &particles = alone ? p_ : st.particles;
+  const std::vector<WallSlot> &slots = alone ? contacts_.wall_slots_ : st.wall_slots;
+  const CollisionCounts &collisions = alone ? contacts_.collisions() : st.collisions;
   // every rank's contacts, one entry per pair
   std::vector<PairContact> contacts = comm_.gather(list_.contacts(p_, n_owned_));
   sort_contacts(contacts);
   if (!comm_.root()) return;
+  const std::size_t n = alone ? n_owned_ : particles.size();
+  std::size_t size = 1024 + contacts.size() * sizeof(PairContact) + slots.size() * sizeof(WallSlot);
+  particles.for_each_field([&](const auto &a) {
+    if (a.size() < n) throw Error("bug: a particle array is shorter than the particles");
+    size += 8 + n * sizeof(a[0]);
+  });
+  w.reserve(w.bytes().size() + size);
   w.value(time_);
   w.value(steps_);
   w.value(balanced_at_);
   w.value(field_energy_);
   w.value(initial_charge_);
-  w.value<std::uint64_t>(st.particles.size());
-  st.particles.for_each_field([&](const auto &a) { w.vector(a); });
+  w.value<std::uint64_t>(n);
+  particles.for_each_field([&](const auto &a) { w.vector_prefix(a, n); });
   w.value(list_.builds());
   w.vector(contacts);
-  w.vector(st.wall_slots);
-  w.vector(st.collisions.started);
-  w.vector(st.collisions.ended);
-  w.vector(st.collisions.peak_area_sum);
+  w.vector(slots);
+  w.vector(collisions.started);
+  w.vector(collisions.ended);
+  w.vector(collisions.peak_area_sum);
 }
 
 void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairContact> contacts) {
