@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "contact/laws/hertz_mindlin.hpp"
+#include "contact/pair_batch.hpp"
 #include "contact/restitution.hpp"
 #include "integrate/verlet.hpp"
 #include "run/simulation.hpp"
@@ -82,6 +83,33 @@ static void BM_HertzMindlinKernel(benchmark::State &state) {
   ns_per_item(state, 1000);
 }
 BENCHMARK(BM_HertzMindlinKernel);
+
+// The same law on batches of contacts, as the pair loop runs it (vector instructions).
+static void BM_HertzMindlinBatch(benchmark::State &state) {
+  PairMaterial pm;
+  pm.e_star = 1.37e9;
+  pm.g_star = 0.5e9;
+  pm.set_damping(alpha_for_restitution(kHertzDamping, 0.8));
+  pm.friction = 0.5;
+  PairBatch b;
+  b.n = PairBatch::kSize;
+  for (int q = 0; q < b.n; ++q) {
+    b.dx[q] = 0, b.dy[q] = 0, b.dz[q] = 3e-3 - 1e-6 - 1e-9 * q;
+    b.ri[q] = b.rj[q] = 1.5e-3;
+    b.mi[q] = b.mj[q] = 1.7e-5;
+    b.vx[q] = 0.01, b.vy[q] = 0.02, b.vz[q] = -0.1;
+    b.wix[q] = 1, b.wiy[q] = 2, b.wiz[q] = 3, b.wjx[q] = b.wjy[q] = b.wjz[q] = 0;
+    b.xix[q] = b.xiy[q] = b.xiz[q] = 0;
+    b.set_material(q, pm);
+  }
+  for (auto _ : state) {
+    pair_forces<HertzMindlin>(b, 1e-6);
+    benchmark::DoNotOptimize(b.fx[0]);
+    benchmark::ClobberMemory();
+  }
+  ns_per_item(state, PairBatch::kSize);
+}
+BENCHMARK(BM_HertzMindlinBatch);
 
 static void BM_NeighborBuild(benchmark::State &state) {
   Bed &b = bed(static_cast<int>(state.range(0)));
