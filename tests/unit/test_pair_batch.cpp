@@ -1,0 +1,88 @@
+// The batch kernel (vector instructions, and AVX2 / AVX-512 clones where the
+// processor has them) must give the very bits of the law called one contact at
+// a time: the pair loop uses one, the wall loop the other, and results must not
+// depend on where a contact falls in a batch.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "contact/laws/hertz_mindlin.hpp"
+#include "contact/pair_batch.hpp"
+#include "contact/restitution.hpp"
+#include "core/rng.hpp"
+
+using namespace tribo;
+
+namespace {
+
+template <typename Law>
+void expect_batch_equals_single(PairMaterial pm) {
+  Rng rng(7);
+  PairBatch b;
+  b.n = PairBatch::kSize - 3;  // a remainder too
+  for (int q = 0; q < b.n; ++q) {
+    b.ri[q] = 1.5e-3 * (1 + 0.2 * rng.uniform());
+    b.rj[q] = 1.5e-3 * (1 + 0.2 * rng.uniform());
+    b.mi[q] = 1.7e-5 * (1 + rng.uniform());
+    b.mj[q] = 1.7e-5 * (1 + rng.uniform());
+    const double r = (b.ri[q] + b.rj[q]) * (1 - 1e-3 * rng.uniform());
+    const Vec3 n = Vec3{rng.normal(), rng.normal(), rng.normal()} * 1.0;
+    const Vec3 d = n * (r / norm(n));
+    b.dx[q] = d.x, b.dy[q] = d.y, b.dz[q] = d.z;
+    b.vx[q] = rng.normal(), b.vy[q] = rng.normal(), b.vz[q] = rng.normal();
+    b.wix[q] = 100 * rng.normal(), b.wiy[q] = 100 * rng.normal(), b.wiz[q] = 100 * rng.normal();
+    b.wjx[q] = 100 * rng.normal(), b.wjy[q] = 100 * rng.normal(), b.wjz[q] = 100 * rng.normal();
+    // some contacts with a history, some that slide (a long one), some fresh
+    const double xi = q % 3 == 0 ? 0.0 : (q % 3 == 1 ? 1e-7 : 1e-4);
+    b.xix[q] = xi * rng.normal(), b.xiy[q] = xi * rng.normal(), b.xiz[q] = xi * rng.normal();
+    b.set_material(q, pm);
+  }
+  PairBatch in = b;
+  pair_forces<Law>(b, 1e-6);
+  int slid = 0;
+  for (int q = 0; q < in.n; ++q) {
+    const Vec3 d{in.dx[q], in.dy[q], in.dz[q]};
+    const double r = std::sqrt(norm2(d));
+    const Vec3 nrm = d * (1.0 / r);
+    const double delta = in.ri[q] + in.rj[q] - r;
+    const double li = in.ri[q] - 0.5 * delta, lj = in.rj[q] - 0.5 * delta;
+    const Vec3 wi{in.wix[q], in.wiy[q], in.wiz[q]}, wj{in.wjx[q], in.wjy[q], in.wjz[q]};
+    ContactGeometry g;
+    g.delta = delta;
+    g.n = nrm;
+    g.v_rel = Vec3{in.vx[q], in.vy[q], in.vz[q]} - cross(li * wi + lj * wj, nrm);
+    g.w_rel = wi - wj;
+    g.r_star = in.ri[q] * in.rj[q] / (in.ri[q] + in.rj[q]);
+    g.m_star = in.mi[q] * in.mj[q] / (in.mi[q] + in.mj[q]);
+    ContactHistory h;
+    h.xi = {in.xix[q], in.xiy[q], in.xiz[q]};
+    const ContactForce cf = Law::force(pm, g, h, 1e-6);
+    const Vec3 c = cross(nrm, cf.tangential);
+    const Vec3 ti = -li * c + cf.rolling, tj = -lj * c - cf.rolling;
+    const double single[] = {cf.force.x, cf.force.y, cf.force.z, ti.x, ti.y, ti.z, tj.x, tj.y, tj.z,
+                             h.xi.x, h.xi.y, h.xi.z, delta, r};
+    const double batch[] = {b.fx[q], b.fy[q], b.fz[q], b.tix[q], b.tiy[q], b.tiz[q], b.tjx[q], b.tjy[q], b.tjz[q],
+                            b.xix[q], b.xiy[q], b.xiz[q], b.delta[q], b.r[q]};
+    EXPECT_EQ(std::memcmp(single, batch, sizeof single), 0) << "contact " << q;
+    slid += norm2(cf.tangential) >= 0.999999 * (pm.friction * cf.normal) * (pm.friction * cf.normal) && cf.normal > 0;
+  }
+  EXPECT_GT(slid, 0);  // the Coulomb cap was exercised
+}
+
+PairMaterial material() {
+  PairMaterial pm;
+  pm.e_star = 1.37e9;
+  pm.g_star = 0.5e9;
+  pm.friction = 0.5;
+  pm.rolling_friction = 0.01;
+  pm.kn = 2e4;
+  pm.kt = 1e4;
+  pm.set_damping(alpha_for_restitution(kHertzDamping, 0.8));
+  return pm;
+}
+
+}  // namespace
+
+TEST(PairBatch, HertzMindlinGivesTheBitsOfOneContactAtATime) { expect_batch_equals_single<HertzMindlin>(material()); }
+
+TEST(PairBatch, LinearGivesTheBitsOfOneContactAtATime) { expect_batch_equals_single<LinearSpringDashpot>(material()); }
