@@ -52,8 +52,9 @@ namespace {
 
 // Particles per block of the pair pass. A block's pairs are sorted into touching
 // and not in one branch-free sweep, so that the kernel's loop runs over contacts
-// only (a pair near contact is a coin toss for the branch predictor).
-constexpr std::int64_t kBlock = 64;
+// only (a pair near contact is a coin toss for the branch predictor). 256: 4 % faster
+// than 64 at N = 20000, on 1 and 2 threads.
+constexpr std::int64_t kBlock = 256;
 
 // The larger overlap, or at equal overlaps the lower index: the same answer
 // whatever order the candidates are seen in.
