@@ -65,12 +65,18 @@ void ns_per_item(benchmark::State &state, double items_per_iteration) {
 
 }  // namespace
 
-static void BM_HertzMindlinKernel(benchmark::State &state) {
+// Two 3 mm grains of the bench bed's material, e = 0.8, friction 0.5.
+static PairMaterial grain_pair() {
   PairMaterial pm;
   pm.e_star = 1.37e9;
   pm.g_star = 0.5e9;
   pm.set_damping(alpha_for_restitution(kHertzDamping, 0.8));
   pm.friction = 0.5;
+  return pm;
+}
+
+static void BM_HertzMindlinKernel(benchmark::State &state) {
+  const PairMaterial pm = grain_pair();
   ContactGeometry g{1e-6, {0, 0, 1}, {0.01, 0.02, -0.1}, {1, 2, 3}, 7.5e-4, 8.5e-6};
   ContactHistory h;
   for (auto _ : state) {
@@ -86,11 +92,7 @@ BENCHMARK(BM_HertzMindlinKernel);
 
 // The same law on batches of contacts, as the pair loop runs it (vector instructions).
 static void BM_HertzMindlinBatch(benchmark::State &state) {
-  PairMaterial pm;
-  pm.e_star = 1.37e9;
-  pm.g_star = 0.5e9;
-  pm.set_damping(alpha_for_restitution(kHertzDamping, 0.8));
-  pm.friction = 0.5;
+  const PairMaterial pm = grain_pair();
   PairBatch b;
   b.n = PairBatch::kSize;
   for (int q = 0; q < b.n; ++q) {

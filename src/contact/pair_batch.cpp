@@ -28,16 +28,7 @@ __attribute__((always_inline)) inline void batch_law(PairBatch &b, double dt) {
     g.w_rel = wi - wj;
     g.r_star = b.ri[q] * b.rj[q] / rsum;
     g.m_star = b.mi[q] * b.mj[q] / (b.mi[q] + b.mj[q]);
-    PairMaterial pm;
-    pm.e_star = b.e_star[q];
-    pm.g_star = b.g_star[q];
-    pm.damping_n = b.damping_n[q];
-    pm.damping_t = b.damping_t[q];
-    pm.friction = b.friction[q];
-    pm.rolling_friction = b.rolling[q];
-    pm.kn = b.kn[q];
-    pm.kt = b.kt[q];
-    pm.alpha = b.alpha[q];
+    const PairMaterial pm = b.material(q);
     ContactHistory h;
     h.xi = Vec3{b.xix[q], b.xiy[q], b.xiz[q]};
     const ContactForce cf = Law::force(pm, g, h, dt);

@@ -45,6 +45,20 @@ struct PairBatch {
     kt[q] = pm.kt;
     alpha[q] = pm.alpha;
   }
+  // what set_material() stored, as the law reads it
+  PairMaterial material(int q) const {
+    PairMaterial pm;
+    pm.e_star = e_star[q];
+    pm.g_star = g_star[q];
+    pm.damping_n = damping_n[q];
+    pm.damping_t = damping_t[q];
+    pm.friction = friction[q];
+    pm.rolling_friction = rolling[q];
+    pm.kn = kn[q];
+    pm.kt = kt[q];
+    pm.alpha = alpha[q];
+    return pm;
+  }
 };
 
 // The law at every contact of the batch (model.md section 1): forces, torques,
