@@ -18,33 +18,50 @@ void write_file_atomically(const std::filesystem::path &path, std::string_view c
 }
 
 void write_file_atomically(const std::filesystem::path &path, std::initializer_list<std::string_view> pieces) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error(fmt::format("cannot write '{}': {}", tmp.string(), std::strerror(errno)));
-  for (std::string_view content : pieces) {
-    std::size_t done = 0;
-    while (done < content.size()) {
-      const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
-      if (w < 0) {
-        if (errno == EINTR) continue;
-        const int err = errno;
-        ::close(fd);
-        ::unlink(tmp.c_str());
-        throw Error(fmt::format("cannot write '{}': {}", path.string(), std::strerror(err)));
-      }
-      done += static_cast<std::size_t>(w);
-    }
+  AtomicFile file(path);
+  for (std::string_view content : pieces) file.write(content);
+  file.commit();
+}
+
+AtomicFile::AtomicFile(std::filesystem::path path) : path_(std::move(path)), tmp_(path_.string() + ".tmp") {
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) error_ = fmt::format("cannot write '{}': {}", tmp_.string(), std::strerror(errno));
+}
+
+AtomicFile::~AtomicFile() {
+  if (fd_ >= 0) ::close(fd_);
+  if (fd_ >= 0 || error_) ::unlink(tmp_.c_str());
+}
+
+void AtomicFile::fail(const std::string &what) {
+  if (!error_) error_ = fmt::format("cannot {} '{}': {}", what, path_.string(), std::strerror(errno));
+}
+
+void AtomicFile::write(std::string_view bytes) {
+  std::size_t done = 0;
+  while (!error_ && done < bytes.size()) {
+    const ssize_t w = ::write(fd_, bytes.data() + done, bytes.size() - done);
+    if (w < 0 && errno != EINTR) fail("write");
+    if (w > 0) done += static_cast<std::size_t>(w);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw Error(fmt::format("cannot write '{}': {}", path.string(), std::strerror(err)));
+}
+
+void AtomicFile::write_at(std::size_t offset, std::string_view bytes) {
+  std::size_t done = 0;
+  while (!error_ && done < bytes.size()) {
+    const ssize_t w = ::pwrite(fd_, bytes.data() + done, bytes.size() - done, static_cast<off_t>(offset + done));
+    if (w < 0 && errno != EINTR) fail("write");
+    if (w > 0) done += static_cast<std::size_t>(w);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw Error(fmt::format("cannot replace '{}': {}", path.string(), std::strerror(err)));
-  }
+}
+
+void AtomicFile::commit() {
+  if (!error_ && ::fsync(fd_) != 0) fail("write");
+  if (fd_ >= 0 && ::close(fd_) != 0) fail("write");
+  fd_ = -1;
+  if (!error_ && std::rename(tmp_.c_str(), path_.c_str()) != 0) fail("replace");
+  if (error_) throw Error(*error_);  // the destructor removes the temporary file
+  error_.reset();
 }
 
 }  // namespace tribo

@@ -4,6 +4,8 @@
 #pragma once
 #include <filesystem>
 #include <initializer_list>
+#include <optional>
+#include <string>
 #include <string_view>
 
 namespace tribo {
@@ -11,5 +13,27 @@ namespace tribo {
 void write_file_atomically(const std::filesystem::path &path, std::string_view content);
 // The file is the pieces one after the other (no copy of them is made).
 void write_file_atomically(const std::filesystem::path &path, std::initializer_list<std::string_view> pieces);
+
+// The same, written piece by piece, for a file too large to hold in memory.
+// Nothing throws before commit(): the first failure is kept and thrown there,
+// so a writer can be fed by a collective step that every rank must finish.
+// A file never committed is removed.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::filesystem::path path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile &) = delete;
+  AtomicFile &operator=(const AtomicFile &) = delete;
+
+  void write(std::string_view bytes);
+  void write_at(std::size_t offset, std::string_view bytes);  // over what is already written
+  void commit();  // flush to disk and replace the target
+
+ private:
+  void fail(const std::string &what);
+  std::filesystem::path path_, tmp_;
+  int fd_ = -1;
+  std::optional<std::string> error_;
+};
 
 }  // namespace tribo

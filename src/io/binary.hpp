@@ -12,38 +12,76 @@
 
 namespace tribo {
 
+// FNV-1a, 64 bits: a checksum that catches damaged files (not an adversary).
+// Pass the last value back as `h` to go on over the next bytes.
+inline constexpr std::uint64_t kFnvBasis = 0xcbf29ce484222325ULL;
+inline std::uint64_t fnv1a(const unsigned char *p, std::size_t n, std::uint64_t h = kFnvBasis) {
+  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ULL;
+  return h;
+}
+
+// Where a streaming ByteWriter sends its bytes.
+class ByteSink {
+ public:
+  virtual void write(const unsigned char *data, std::size_t n) = 0;
+
+ protected:
+  ~ByteSink() = default;
+};
+
+// In memory, or streamed to a sink a few MiB at a time with a running size and
+// checksum, so that a checkpoint never holds a second copy of the state.
 class ByteWriter {
  public:
+  ByteWriter() = default;
+  explicit ByteWriter(ByteSink *sink) : sink_(sink) {}
   template <typename T>
   void value(const T &v) {
     static_assert(std::is_trivially_copyable_v<T>);
-    const auto *b = reinterpret_cast<const unsigned char *>(&v);
-    bytes_.insert(bytes_.end(), b, b + sizeof(T));
+    append(reinterpret_cast<const unsigned char *>(&v), sizeof(T));
   }
   template <typename T>
   void vector(const std::vector<T> &v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    value<std::uint64_t>(v.size());
-    const auto *b = reinterpret_cast<const unsigned char *>(v.data());
-    bytes_.insert(bytes_.end(), b, b + v.size() * sizeof(T));
+    vector_prefix(v, v.size());
   }
   // the first n items of v, written as vector() writes a vector of n
   template <typename T>
   void vector_prefix(const std::vector<T> &v, std::size_t n) {
     static_assert(std::is_trivially_copyable_v<T>);
     value<std::uint64_t>(n);
-    const auto *b = reinterpret_cast<const unsigned char *>(v.data());
-    bytes_.insert(bytes_.end(), b, b + n * sizeof(T));
+    append(reinterpret_cast<const unsigned char *>(v.data()), n * sizeof(T));
   }
   void string(const std::string &s) {
     value<std::uint64_t>(s.size());
-    bytes_.insert(bytes_.end(), s.begin(), s.end());
+    append(reinterpret_cast<const unsigned char *>(s.data()), s.size());
   }
+  // in memory only: what was written
   const std::vector<unsigned char> &bytes() const { return bytes_; }
-  void reserve(std::size_t total) { bytes_.reserve(total); }  // when the size is known: no growth by doubling
+  // streaming: sends what is held; then the size and checksum of all that was written
+  void flush() {
+    if (sink_ && !bytes_.empty()) send(bytes_.data(), bytes_.size());
+    if (sink_) bytes_.clear();
+  }
+  std::uint64_t size() const { return sent_ + bytes_.size(); }
+  std::uint64_t checksum() const { return fnv1a(bytes_.data(), bytes_.size(), sum_); }
 
  private:
+  static constexpr std::size_t kChunk = std::size_t{4} << 20;
+  void append(const unsigned char *b, std::size_t n) {
+    if (sink_ && bytes_.size() + n > kChunk) {
+      flush();
+      if (n > kChunk / 4) return send(b, n);  // large arrays go straight through
+    }
+    bytes_.insert(bytes_.end(), b, b + n);
+  }
+  void send(const unsigned char *b, std::size_t n) {
+    sum_ = fnv1a(b, n, sum_);
+    sent_ += n;
+    sink_->write(b, n);
+  }
+  ByteSink *sink_ = nullptr;
   std::vector<unsigned char> bytes_;
+  std::uint64_t sent_ = 0, sum_ = kFnvBasis;
 };
 
 class ByteReader {
@@ -91,12 +129,5 @@ class ByteReader {
   std::size_t size_, at_ = 0;
   std::string what_;
 };
-
-// FNV-1a, 64 bits: a checksum that catches damaged files (not an adversary).
-inline std::uint64_t fnv1a(const unsigned char *p, std::size_t n) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ULL;
-  return h;
-}
 
 }  // namespace tribo

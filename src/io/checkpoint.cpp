@@ -11,24 +11,41 @@ namespace tribo {
 
 namespace {
 const char kMagic[8] = {'T', 'R', 'I', 'B', 'O', 'C', 'K', 'P'};
-}
 
-void write_checkpoint(const std::filesystem::path &file, const ByteWriter &payload) {
-  ByteWriter head;
-  for (char c : kMagic) head.value(c);
-  head.value(kCheckpointFormat);
-  head.string(TRIBODEM_VERSION);
-  head.value<std::uint64_t>(payload.bytes().size());
-  head.value(fnv1a(payload.bytes().data(), payload.bytes().size()));
+AtomicFile keep_previous(const std::filesystem::path &file) {
   // keep the last good checkpoint until the new one is whole on disk
   std::error_code ec;
   if (std::filesystem::exists(file))
     std::filesystem::copy_file(file, file.string() + ".prev", std::filesystem::copy_options::overwrite_existing, ec);
-  // head and payload written as they are: a checkpoint is the largest thing a run holds
-  auto view = [](const std::vector<unsigned char> &b) {
-    return std::string_view(reinterpret_cast<const char *>(b.data()), b.size());
-  };
-  write_file_atomically(file, {view(head.bytes()), view(payload.bytes())});
+  return AtomicFile(file);
+}
+std::string_view view(const std::vector<unsigned char> &b) {
+  return {reinterpret_cast<const char *>(b.data()), b.size()};
+}
+}  // namespace
+
+CheckpointFile::CheckpointFile(const std::filesystem::path &file) : file_(keep_previous(file)) {
+  ByteWriter head;
+  for (char c : kMagic) head.value(c);
+  head.value(kCheckpointFormat);
+  head.string(TRIBODEM_VERSION);
+  size_at_ = head.bytes().size();
+  head.value<std::uint64_t>(0);  // size and checksum, filled in at finish()
+  head.value<std::uint64_t>(0);
+  file_.write(view(head.bytes()));
+}
+
+void CheckpointFile::write(const unsigned char *data, std::size_t n) {
+  file_.write({reinterpret_cast<const char *>(data), n});
+}
+
+void CheckpointFile::finish() {
+  payload_.flush();
+  ByteWriter sums;
+  sums.value<std::uint64_t>(payload_.size());
+  sums.value(payload_.checksum());
+  file_.write_at(size_at_, view(sums.bytes()));
+  file_.commit();
 }
 
 std::vector<unsigned char> read_checkpoint(const std::filesystem::path &file) {

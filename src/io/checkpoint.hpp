@@ -1,18 +1,34 @@
 // Checkpoint files: "TRIBOCKP", format version, tribodem version, payload size,
 // payload checksum, payload. Written atomically (temporary file, fsync, rename),
-// the previous one kept as checkpoint.prev.bin. A file of another format
+// the previous one kept as checkpoint.bin.prev. A file of another format
 // version, another program version or with a wrong checksum is refused.
 #pragma once
 #include <filesystem>
 #include <vector>
 
+#include "io/atomic_file.hpp"
 #include "io/binary.hpp"
 
 namespace tribo {
 
 inline constexpr std::uint32_t kCheckpointFormat = 1;
 
-void write_checkpoint(const std::filesystem::path &file, const ByteWriter &payload);
+// The payload is streamed into the file as it is written (`payload()`), and
+// its size and checksum go into the head at finish(). Like AtomicFile, nothing
+// throws before finish().
+class CheckpointFile final : public ByteSink {
+ public:
+  explicit CheckpointFile(const std::filesystem::path &file);
+  ByteWriter &payload() { return payload_; }
+  void finish();
+  void write(const unsigned char *data, std::size_t n) override;
+
+ private:
+  AtomicFile file_;
+  ByteWriter payload_{this};
+  std::size_t size_at_ = 0;  // where the head's payload size sits
+};
+
 // Returns the payload, verified.
 std::vector<unsigned char> read_checkpoint(const std::filesystem::path &file);
 

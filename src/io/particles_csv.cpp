@@ -1,5 +1,6 @@
 #include "io/particles_csv.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -54,7 +55,7 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
       throw Error(fmt::format("the header lacks column '{}' (wants id,x,y,z,vx,vy,vz[,wx,wy,wz],radius,species[,charge])", name),
                   SourcePlace{fname, 1, 0});
   Particles p;
-  std::map<std::int64_t, int> seen;
+  std::vector<std::pair<std::int64_t, int>> seen;  // (id, row): checked once all are read
   int row = 1;
   while (std::getline(in, line)) {
     ++row;
@@ -93,8 +94,7 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
     const double r = number("radius", 0, true);
     if (!(r > 0) || r > 1) throw Error(fmt::format("radius must lie in (0, 1] m, got {:g}", r), where);
     const auto pid = static_cast<std::int64_t>(id);
-    if (seen.count(pid)) throw Error(fmt::format("id {} appears again (first on row {})", pid, seen[pid]), where);
-    seen[pid] = row;
+    seen.emplace_back(pid, row);
     const auto &spec = sc.species[static_cast<std::size_t>(sp)];
     const Vec3 x{number("x", 0, true), number("y", 0, true), number("z", 0, true)};
     const Vec3 v{number("vx", 0, true), number("vy", 0, true), number("vz", 0, true)};
@@ -103,6 +103,11 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
     p.w.back() = Vec3{number("wx", 0, false), number("wy", 0, false), number("wz", 0, false)};
   }
   if (p.size() == 0) throw Error("the particles CSV has no rows", SourcePlace{fname});
+  std::sort(seen.begin(), seen.end());
+  for (std::size_t k = 1; k < seen.size(); ++k)
+    if (seen[k].first == seen[k - 1].first)
+      throw Error(fmt::format("id {} appears again (first on row {})", seen[k].first, seen[k - 1].second),
+                  SourcePlace{fname, seen[k].second, 0});
   return p;
 }
 

@@ -203,13 +203,11 @@ void NeighborList::rebuild(Particles &p, const Domain &domain) {
 }
 
 std::vector<PairContact> NeighborList::contacts(const Particles &p, std::size_t n_owned) const {
+  std::size_t n = 0;
+  for_each_contact(p, n_owned, [&](const PairContact &) { ++n; });
   std::vector<PairContact> out;
-  for (std::size_t k = 0; k < history_.size(); ++k) {
-    if (static_cast<std::size_t>(owner_[k]) >= n_owned) continue;
-    const ContactHistory &h = history_[k];
-    if (h.area == 0 && h.area_peak == 0 && h.xi.x == 0 && h.xi.y == 0 && h.xi.z == 0) continue;
-    out.push_back({p.id[static_cast<std::size_t>(owner_[k])], p.id[static_cast<std::size_t>(partner_[k])], h});
-  }
+  out.reserve(n);
+  for_each_contact(p, n_owned, [&](const PairContact &c) { out.push_back(c); });
   sort_contacts(out);
   return out;
 }

@@ -51,6 +51,16 @@ class NeighborList {
   // those whose lower-id member is among the first n_owned (the rank that computes
   // them), so that each pair is reported by one rank.
   std::vector<PairContact> contacts(const Particles &p, std::size_t n_owned) const;
+  // The same, handed to fn(const PairContact &) in list order, without a copy of them all.
+  template <typename Fn>
+  void for_each_contact(const Particles &p, std::size_t n_owned, Fn &&fn) const {
+    for (std::size_t k = 0; k < history_.size(); ++k) {
+      if (static_cast<std::size_t>(owner_[k]) >= n_owned) continue;
+      const ContactHistory &h = history_[k];
+      if (h.area == 0 && h.area_peak == 0 && h.xi.x == 0 && h.xi.y == 0 && h.xi.z == 0) continue;
+      fn(PairContact{p.id[static_cast<std::size_t>(owner_[k])], p.id[static_cast<std::size_t>(partner_[k])], h});
+    }
+  }
 
   std::size_t pair_count() const { return partner_.size(); }
   std::size_t owned() const { return n_owned_; }

@@ -173,13 +173,17 @@ void on_root(const Comm &comm, Fn &&fn) {
 // Collective; the root writes the file.
 void write_run_checkpoint(const std::filesystem::path &dir, const Scenario &sc, const Simulation &sim,
                           const RunOutputs *out, bool warned_field) {
-  ByteWriter w;
+  // the root streams its payload into the file as the state is gathered
+  std::optional<CheckpointFile> file;
+  if (sim.comm().root()) file.emplace(dir / "checkpoint.bin");
+  ByteWriter elsewhere;
+  ByteWriter &w = file ? file->payload() : elsewhere;
   w.string(resolved_text(sc));
   w.value(warned_field);
   sim.save(w);
   on_root(sim.comm(), [&] {
     out->save(w);
-    write_checkpoint(dir / "checkpoint.bin", w);
+    file->finish();
   });
 }
 

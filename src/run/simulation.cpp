@@ -39,6 +39,18 @@ void sort_by_id(Particles &p, std::vector<WallSlot> *slots = nullptr, std::size_
     for (std::size_t w = 0; w < walls; ++w) (*slots)[k * walls + w] = copy[order[k] * walls + w];
 }
 
+// Keeps items [b, e) of a, and frees the rest.
+template <typename T>
+void keep_only(std::vector<T> &a, std::size_t b, std::size_t e) {
+  if (b == 0 && e == a.size()) return;
+  a.erase(a.begin() + static_cast<std::ptrdiff_t>(e), a.end());
+  a.erase(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(b));
+  a.shrink_to_fit();
+}
+void keep_only(Particles &p, std::size_t b, std::size_t e) {
+  p.for_each_field([&](auto &a) { keep_only(a, b, e); });
+}
+
 // This rank's block of particles [r N / P, (r + 1) N / P), before they go to their regions.
 std::pair<std::size_t, std::size_t> block_of(const Comm &comm, std::size_t n) {
   const auto r = static_cast<std::size_t>(comm.rank()), P = static_cast<std::size_t>(comm.size());
@@ -160,17 +172,27 @@ void Simulation::save(ByteWriter &w) const {
   const Particles &particles = alone ? p_ : st.particles;
   const std::vector<WallSlot> &slots = alone ? contacts_.wall_slots_ : st.wall_slots;
   const CollisionCounts &collisions = alone ? contacts_.collisions() : st.collisions;
-  // every rank's contacts, one entry per pair
-  std::vector<PairContact> contacts = comm_.gather(list_.contacts(p_, n_owned_));
-  sort_contacts(contacts);
+  // every rank's contacts, one entry per pair, by (a, b). One process's list is
+  // in that order already (rows in id order, each by partner id): streamed from it.
+  std::uint64_t listed = 0;
+  bool in_order = alone;
+  std::pair<std::int64_t, std::int64_t> last{-1, -1};
+  if (alone)
+    list_.for_each_contact(p_, n_owned_, [&](const PairContact &c) {
+      in_order = in_order && std::pair{c.a, c.b} > last;
+      last = {c.a, c.b};
+      ++listed;
+    });
+  std::vector<PairContact> contacts;
+  if (!in_order) {
+    contacts = comm_.gather(list_.contacts(p_, n_owned_));
+    sort_contacts(contacts);
+  }
   if (!comm_.root()) return;
   const std::size_t n = alone ? n_owned_ : particles.size();
-  std::size_t size = 1024 + contacts.size() * sizeof(PairContact) + slots.size() * sizeof(WallSlot);
   particles.for_each_field([&](const auto &a) {
     if (a.size() < n) throw Error("bug: a particle array is shorter than the particles");
-    size += 8 + n * sizeof(a[0]);
   });
-  w.reserve(w.bytes().size() + size);
   w.value(time_);
   w.value(steps_);
   w.value(balanced_at_);
@@ -179,7 +201,12 @@ void Simulation::save(ByteWriter &w) const {
   w.value<std::uint64_t>(n);
   particles.for_each_field([&](const auto &a) { w.vector_prefix(a, n); });
   w.value(list_.builds());
-  w.vector(contacts);
+  if (in_order) {
+    w.value(listed);  // as vector() writes them
+    list_.for_each_contact(p_, n_owned_, [&](const PairContact &c) { w.value(c); });
+  } else {
+    w.vector(contacts);
+  }
   w.vector(slots);
   w.vector(collisions.started);
   w.vector(collisions.ended);
@@ -280,16 +307,12 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   }
   // this rank's block, then to the regions
   const auto [b, e] = block_of(comm_, p_.size());
-  std::vector<std::size_t> keep;
-  for (std::size_t i = b; i < e; ++i) keep.push_back(i);
-  std::vector<unsigned char> bytes;
-  pack_particles(p_, keep, bytes);
-  p_ = Particles{};
-  unpack_particles(bytes, 0, p_);
+  // in place: at 1e6 particles a copy of them is a quarter of the run's memory
+  keep_only(p_, b, e);
   n_owned_ = p_.size();
   contacts_.resize_walls(n_owned_, nw);
-  contacts_.set_wall_slots(std::vector<WallSlot>(slots.begin() + static_cast<std::ptrdiff_t>(b * nw),
-                                                 slots.begin() + static_cast<std::ptrdiff_t>(e * nw)));
+  keep_only(slots, b * nw, e * nw);
+  contacts_.set_wall_slots(std::move(slots));
   reach_ = 2 * rmax + list_.skin();
   distribute(std::move(contacts), true);
   if (fresh) compute_forces();  // a resumed run has them from its checkpoint
