@@ -8,6 +8,7 @@
 #include "contact/laws/hertz_mindlin.hpp"
 #include "contact/pair_batch.hpp"
 #include "contact/restitution.hpp"
+#include "field/short_range.hpp"
 #include "integrate/verlet.hpp"
 #include "run/simulation.hpp"
 #include "scenario/scenario.hpp"
@@ -143,5 +144,30 @@ static void BM_StepRestingBed(benchmark::State &state) {
   ns_per_item(state, static_cast<double>(state.range(0)));
 }
 BENCHMARK(BM_StepRestingBed)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond);
+
+// The mesh field's short-range (erfc) part on the resting bed, every grain charged,
+// at the default cut-off (8 radii) and accuracy (1e-4), the bed on a grounded floor
+// (its images): ns per particle for one evaluation.
+static void BM_ShortRangeField(benchmark::State &state) {
+  Bed &b = bed(static_cast<int>(state.range(0)));
+  Particles p = b.sim->particles();
+  for (std::size_t i = 0; i < p.size(); ++i) p.charge[i] = (i % 2 ? -5e-12 : 3e-12);
+  const double rc = 8 * 1.5e-3;
+  PeriodicAxes axes;
+  for (int k = 0; k < 2; ++k) {
+    axes.periodic[k] = true;
+    axes.lo[k] = b.sc.container.origin[k];
+    axes.length[k] = b.sc.container.size[k];
+  }
+  ShortRangeField field(rc, std::sqrt(std::log(1e4)) / rc, axes);
+  const std::vector<ConductingPlane> floor{{b.sc.container.origin, Vec3{0, 0, 1}}};
+  std::vector<Vec3> e(p.size());
+  for (auto _ : state) {
+    field.add(p, floor, e);
+    benchmark::DoNotOptimize(e.data());
+  }
+  ns_per_item(state, static_cast<double>(p.size()));
+}
+BENCHMARK(BM_ShortRangeField)->Arg(20000)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -9,10 +9,98 @@
 
 namespace tribo {
 
+namespace {
+
+// The binned charges as one point's sum reads them.
+struct Sources {
+  const double *x, *y, *z, *q;  // by cell, then padded with kLanes far-away zero charges
+  const std::int64_t *start;
+  int nc[3];
+  double table_lo, inv_step, rc2;
+  const double *table;  // the kernel at table_lo + k / inv_step, k = 0 .. kTable
+  int table_last;       // the last interval's index
+  const int *reach_x;   // the stencil: per (dz, dy) offset, how many cells either side along x (-1: none)
+};
+
+constexpr int kLanes = 8;
+// Cells of r_c / 3: the cells that can hold a charge within r_c of a point are
+// about 8.5 r_c^3, against 15.6 r_c^3 for the 5 x 5 x 5 cells of r_c / 2.
+constexpr int kPerCutoff = 3;
+constexpr int kSpan = 2 * kPerCutoff + 1;
+
+// The field at p (in cell c) from the cells of the stencil. Candidates go kLanes
+// at a time into kLanes running sums, without branches (half of them lie past
+// r_c, at random); the sums are added in a fixed order, so the bits do not depend
+// on the vector width this is compiled for. The rare charges closer than the
+// table's start (r_c / 8) are added apart, with the kernel itself.
+__attribute__((target_clones("avx512f", "avx2", "default"))) Vec3 sum_cells(const Sources &src, const Vec3 &p,
+                                                                            const int c[3],
+                                                                            double (*kernel)(double, const void *),
+                                                                            const void *kernel_arg) {
+  double ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {};
+  Vec3 near{};
+  const double lo = src.table_lo, inv_step = src.inv_step, rc2 = src.rc2, last = src.table_last;
+  const double px = p.x, py = p.y, pz = p.z;
+  const double *table = src.table;
+  for (int dz = -kPerCutoff; dz <= kPerCutoff; ++dz)
+    for (int dy = -kPerCutoff; dy <= kPerCutoff; ++dy) {
+      const int z = c[2] + dz, yy = c[1] + dy;
+      const int reach = src.reach_x[(dz + kPerCutoff) * kSpan + dy + kPerCutoff];
+      if (reach < 0 || z < 0 || z >= src.nc[2] || yy < 0 || yy >= src.nc[1]) continue;
+      const int x0 = std::max(0, c[0] - reach), x1 = std::min(src.nc[0] - 1, c[0] + reach);
+      const std::size_t row = (static_cast<std::size_t>(z) * src.nc[1] + yy) * src.nc[0];
+      const std::int64_t b = src.start[row + x0], e = src.start[row + x1 + 1];
+      double close[kLanes] = {};
+      for (std::int64_t m = b; m < e; m += kLanes) {
+        const double *xr = src.x + m, *yr = src.y + m, *zr = src.z + m, *qr = src.q + m;
+        const double left = static_cast<double>(e - m);
+        for (int l = 0; l < kLanes; ++l) {
+          const double dx = px - xr[l], dy = py - yr[l], dz = pz - zr[l];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          // masks as factors of 0 or 1 and every load made (on a clamped index): GCC
+          // vectorises this, with gathers from the table, only in that form
+          const double valid = static_cast<double>(l) < left ? 1.0 : 0.0;
+          const double below = r2 < lo ? 1.0 : 0.0;
+          const double on_table = valid * (r2 < rc2 ? 1.0 : 0.0) * (1.0 - below);
+          close[l] += valid * below * (r2 > 0 ? 1.0 : 0.0);
+          const double t = std::min(std::max((r2 - lo) * inv_step, 0.0), last);
+          const int s = static_cast<int>(t);
+          const double f = t - s;
+          const double k = (on_table * qr[l]) * ((1 - f) * table[s] + f * table[s + 1]);
+          ax[l] += k * dx;
+          ay[l] += k * dy;
+          az[l] += k * dz;
+        }
+      }
+      double any_close = 0;
+      for (int l = 0; l < kLanes; ++l) any_close += close[l];
+      for (std::int64_t m = b; any_close > 0 && m < e; ++m) {
+        const Vec3 d{px - src.x[m], py - src.y[m], pz - src.z[m]};
+        const double r2 = norm2(d);
+        if (r2 >= lo || r2 == 0) continue;
+        near += (src.q[m] * kernel(r2, kernel_arg)) * d;
+      }
+    }
+  Vec3 sum{};
+  for (int l = 0; l < kLanes; ++l) sum += Vec3{ax[l], ay[l], az[l]};
+  return sum + near;
+}
+
+}  // namespace
+
 ShortRangeField::ShortRangeField(double cutoff, double alpha, const PeriodicAxes &axes)
     : rc_(cutoff), rc2_(cutoff * cutoff), alpha_(alpha), axes_(axes) {
-  // cells a little over r_c / 2: the 5 x 5 x 5 cells around a point's hold all within r_c
-  for (int k = 0; k < 3; ++k) inv_cell_[k] = 1.0 / (0.5 * rc_ * (1 + 1e-9));
+  const double w = rc_ / kPerCutoff * (1 + 1e-9);
+  for (int k = 0; k < 3; ++k) inv_cell_[k] = 1.0 / w;
+  // a charge in the cell dx, dy, dz away is at least (|d| - 1) w away along each axis
+  auto gap = [w](int d) { return std::max(0, std::abs(d) - 1) * w; };
+  static_assert(std::tuple_size_v<decltype(reach_x_)> == kSpan * kSpan);
+  for (int dz = -kPerCutoff; dz <= kPerCutoff; ++dz)
+    for (int dy = -kPerCutoff; dy <= kPerCutoff; ++dy) {
+      const double left = rc2_ - gap(dy) * gap(dy) - gap(dz) * gap(dz);
+      reach_x_[static_cast<std::size_t>((dz + kPerCutoff) * kSpan + dy + kPerCutoff)] =
+          left < 0 ? -1 : std::min(kPerCutoff, 1 + static_cast<int>(std::sqrt(left) / w));
+    }
   // K(r) tabulated in r^2 from r_c / 8 (a quarter of the closest approach of two
   // spheres at the default cut-off) to r_c, linear between samples: the relative
   // error, about (dr^2 / r^2)^2 / 2, stays under 1e-5 there
@@ -82,12 +170,18 @@ void ShortRangeField::bin(const Particles &p) {
   for (std::size_t c = 0; c < ncell; ++c) start_[c + 1] += start_[c];
   auto &fill = scratch_fill_;
   fill.assign(start_.begin(), start_.end() - 1);
-  x_.resize(xs.size());
-  q_.resize(xs.size());
+  // padded past the end with far-away zero charges, so that the sums can read whole runs of lanes
+  const std::size_t padded = xs.size() + kLanes;
+  sx_.assign(padded, 1e100);
+  sy_.assign(padded, 1e100);
+  sz_.assign(padded, 1e100);
+  sq_.assign(padded, 0.0);
   for (std::size_t m = 0; m < xs.size(); ++m) {
     const auto slot = static_cast<std::size_t>(fill[static_cast<std::size_t>(cell[m])]++);
-    x_[slot] = xs[m];
-    q_[slot] = qs[m];
+    sx_[slot] = xs[m].x;
+    sy_[slot] = xs[m].y;
+    sz_[slot] = xs[m].z;
+    sq_[slot] = qs[m];
   }
 }
 
@@ -101,41 +195,17 @@ Vec3 ShortRangeField::sum_around(const Vec3 &y) const {
   // a point farther than r_c outside the charges' box has no neighbours
   for (int k = 0; k < 3; ++k)
     if (y[k] < lo_[k] - rc_ || y[k] > hi_[k] + rc_) return {};
-  const int cx = cell_coord(0, y.x), cy = cell_coord(1, y.y), cz = cell_coord(2, y.z);
-  const int x0 = std::max(0, cx - 2), x1 = std::min(nc_[0] - 1, cx + 2);
-  const double lo = table_lo_, inv_step = table_inv_step_;
-  const double *table = table_.data();
-  double fx = 0, fy = 0, fz = 0;
-  for (int z = std::max(0, cz - 2); z <= std::min(nc_[2] - 1, cz + 2); ++z)
-    for (int yy = std::max(0, cy - 2); yy <= std::min(nc_[1] - 1, cy + 2); ++yy) {
-      const std::size_t row = (static_cast<std::size_t>(z) * nc_[1] + yy) * nc_[0];
-      const auto b = start_[row + x0], e = start_[row + x1 + 1];
-      for (auto m = b; m < e; ++m) {
-        const std::size_t j = static_cast<std::size_t>(m);
-        const double dx = y.x - x_[j].x, dy = y.y - x_[j].y, dz = y.z - x_[j].z;
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 >= rc2_ || r2 == 0) continue;
-        double k;
-        if (r2 >= lo) {
-          const double t = (r2 - lo) * inv_step;
-          const int s = static_cast<int>(t);
-          const double f = t - s;
-          k = q_[j] * ((1 - f) * table[s] + f * table[s + 1]);
-        } else {
-          k = q_[j] * kernel(r2);
-        }
-        fx += k * dx;
-        fy += k * dy;
-        fz += k * dz;
-      }
-    }
-  return kCoulomb * Vec3{fx, fy, fz};
+  const int c[3] = {cell_coord(0, y.x), cell_coord(1, y.y), cell_coord(2, y.z)};
+  const Sources src{sx_.data(),   sy_.data(),      sz_.data(), sq_.data(),    start_.data(), {nc_[0], nc_[1], nc_[2]},
+                    table_lo_,    table_inv_step_, rc2_,       table_.data(), kTable - 1,    reach_x_.data()};
+  const auto exact = [](double r2, const void *self) { return static_cast<const ShortRangeField *>(self)->kernel(r2); };
+  return kCoulomb * sum_cells(src, y, c, exact, this);
 }
 
 void ShortRangeField::add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e,
                           const std::vector<std::size_t> *targets) {
   bin(p);
-  if (x_.empty()) return;
+  if (sq_.size() <= kLanes) return;
   const std::size_t count = targets ? targets->size() : p.size();
   for_each_index(static_cast<std::int64_t>(count), [&](std::int64_t ii) {
     const std::size_t i = targets ? (*targets)[static_cast<std::size_t>(ii)] : static_cast<std::size_t>(ii);

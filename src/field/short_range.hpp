@@ -1,11 +1,12 @@
 // The short-range part of the mesh field: erfc(alpha r)/r summed exactly over
 // the charges within the cut-off r_c, with their images in the conducting faces
-// near the point. The charges are binned in cells of at least r_c / 2, with
-// copies across periodic faces, so every neighbour search scans 5 x 5 rows of
-// contiguous memory and needs no minimum image. The cells lie on one lattice
+// near the point. The charges are binned in cells of r_c / 3, with copies
+// across periodic faces, so every neighbour search scans rows of contiguous
+// memory (those of a stencil that holds the sphere) and needs no minimum image. The cells lie on one lattice
 // for every rank and the charges come in id order, so a point's sum does not
 // depend on which faraway charges a rank holds.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -43,10 +44,10 @@ class ShortRangeField {
   Vec3 lo_, hi_;
   int nc_[3] = {1, 1, 1};
   double inv_cell_[3] = {1, 1, 1};        // 1 / cell width, the same on every rank
+  std::array<int, 49> reach_x_{};          // the cells to scan around a point's (short_range.cpp)
   std::int64_t first_cell_[3] = {0, 0, 0};  // lattice index of the first cell kept
   std::vector<std::int64_t> start_;
-  std::vector<Vec3> x_;
-  std::vector<double> q_;
+  std::vector<double> sx_, sy_, sz_, sq_;  // positions and charges, one array each
   // the kernel in r^2
   static constexpr int kTable = 4096;
   double table_lo_ = 0, table_step_ = 1, table_inv_step_ = 1;
