@@ -69,7 +69,7 @@ inline void keep_worst(double ratio, std::int64_t i, double &worst, std::int64_t
 
 template <typename Law, bool Charging>
 void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
-                         const std::vector<WallState> &ws, double dt, ContactStats &stats) {
+                         const std::vector<WallState> &ws, double dt, bool fuse, ContactStats &stats) {
   const std::int64_t n = static_cast<std::int64_t>(list.owned());
   share_.resize(list.pair_count());
   if constexpr (Charging) own_dq_.resize(static_cast<std::size_t>(n));
@@ -95,6 +95,9 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     Vec3 f_acc[kBlock], t_acc[kBlock];
     double dq_acc[kBlock];
     PairBatch &batch = batches_[static_cast<std::size_t>(thread)];
+    std::vector<BlockRange> &deferred = deferred_[static_cast<std::size_t>(thread)];
+    deferred.clear();
+    const int *lowest_source = list.lowest_source_.data();
     for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
       const std::int64_t b1 = std::min(end, b0 + kBlock);
       const std::int64_t k0 = list.first_[static_cast<std::size_t>(b0)], k1 = list.first_[static_cast<std::size_t>(b1)];
@@ -269,6 +272,13 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         p.t[i] = t;
         if constexpr (Charging) own_dq_[i] = dq;
       }
+      // 4. the block's shares now, while they are in the cache, if this thread has computed them all:
+      // a pair sits in its lower member's row, so only a source below `begin` (another thread's) can be missing.
+      // Nothing reads the block's particles' charges after this: their pairs with higher rows are theirs.
+      std::int64_t lowest = b0;
+      for (std::int64_t j = b0; j < b1; ++j) lowest = std::min<std::int64_t>(lowest, lowest_source[j]);
+      if (fuse && lowest >= begin) add_block<Charging>(p, list, b0, b1);
+      else deferred.push_back({b0, b1});
     }
     scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_i, my_behind, my_behind_wall};
   });
@@ -289,37 +299,48 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
 }
 
 template <bool Charging>
-void ContactForces::add_shares(Particles &p, const NeighborList &list) {
+void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64_t b0, std::int64_t b1) {
+  Vec3 f_acc[kBlock], t_acc[kBlock];
+  double dq_acc[kBlock];
+  for (std::int64_t m = 0; m < b1 - b0; ++m) {
+    f_acc[m] = Vec3{};
+    t_acc[m] = Vec3{};
+    dq_acc[m] = 0;
+  }
+  // the block's transposed rows are one contiguous run, each row in its partners' id order; the
+  // shares are read where the pair loop wrote them, in list order (scattered reads overlap, while
+  // scattered writes would wait on each other)
+  const std::int64_t s0 = list.by_partner_first_[static_cast<std::size_t>(b0)];
+  const std::int64_t s1 = list.by_partner_first_[static_cast<std::size_t>(b1)];
+  for (std::int64_t s = s0; s < s1; ++s) {
+    const PartnerShare &share = share_[static_cast<std::size_t>(list.by_partner_[static_cast<std::size_t>(s)])];
+    const std::int64_t local = list.by_partner_particle_[static_cast<std::size_t>(s)] - b0;
+    f_acc[local] += share.f;
+    t_acc[local] += share.t;
+    if constexpr (Charging) dq_acc[local] += share.dq;
+  }
+  for (std::int64_t jj = b0; jj < b1; ++jj) {
+    const std::size_t j = static_cast<std::size_t>(jj);
+    p.f[j] += f_acc[jj - b0];
+    p.t[j] += t_acc[jj - b0];
+    if constexpr (Charging) p.charge[j] += own_dq_[j] + dq_acc[jj - b0];
+  }
+}
+
+template <bool Charging>
+void ContactForces::add_shares(Particles &p, const NeighborList &list, const std::vector<BlockRange> *deferred) {
   const std::int64_t n = static_cast<std::int64_t>(list.owned());
-  for_each_range(n, [&](std::int64_t begin, std::int64_t end, int) {
-    Vec3 f_acc[kBlock], t_acc[kBlock];
-    double dq_acc[kBlock];
-    for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
-      const std::int64_t b1 = std::min(end, b0 + kBlock);
-      for (std::int64_t m = 0; m < b1 - b0; ++m) {
-        f_acc[m] = Vec3{};
-        t_acc[m] = Vec3{};
-        dq_acc[m] = 0;
-      }
-      // the block's transposed rows are one contiguous run, each row in its partners' id order; the
-      // shares are read where the pair loop wrote them, in list order (scattered reads overlap, while
-      // scattered writes would wait on each other)
-      const std::int64_t s0 = list.by_partner_first_[static_cast<std::size_t>(b0)];
-      const std::int64_t s1 = list.by_partner_first_[static_cast<std::size_t>(b1)];
-      for (std::int64_t s = s0; s < s1; ++s) {
-        const PartnerShare &share = share_[static_cast<std::size_t>(list.by_partner_[static_cast<std::size_t>(s)])];
-        const std::int64_t local = list.by_partner_particle_[static_cast<std::size_t>(s)] - b0;
-        f_acc[local] += share.f;
-        t_acc[local] += share.t;
-        if constexpr (Charging) dq_acc[local] += share.dq;
-      }
-      for (std::int64_t jj = b0; jj < b1; ++jj) {
-        const std::size_t j = static_cast<std::size_t>(jj);
-        p.f[j] += f_acc[jj - b0];
-        p.t[j] += t_acc[jj - b0];
-        if constexpr (Charging) p.charge[j] += own_dq_[j] + dq_acc[jj - b0];
-      }
-    }
+  if (!deferred) {
+    for_each_range(n, [&](std::int64_t begin, std::int64_t end, int) {
+      for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) add_block<Charging>(p, list, b0, std::min(end, b0 + kBlock));
+    });
+    return;
+  }
+  // each block writes its own particles only: any order, any thread
+  const auto &blocks = *deferred;
+  for_each_index(static_cast<std::int64_t>(blocks.size()), [&](std::int64_t k) {
+    const BlockRange &b = blocks[static_cast<std::size_t>(k)];
+    add_block<Charging>(p, list, b.begin, b.end);
   });
 }
 
@@ -327,15 +348,18 @@ template <typename Law>
 ContactStats ContactForces::run(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                                 const std::vector<WallState> &ws, double dt) {
   ContactStats stats;
-  if (charging_.enabled) {
-    rows<Law, true>(p, list, domain, walls, ws, dt, stats);
+  // Under MPI the shares of pairs computed on other ranks come after pass 1: no block may take its own early.
+  const bool fuse = !exchange_shares_;
+  auto both_passes = [&]<bool Charging>() {
+    rows<Law, Charging>(p, list, domain, walls, ws, dt, fuse, stats);
     if (exchange_shares_) exchange_shares_(share_);
-    add_shares<true>(p, list);
-  } else {
-    rows<Law, false>(p, list, domain, walls, ws, dt, stats);
-    if (exchange_shares_) exchange_shares_(share_);
-    add_shares<false>(p, list);
-  }
+    if (!fuse) return add_shares<Charging>(p, list, nullptr);
+    deferred_all_.clear();
+    for (const auto &d : deferred_) deferred_all_.insert(deferred_all_.end(), d.begin(), d.end());
+    add_shares<Charging>(p, list, &deferred_all_);
+  };
+  if (charging_.enabled) both_passes.template operator()<true>();
+  else both_passes.template operator()<false>();
   return stats;
 }
 
@@ -349,6 +373,7 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   scratch_.resize(threads);
   touching_.resize(threads);
   batches_.resize(threads);
+  deferred_.resize(threads);
   for (auto &c : per_thread_)
     if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
   const ContactStats stats = model_ == ContactModel::Linear

@@ -113,10 +113,15 @@ class ContactForces {
   // pass 1: rows and walls
   template <typename Law, bool Charging>
   void rows(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
-            const std::vector<WallState> &ws, double dt, ContactStats &stats);
-  // pass 2: the partners' shares
+            const std::vector<WallState> &ws, double dt, bool fuse, ContactStats &stats);
+  // pass 2: the partners' shares, for the blocks pass 1 left (all of them when `deferred` is null)
+  struct BlockRange {
+    std::int64_t begin, end;
+  };
   template <bool Charging>
-  void add_shares(Particles &p, const NeighborList &list);
+  void add_shares(Particles &p, const NeighborList &list, const std::vector<BlockRange> *deferred);
+  template <bool Charging>
+  void add_block(Particles &p, const NeighborList &list, std::int64_t b0, std::int64_t b1);
   template <typename Law>
   ContactStats run(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                    const std::vector<WallState> &ws, double dt);
@@ -129,6 +134,8 @@ class ContactForces {
   int n_species_ = 1;
   std::vector<PartnerShare> share_;  // per pair of the list
   std::vector<double> own_dq_;       // per owned particle: its rows' and walls' charge, until pass 2
+  std::vector<std::vector<BlockRange>> deferred_;  // per thread: the blocks whose shares wait for pass 2
+  std::vector<BlockRange> deferred_all_;
   PartnerShareExchange exchange_shares_;
   CollisionCounts collisions_;
   std::vector<CollisionCounts> per_thread_;

@@ -188,6 +188,13 @@ void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n
   });
   by_partner_particle_.resize(npairs);
   for (std::size_t s = 0; s < npairs; ++s) by_partner_particle_[s] = partner_[static_cast<std::size_t>(by_partner_[s])];
+  lowest_source_.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    int lowest = static_cast<int>(j);
+    for (auto s = by_partner_first_[j]; s < by_partner_first_[j + 1]; ++s)
+      lowest = std::min(lowest, owner_[static_cast<std::size_t>(by_partner_[static_cast<std::size_t>(s)])]);
+    lowest_source_[j] = lowest;
+  }
   ++builds_;
 }
 

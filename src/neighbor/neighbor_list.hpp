@@ -77,6 +77,7 @@ class NeighborList {
   std::vector<std::int64_t> by_partner_first_;
   std::vector<std::int64_t> by_partner_;
   std::vector<int> by_partner_particle_;  // the particle whose transposed row holds place s (the pair's partner)
+  std::vector<int> lowest_source_;        // per particle j: the lowest owner of a pair in its transposed row (else j)
 
  private:
   void bin(const Particles &p, const Domain &domain, const CellLayout &layout);
