@@ -1,7 +1,9 @@
 // One axis of the mesh: periodic (FFT), or between faces where phi = 0 on
-// both (DST-I) or phi = 0 below and dphi/dn = 0 above (DST-III). The lattice of
-// nodes lo + m h runs on past the faces as the odd (and even) images of the
-// unknowns, so a stencil that crosses a face folds back onto them with a sign.
+// both (DST-I) or phi = 0 below and dphi/dn = 0 above (DST-III), or open
+// (Free: an FFT over twice the charges' reach, the half beyond them empty, so
+// that the cyclic sum is the free-space one). The lattice of nodes lo + m h runs
+// on past the faces as the odd (and even) images of the unknowns, so a stencil
+// that crosses a face folds back onto them with a sign.
 #pragma once
 #include <cmath>
 #include <numbers>
@@ -10,20 +12,22 @@
 
 namespace tribo {
 
-enum class AxisKind { Periodic, DirichletBoth, DirichletLow };
+enum class AxisKind { Periodic, DirichletBoth, DirichletLow, Free };
 
 struct Axis {
   AxisKind kind = AxisKind::DirichletBoth;
   double lo = 0;      // coordinate of the low face at rest (m): the lattice index m = 0 sits there
   double length = 0;  // periodic: period; Dirichlet: distance between the faces (Neumann end for DirichletLow)
   int n = 0;          // unknowns
+  int support = 0;    // free space: the unknowns the charges can reach (from m = 0, or from the face); else n
   bool reversed = false;  // DirichletLow with the conducting face at the high end: lo is that face, nodes at lo - m h
   double h = 0;
   // Lattice index m (node at lo + m h) to unknown index and sign; -1 for a node where phi = 0.
   int map(int m, double &sign) const {
     sign = 1;
     switch (kind) {
-      case AxisKind::Periodic: return ((m % n) + n) % n;
+      case AxisKind::Periodic:
+      case AxisKind::Free: return ((m % n) + n) % n;
       case AxisKind::DirichletBoth: {
         const int period = 2 * (n + 1);
         m = ((m % period) + period) % period;
@@ -45,22 +49,23 @@ struct Axis {
   // Wavenumber of spectral index k.
   double wavenumber(int k) const {
     switch (kind) {
-      case AxisKind::Periodic: {
-        const int f = k <= n / 2 ? k : n - k;
-        return 2 * std::numbers::pi * f / (n * h);
-      }
+      case AxisKind::Periodic:
+      case AxisKind::Free: return 2 * std::numbers::pi * frequency(k) / (n * h);
       case AxisKind::DirichletBoth: return std::numbers::pi * (k + 1) / ((n + 1) * h);
       case AxisKind::DirichletLow: return std::numbers::pi * (k + 0.5) / (n * h);
     }
     return 0;
   }
+  // Periodic and free: the frequency of halfcomplex index k (its cosine for k <= n / 2, else the sine of n - k).
+  int frequency(int k) const { return k <= n / 2 ? k : n - k; }
+  bool fourier() const { return kind == AxisKind::Periodic || kind == AxisKind::Free; }
   // FFTW normalisation of forward then inverse.
-  double norm() const { return kind == AxisKind::Periodic ? n : 2.0 * (kind == AxisKind::DirichletBoth ? n + 1 : n); }
+  double norm() const { return fourier() ? n : 2.0 * (kind == AxisKind::DirichletBoth ? n + 1 : n); }
   fftw_r2r_kind forward() const {
-    return kind == AxisKind::Periodic ? FFTW_R2HC : kind == AxisKind::DirichletBoth ? FFTW_RODFT00 : FFTW_RODFT01;
+    return fourier() ? FFTW_R2HC : kind == AxisKind::DirichletBoth ? FFTW_RODFT00 : FFTW_RODFT01;
   }
   fftw_r2r_kind inverse() const {
-    return kind == AxisKind::Periodic ? FFTW_HC2R : kind == AxisKind::DirichletBoth ? FFTW_RODFT00 : FFTW_RODFT10;
+    return fourier() ? FFTW_HC2R : kind == AxisKind::DirichletBoth ? FFTW_RODFT00 : FFTW_RODFT10;
   }
 };
 

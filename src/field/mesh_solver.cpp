@@ -59,13 +59,17 @@ class MeshSolver final : public FieldSolver {
         d[ax].push_back(bspline_spectrum(par_.order, kk * axis_[ax].h));
       }
     green_.resize(static_cast<std::size_t>(b1_ - b0_) * block_);
+    const std::vector<double> sampled = par_.free_space ? kernel_transform() : std::vector<double>{};
     for (int b = b0_; b < b1_; ++b)
       for (int c = 0; c < nz; ++c)
         for (int a = 0; a < nx; ++a) {
           const double kk = k2[0][a] + k2[1][b] + k2[2][c];
           const double dd = d[0][a] * d[1][b] * d[2][c];
-          green_[static_cast<std::size_t>(b - b0_) * block_ + static_cast<std::size_t>(c) * nx + a] =
-              kk > 0 ? std::exp(-kk * screen) / (kVacuumPermittivity * kk * dd * dd * norm * h3) : 0.0;  // no zero mode
+          double &g = green_[static_cast<std::size_t>(b - b0_) * block_ + static_cast<std::size_t>(c) * nx + a];
+          if (par_.free_space)  // the lattice sum of the kernel itself, zero mode included
+            g = sampled[kernel_index(a, b, c)] / (dd * dd * norm);
+          else
+            g = kk > 0 ? std::exp(-kk * screen) / (kVacuumPermittivity * kk * dd * dd * norm * h3) : 0.0;  // no zero mode
         }
     const int n[3] = {nx, ny, nz};
     const fftw_r2r_kind fw[3] = {axis_[0].forward(), axis_[1].forward(), axis_[2].forward()};
@@ -74,6 +78,39 @@ class MeshSolver final : public FieldSolver {
     inverse_ = std::make_unique<LineTransforms>(n, bw);
     if (self_table) tabulate_self_force();
   }
+  // Free space: the screened kernel erf(alpha r) / (4 pi eps0 r), sampled on the lattice and
+  // transformed. It is even along every axis, so its transform is a cosine one (REDFT00) over
+  // the half lattice: along a free axis of n nodes, offsets 0 .. n/2 and frequencies 0 .. n/2;
+  // along an axis of n unknowns between a conducting face and its virtual twin (DST-I, the
+  // face's images held as odd ones), offsets 0 .. n + 1 and frequencies 1 .. n of its modes.
+  int kernel_extent(int k) const { return axis_[k].kind == AxisKind::Free ? axis_[k].n / 2 + 1 : axis_[k].n + 2; }
+  std::size_t kernel_index(int a, int b, int c) const {
+    const int idx[3] = {a, b, c};
+    int f[3];
+    for (int k = 0; k < 3; ++k) f[k] = axis_[k].kind == AxisKind::Free ? axis_[k].frequency(idx[k]) : idx[k] + 1;
+    return (static_cast<std::size_t>(f[2]) * kernel_extent(1) + f[1]) * kernel_extent(0) + f[0];
+  }
+  std::vector<double> kernel_transform() const {
+    const int ex = kernel_extent(0), ey = kernel_extent(1), ez = kernel_extent(2);
+    std::vector<double> g(static_cast<std::size_t>(ex) * ey * ez);
+    // planned for any alignment (FFTW picks its codelets by it): every rank gets the same bits
+    fftw_plan plan = fftw_plan_r2r_3d(ez, ey, ex, g.data(), g.data(), FFTW_REDFT00, FFTW_REDFT00, FFTW_REDFT00,
+                                      FFTW_ESTIMATE | FFTW_UNALIGNED);
+    const double alpha = par_.alpha, k0 = 1 / (4 * std::numbers::pi * kVacuumPermittivity);
+    for_each_index(ez, [&](std::int64_t c) {
+      for (int b = 0; b < ey; ++b)
+        for (int a = 0; a < ex; ++a) {
+          const double dx = a * axis_[0].h, dy = b * axis_[1].h, dz = static_cast<double>(c) * axis_[2].h;
+          const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+          g[(static_cast<std::size_t>(c) * ey + b) * ex + a] =
+              k0 * (r > 0 ? std::erf(alpha * r) / r : 2 * alpha / std::sqrt(std::numbers::pi));
+        }
+    });
+    fftw_execute(plan);
+    fftw_destroy_plan(plan);
+    return g;
+  }
+
   ~MeshSolver() override {
     forward_.reset();
     inverse_.reset();
@@ -86,15 +123,23 @@ class MeshSolver final : public FieldSolver {
     if (comm_ && full_.empty()) return false;  // under MPI: on the root, after gather_grid()
     for (int k = 0; k < 3; ++k) {
       // unknown j is lattice node m = j + 1 on a Dirichlet axis, m = j on a periodic one
-      const double first = axis_[k].kind == AxisKind::Periodic ? 0.0 : 1.0;
+      const double first = axis_[k].fourier() ? 0.0 : 1.0;
       const double step = axis_[k].reversed ? -axis_[k].h : axis_[k].h;
       g.origin[k] = axis_[k].lo + shift_[k] + first * step;
       g.spacing[k] = axis_[k].h;
-      g.n[k] = axis_[k].n;
+      g.n[k] = axis_[k].support;  // in free space, not the empty half beyond the charges
       g.reversed[k] = axis_[k].reversed;
-      if (g.reversed[k]) g.origin[k] += (axis_[k].n - 1) * step;  // the lowest node
+      if (g.reversed[k]) g.origin[k] += (g.n[k] - 1) * step;  // the lowest node
     }
-    g.potential = comm_ ? full_.data() : slab_;
+    const double *all = comm_ ? full_.data() : slab_;
+    g.potential = all;
+    if (g.n[0] == axis_[0].n && g.n[1] == axis_[1].n && g.n[2] == axis_[2].n) return true;
+    cropped_.resize(static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2]);
+    for (int c = 0; c < g.n[2]; ++c)
+      for (int b = 0; b < g.n[1]; ++b)
+        std::copy_n(all + (static_cast<std::size_t>(c) * axis_[1].n + b) * axis_[0].n, g.n[0],
+                    cropped_.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(c) * g.n[1] + b) * g.n[0]));
+    g.potential = cropped_.data();
     return true;
   }
 
@@ -205,13 +250,15 @@ class MeshSolver final : public FieldSolver {
   // images cancel by symmetry, and subtracted.
   static constexpr int kSelfSamples = 64;
   void tabulate_self_force() {
+    // the same kind of solver as this one: periodic, or free (twice the 16 nodes the charge reaches)
     Axis cube[3];
     for (int k = 0; k < 3; ++k) {
-      cube[k].kind = AxisKind::Periodic;
-      cube[k].n = 16;
+      cube[k].kind = par_.free_space ? AxisKind::Free : AxisKind::Periodic;
+      cube[k].n = par_.free_space ? 32 : 16;
+      cube[k].support = 16;
       cube[k].h = axis_[k].h;
       cube[k].lo = 0;
-      cube[k].length = 16 * axis_[k].h;
+      cube[k].length = cube[k].n * axis_[k].h;
     }
     PeriodicAxes none;
     MeshSolver lattice(cube, par_, none, nullptr, false);
@@ -558,6 +605,7 @@ class MeshSolver final : public FieldSolver {
   std::vector<double> rows_;           // under MPI: this rank's row blocks
   std::vector<double> send_buf_, recv_buf_;  // under MPI: the transposes' messages
   std::vector<double> green_;          // for this rank's row blocks
+  mutable std::vector<double> cropped_;  // free space: the grid without its empty half, for output
   std::unique_ptr<LineTransforms> forward_, inverse_;
   double scale_ = 1;                   // integer units per coulomb while spreading
   int brick_lo_[3] = {0, 0, 0}, brick_hi_[3] = {0, 0, 0};
@@ -610,8 +658,37 @@ std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_rad
   const double extent = std::max({c.size.x, c.size.y, c.size.z});
   par.padding = sc.field_padding.value_or(gap > 0 ? gap * std::log(1 / acc) / (2 * std::numbers::pi) : extent);
 
+  // Free space, where no axis is periodic or between two conducting faces: each open axis is
+  // an FFT over twice the charges' reach, and an axis with one conducting face a DST-I over
+  // twice its reach from that face (the charges' odd images fill the other half). The cyclic
+  // sums are then the free-space ones, exactly. An explicit field.padding keeps the padding.
+  bool free_space = !sc.field_padding.has_value();
+  for (int k = 0; k < 3; ++k)
+    if ((k < 2 && c.periodic[k]) || (conducting(k, 0) && conducting(k, 1))) free_space = false;
+  par.free_space = free_space;
   Axis axes[3];
-  for (int k = 0; k < 3; ++k) {
+  const int margin = par.order + 1;  // nodes a stencil reaches past a charge
+  for (int k = 0; free_space && k < 3; ++k) {
+    Axis &ax = axes[k];
+    ax.h = par.spacing;
+    if (!conducting(k, 0) && !conducting(k, 1)) {
+      ax.kind = AxisKind::Free;
+      ax.lo = c.origin[k] - margin * ax.h;
+      ax.support = static_cast<int>(std::ceil(c.size[k] / ax.h)) + 2 * margin;
+      ax.n = 2 * smooth_at_least(ax.support);
+    } else {
+      // from the conducting face across the box, with room above an open top for grains thrown up
+      ax.kind = AxisKind::DirichletBoth;
+      ax.reversed = conducting(k, 1);
+      ax.lo = ax.reversed ? c.origin[k] + c.size[k] : c.origin[k];
+      ax.support = static_cast<int>(std::ceil(1.1 * c.size[k] / ax.h)) + margin;
+      ax.n = smooth_at_least(2 * (ax.support + 1)) - 1;
+    }
+    ax.length = ax.kind == AxisKind::Free ? ax.n * ax.h : (ax.n + 1) * ax.h;
+    par.nodes[k] = ax.n;
+  }
+  if (free_space) par.padding = 0;
+  for (int k = 0; !free_space && k < 3; ++k) {
     Axis &ax = axes[k];
     double lo = c.origin[k], len = c.size[k];
     if (k < 2 && c.periodic[k]) {
@@ -640,6 +717,7 @@ std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_rad
     ax.lo = lo;
     ax.length = len;
     ax.h = ax.kind == AxisKind::DirichletBoth ? len / (ax.n + 1) : len / ax.n;
+    ax.support = ax.n;
     par.nodes[k] = ax.n;
   }
   const double nodes = static_cast<double>(par.nodes[0]) * par.nodes[1] * par.nodes[2];

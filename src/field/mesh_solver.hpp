@@ -26,6 +26,7 @@ struct MeshParameters {
   int order = 5;      // B-spline assignment order (nodes per axis)
   int nodes[3] = {0, 0, 0};
   double padding = 0; // how far open faces are moved out (m)
+  bool free_space = false;  // open faces in free space (no axis periodic or between two conducting faces)
 };
 
 class Comm;

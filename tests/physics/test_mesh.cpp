@@ -61,6 +61,30 @@ TEST(Mesh, AgreesWithTheDirectSumAboveAGroundedFloor) {
   EXPECT_LT(err, 1e-3);
 }
 
+TEST(Mesh, FreeSpaceAroundANetChargedBed) {
+  // Insulating sides and an open top: the mesh solves in free space (no padded faces). A bed with
+  // a large net charge (-5 pC a grain, spread 2 pC) feels any grounded padding: negative control
+  // with an explicit field.padding, which grounds faces 40 mm out, as the mesh did before
+  auto text = [](const std::string &solver, const std::string &extra) {
+    return "[simulation]\ngravity = 0.0\ndt = 2e-7\nseed = 4\n"
+           "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
+           "[container]\nsize = [0.03, 0.03, 0.02]\nmaterial = \"M\"\nelectrical = \"grounded\"\n"
+           "side_electrical = \"insulating\"\nopen_top = true\n"
+           "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 4000\nradius = 0.5e-3\n"
+           "initial_charge = \"-5 pC\"\ninitial_charge_std = \"2 pC\"\n"
+           "[field]\nsolver = \"" + solver + "\"\n" + extra;
+  };
+  Simulation sd(parse_scenario(text("direct", ""), "direct"));
+  Simulation sm(parse_scenario(text("mesh", ""), "mesh"));
+  Simulation sp(parse_scenario(text("mesh", "padding = 0.04\n"), "padded"));
+  const double err = relative_rms(sm.particles().efield, sd.particles().efield);
+  const double err_padded = relative_rms(sp.particles().efield, sd.particles().efield);
+  std::printf("mesh vs direct, 4000 grains of -5 pC, insulating sides, open top: free space %.3g, padded %.3g\n", err,
+              err_padded);
+  EXPECT_LT(err, 1e-3);
+  EXPECT_GT(err_padded, 2 * err);
+}
+
 TEST(Mesh, ImageForceOfAGroundedFloor) {
   const double q = 1e-11, R = 0.5e-3;
   for (double z : {1.05 * R, 2 * R, 5 * R, 10 * R}) {

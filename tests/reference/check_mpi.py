@@ -97,6 +97,14 @@ with tempfile.TemporaryDirectory() as tmp:
           "the mesh with a 3 mm cut-off runs on 1 and 3 ranks")
     same(n1, n3, "mesh from nearby charges only, 1 and 3 ranks")
 
+    # insulating side walls: the mesh solves in free space (zero-padded open axes, the floor's
+    # images on a doubled axis), its snapshots' grid cropped to the charges' reach
+    free = small + ["--set", 'container.side_electrical="insulating"']
+    f1, f3 = os.path.join(tmp, "free1"), os.path.join(tmp, "free3")
+    check(run(1, ["run", pa_pc, "--out", f1] + free) == 0 and run(3, ["run", pa_pc, "--out", f3] + free) == 0,
+          "the mesh in free space runs on 1 and 3 ranks")
+    same(f1, f3, "mesh in free space, 1 and 3 ranks")
+
     # periodic in x and y, cut between the ranks
     periodic = ["--set", 'container.periodic=["x", "y"]', "--set", "container.size=[0.03, 0.03, 0.06]",
                 "--set", "species.0.count=1200", "--set", "simulation.duration=0.003", "--set", "placement.settle=0.002",
