@@ -52,7 +52,7 @@ TEST(Mesh, AgreesWithTheDirectSumOnABedBetweenGroundedPlates) {
 }
 
 TEST(Mesh, AgreesWithTheDirectSumAboveAGroundedFloor) {
-  // an open top: the mesh grounds a padded far boundary; the direct sum takes the floor's image
+  // insulating sides and an open top: the mesh solves in free space; the direct sum takes the floor's image
   const Scenario direct = parse_scenario(charged_box("direct", "", 5000, false), "t");
   const Scenario mesh = parse_scenario(charged_box("mesh", "", 5000, false), "t");
   Simulation sd(direct), sm(mesh);
