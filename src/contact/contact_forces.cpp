@@ -72,6 +72,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
                          const std::vector<WallState> &ws, double dt, bool fuse, ContactStats &stats) {
   const std::int64_t n = static_cast<std::int64_t>(list.owned());
   share_.resize(list.pair_count());
+  if constexpr (Charging) share_dq_.resize(list.pair_count());
   if constexpr (Charging) own_dq_.resize(static_cast<std::size_t>(n));
   const PairTable &table = *pairs_;
   const ChargingLaw law = charging_.law;
@@ -86,6 +87,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   const int *owner = list.owner_.data(), *partner = list.partner_.data();
   ContactHistory *history = list.history_.data();
   PartnerShare *share = share_.data();
+  double *share_dq = Charging ? share_dq_.data() : nullptr;
   const int used = for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
     std::vector<std::int64_t> &touching = touching_[static_cast<std::size_t>(thread)];
@@ -119,6 +121,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         pending[m] = kk;
         m += touches;
         share[k] = PartnerShare{};
+        if constexpr (Charging) share_dq[k] = 0;
         ContactHistory &h = history[k];
         // one branch, almost never taken: ended = had an area and does not touch
         if ((h.area > 0) > touches) {  // the contact ended this step
@@ -132,7 +135,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
                                                                    p.charge[i] / (radius[i] * radius[i]));
               const double dq_pair = law.exchanged(-h.area, p.work_function[i], p.work_function[j], e_n);
               dq_acc[static_cast<std::int64_t>(i) - b0] += dq_pair;
-              share[k].dq = -dq_pair;
+              share_dq[k] = -dq_pair;
             }
           }
           h = ContactHistory{};  // (a pair never in contact keeps its zero history untouched)
@@ -192,7 +195,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           f_acc[local] += f;
           t_acc[local] += Vec3{batch.tix[q], batch.tiy[q], batch.tiz[q]};
           dq_acc[local] += dq_pair;
-          share[k] = PartnerShare{-f, Vec3{batch.tjx[q], batch.tjy[q], batch.tjz[q]}, -dq_pair};
+          share[k] = PartnerShare{-f, Vec3{batch.tjx[q], batch.tjy[q], batch.tjz[q]}};
+          if constexpr (Charging) share_dq[k] = -dq_pair;
           keep_worst(delta / std::min(ri, rj), static_cast<std::int64_t>(i), my_worst, my_i);
         }
       }
@@ -313,11 +317,11 @@ void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64
   const std::int64_t s0 = list.by_partner_first_[static_cast<std::size_t>(b0)];
   const std::int64_t s1 = list.by_partner_first_[static_cast<std::size_t>(b1)];
   for (std::int64_t s = s0; s < s1; ++s) {
-    const PartnerShare &share = share_[static_cast<std::size_t>(list.by_partner_[static_cast<std::size_t>(s)])];
+    const auto k = static_cast<std::size_t>(list.by_partner_[static_cast<std::size_t>(s)]);
     const std::int64_t local = list.by_partner_particle_[static_cast<std::size_t>(s)] - b0;
-    f_acc[local] += share.f;
-    t_acc[local] += share.t;
-    if constexpr (Charging) dq_acc[local] += share.dq;
+    f_acc[local] += share_[k].f;
+    t_acc[local] += share_[k].t;
+    if constexpr (Charging) dq_acc[local] += share_dq_[k];
   }
   for (std::int64_t jj = b0; jj < b1; ++jj) {
     const std::size_t j = static_cast<std::size_t>(jj);
@@ -352,7 +356,7 @@ ContactStats ContactForces::run(Particles &p, NeighborList &list, const Domain &
   const bool fuse = !exchange_shares_;
   auto both_passes = [&]<bool Charging>() {
     rows<Law, Charging>(p, list, domain, walls, ws, dt, fuse, stats);
-    if (exchange_shares_) exchange_shares_(share_);
+    if (exchange_shares_) exchange_shares_(share_, Charging ? &share_dq_ : nullptr);
     if (!fuse) return add_shares<Charging>(p, list, nullptr);
     deferred_all_.clear();
     for (const auto &d : deferred_) deferred_all_.insert(deferred_all_.end(), d.begin(), d.end());

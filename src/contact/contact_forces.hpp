@@ -59,12 +59,13 @@ struct CollisionCounts {
 };
 
 // What a pair gives its higher-id member j: force, torque and charge.
+// What a pair gives its partner: force and torque (the charge apart, only when charging).
 struct PartnerShare {
   Vec3 f, t;
-  double dq;
 };
 
-using PartnerShareExchange = std::function<void(std::vector<PartnerShare> &)>;
+// Under MPI: the shares of the pairs shared with other ranks (dq: null when not charging).
+using PartnerShareExchange = std::function<void(std::vector<PartnerShare> &, std::vector<double> *dq)>;
 
 // One particle against one wall: the contact's history, the last force on the
 // particle, and the charge the wall has taken from it so far.
@@ -133,6 +134,7 @@ class ContactForces {
   std::size_t n_particles_ = 0, n_walls_ = 0;
   int n_species_ = 1;
   std::vector<PartnerShare> share_;  // per pair of the list
+  std::vector<double> share_dq_;     // per pair of the list, when charging: the charge the partner takes
   std::vector<double> own_dq_;       // per owned particle: its rows' and walls' charge, until pass 2
   std::vector<std::vector<BlockRange>> deferred_;  // per thread: the blocks whose shares wait for pass 2
   std::vector<BlockRange> deferred_all_;

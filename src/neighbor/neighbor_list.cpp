@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
@@ -149,6 +152,9 @@ void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n
   first_[0] = 0;
   for (std::size_t i = 0; i < n; ++i) first_[i + 1] = first_[i] + count_[i + 1];
   const std::size_t npairs = static_cast<std::size_t>(first_[n]);
+  if (npairs > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw Error(fmt::format("one process's neighbour list would hold {} pairs, past 2^31: run on more MPI ranks",
+                            npairs));
   partner_.resize(npairs);
   owner_.resize(npairs);
   history_.assign(npairs, ContactHistory{});
@@ -177,11 +183,11 @@ void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n
   by_partner_.resize(npairs);
   std::vector<std::int64_t> &fill = count_;
   fill.assign(by_partner_first_.begin(), by_partner_first_.end());
-  for (std::size_t k = 0; k < npairs; ++k) by_partner_[static_cast<std::size_t>(fill[static_cast<std::size_t>(partner_[k])]++)] = static_cast<std::int64_t>(k);
+  for (std::size_t k = 0; k < npairs; ++k) by_partner_[static_cast<std::size_t>(fill[static_cast<std::size_t>(partner_[k])]++)] = static_cast<int>(k);
   for_each_index(sn, [&](std::int64_t j) {
     const auto uj = static_cast<std::size_t>(j);
     std::sort(by_partner_.begin() + by_partner_first_[uj], by_partner_.begin() + by_partner_first_[uj + 1],
-              [&](std::int64_t x, std::int64_t y) {
+              [&](int x, int y) {
                 return p.id[static_cast<std::size_t>(owner_[static_cast<std::size_t>(x)])] <
                        p.id[static_cast<std::size_t>(owner_[static_cast<std::size_t>(y)])];
               });

@@ -75,7 +75,7 @@ class NeighborList {
   // transposed: pairs where particle j is the partner are
   // by_partner_[by_partner_first_[j] .. by_partner_first_[j+1]]
   std::vector<std::int64_t> by_partner_first_;
-  std::vector<std::int64_t> by_partner_;
+  std::vector<int> by_partner_;  // pair indices (a list holds under 2^31 pairs: checked at the build)
   std::vector<int> by_partner_particle_;  // the particle whose transposed row holds place s (the pair's partner)
   std::vector<int> lowest_source_;        // per particle j: the lowest owner of a pair in its transposed row (else j)
 

@@ -220,12 +220,21 @@ void ParticleExchange::index_shared_pairs(const NeighborList &list, const Partic
   }
 }
 
-void ParticleExchange::exchange_pair_shares(const Comm &comm, std::vector<PartnerShare> &shares) {
+void ParticleExchange::exchange_pair_shares(const Comm &comm, std::vector<PartnerShare> &shares,
+                                             std::vector<double> *dq) {
   std::vector<std::size_t> in_count(pairs_in_.size());
   for (std::size_t r = 0; r < pairs_in_.size(); ++r) in_count[r] = pairs_in_[r].size();
-  exchange_items<PartnerShare>(
-      comm, pair_messages_, pairs_out_, in_count, [&](std::size_t k) { return shares[k]; },
-      [&](std::size_t r, std::size_t j, const PartnerShare &v) { shares[pairs_in_[r][j]] = v; });
+  struct Shared {
+    PartnerShare share;
+    double dq;
+  };
+  exchange_items<Shared>(
+      comm, pair_messages_, pairs_out_, in_count, [&](std::size_t k) { return Shared{shares[k], dq ? (*dq)[k] : 0.0}; },
+      [&](std::size_t r, std::size_t j, const Shared &v) {
+        const std::size_t k = pairs_in_[r][j];
+        shares[k] = v.share;
+        if (dq) (*dq)[k] = v.dq;
+      });
 }
 
 }  // namespace tribo

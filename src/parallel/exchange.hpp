@@ -46,7 +46,7 @@ class ParticleExchange {
   void index_shared_pairs(const NeighborList &list, const Particles &p);
   // Each shared pair is computed by the rank that owns its lower-id member: sends
   // the partners' shares, and fills in the ones computed by the other ranks.
-  void exchange_pair_shares(const Comm &comm, std::vector<PartnerShare> &shares);
+  void exchange_pair_shares(const Comm &comm, std::vector<PartnerShare> &shares, std::vector<double> *dq);
 
  private:
   std::size_t n_owned_ = 0, n_ghosts_ = 0, sent_ = 0;

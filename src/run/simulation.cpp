@@ -276,9 +276,9 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   contacts_.configure(sc_.contact.model, &pairs_, charging, static_cast<int>(sc_.species.size()));
   // a pair across a rank boundary is computed by the rank of its lower-id member, which sends the result
   if (comm_.parallel())
-    contacts_.set_pair_exchange([this](std::vector<PartnerShare> &shares) {
+    contacts_.set_pair_exchange([this](std::vector<PartnerShare> &shares, std::vector<double> *dq) {
       const auto t0 = std::chrono::steady_clock::now();
-      exchange_.exchange_pair_shares(comm_, shares);
+      exchange_.exchange_pair_shares(comm_, shares, dq);
       times_.exchange += seconds_since(t0);
     });
   // each grain's work function: its material's, plus a seeded normal spread
