@@ -58,7 +58,6 @@ struct CollisionCounts {
   void add(const CollisionCounts &o);
 };
 
-// What a pair gives its higher-id member j: force, torque and charge.
 // What a pair gives its partner: force and torque (the charge apart, only when charging).
 struct PartnerShare {
   Vec3 f, t;

@@ -122,7 +122,7 @@ class MeshSolver final : public FieldSolver {
   bool grid(GridView &g) const override {
     if (comm_ && full_.empty()) return false;  // under MPI: on the root, after gather_grid()
     for (int k = 0; k < 3; ++k) {
-      // unknown j is lattice node m = j + 1 on a Dirichlet axis, m = j on a periodic one
+      // unknown j is lattice node m = j + 1 on a Dirichlet axis, m = j on a periodic or free one
       const double first = axis_[k].fourier() ? 0.0 : 1.0;
       const double step = axis_[k].reversed ? -axis_[k].h : axis_[k].h;
       g.origin[k] = axis_[k].lo + shift_[k] + first * step;

@@ -41,7 +41,8 @@ void AtomicFile::write(std::string_view bytes) {
   std::size_t done = 0;
   while (!error_ && done < bytes.size()) {
     const ssize_t w = ::write(fd_, bytes.data() + done, bytes.size() - done);
-    if (w < 0 && errno != EINTR) fail("write");
+    if (w == 0) errno = EIO;  // (a full device can answer 0: not a reason to spin)
+    if ((w < 0 && errno != EINTR) || w == 0) fail("write");
     if (w > 0) done += static_cast<std::size_t>(w);
   }
 }
@@ -50,7 +51,8 @@ void AtomicFile::write_at(std::size_t offset, std::string_view bytes) {
   std::size_t done = 0;
   while (!error_ && done < bytes.size()) {
     const ssize_t w = ::pwrite(fd_, bytes.data() + done, bytes.size() - done, static_cast<off_t>(offset + done));
-    if (w < 0 && errno != EINTR) fail("write");
+    if (w == 0) errno = EIO;
+    if ((w < 0 && errno != EINTR) || w == 0) fail("write");
     if (w > 0) done += static_cast<std::size_t>(w);
   }
 }
