@@ -173,22 +173,22 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           double dq_pair = 0;
           if constexpr (Charging) {
             const double grow = law.effective_growth(area, h.area, h.area_peak);
-            if (grow != 0) {
-              // field at the contact point: external (the mean of the two centres' where it varies), plus the
-              // pair's own charges at their centres (the field is the one of the step before)
-              const Vec3 nrm{batch.nx[q], batch.ny[q], batch.nz[q]};
-              const double li = ri - 0.5 * delta, lj = rj - 0.5 * delta;
-              const double q_i = p.charge[i], q_j = p.charge[j];
-              const Vec3 e_ext = e_local ? 0.5 * (e_local[i] + e_local[j]) : e_uniform;
-              double e_n = dot(e_ext, nrm) + kCoulomb * (q_j / (lj * lj) - q_i / (li * li));
-              if (particle_field) {
-                // the other charges' field at the contact point: the mean of the two centres' fields,
-                // each without the partner's own contribution (k q n / r^2)
-                const Vec3 others = 0.5 * (p.efield[i] + p.efield[j]) + (0.5 * kCoulomb * (q_i - q_j) / (r * r)) * nrm;
-                e_n += dot(others, nrm);
-              }
-              dq_pair = law.exchanged(grow, p.work_function[i], p.work_function[j], e_n);
+            // Computed whether or not the contact grew (no growth gives no charge): a resting bed grows
+            // and shrinks at random, and the branch mispredicted there.
+            // field at the contact point: external (the mean of the two centres' where it varies), plus the
+            // pair's own charges at their centres (the field is the one of the step before)
+            const Vec3 nrm{batch.nx[q], batch.ny[q], batch.nz[q]};
+            const double li = ri - 0.5 * delta, lj = rj - 0.5 * delta;
+            const double q_i = p.charge[i], q_j = p.charge[j];
+            const Vec3 e_ext = e_local ? 0.5 * (e_local[i] + e_local[j]) : e_uniform;
+            double e_n = dot(e_ext, nrm) + kCoulomb * (q_j / (lj * lj) - q_i / (li * li));
+            if (particle_field) {
+              // the other charges' field at the contact point: the mean of the two centres' fields,
+              // each without the partner's own contribution (k q n / r^2)
+              const Vec3 others = 0.5 * (p.efield[i] + p.efield[j]) + (0.5 * kCoulomb * (q_i - q_j) / (r * r)) * nrm;
+              e_n += dot(others, nrm);
             }
+            dq_pair = law.exchanged(grow, p.work_function[i], p.work_function[j], e_n);
           }
           h.area = area;
           h.area_peak = std::max(h.area_peak, area);
