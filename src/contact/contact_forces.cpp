@@ -329,6 +329,7 @@ void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64
     p.t[j] += t_acc[jj - b0];
     if constexpr (Charging) p.charge[j] += own_dq_[j] + dq_acc[jj - b0];
   }
+  if (done_) (*done_)(b0, b1);
 }
 
 template <bool Charging>
@@ -369,7 +370,8 @@ ContactStats ContactForces::run(Particles &p, NeighborList &list, const Domain &
 
 ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Domain &domain,
                                     const std::vector<Wall> &walls, const std::vector<WallState> &wall_states,
-                                    double dt) {
+                                    double dt, const BlockDone *done) {
+  done_ = done;
   if (n_particles_ != list.owned() || n_walls_ != walls.size())
     throw Error("bug: the wall contacts do not match the owned particles");
   const std::size_t threads = static_cast<std::size_t>(omp_get_max_threads());
@@ -383,6 +385,7 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   const ContactStats stats = model_ == ContactModel::Linear
                                  ? run<LinearSpringDashpot>(p, list, domain, walls, wall_states, dt)
                                  : run<HertzMindlin>(p, list, domain, walls, wall_states, dt);
+  done_ = nullptr;
   // integer counts: the sum is the same in any order
   for (auto &c : per_thread_) {
     collisions_.add(c);

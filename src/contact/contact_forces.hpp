@@ -91,9 +91,13 @@ class ContactForces {
   // contact forces and torques (overwriting them) and adds the exchanged charges
   // to their p.charge. A pair whose lower-id member is a ghost is not computed
   // here: its share comes from that member's rank, through `set_pair_exchange`'s
-  // function, called between the two passes.
+  // function, called between the two passes. `done(b, e)`, when given, is called
+  // once for each run [b, e) of owned particles whose forces and charges are
+  // final, on the thread that finished them (for work on those particles alone
+  // while they are in the cache: the body forces and the half kick).
+  using BlockDone = std::function<void(std::int64_t, std::int64_t)>;
   ContactStats compute(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
-                       const std::vector<WallState> &wall_states, double dt);
+                       const std::vector<WallState> &wall_states, double dt, const BlockDone *done = nullptr);
 
   // charge wall w took from this rank's particles so far (C), summed in particle order
   double wall_charge(std::size_t w) const;
@@ -137,6 +141,7 @@ class ContactForces {
   std::vector<double> own_dq_;       // per owned particle: its rows' and walls' charge, until pass 2
   std::vector<std::vector<BlockRange>> deferred_;  // per thread: the blocks whose shares wait for pass 2
   std::vector<BlockRange> deferred_all_;
+  const BlockDone *done_ = nullptr;  // during compute()
   PartnerShareExchange exchange_shares_;
   CollisionCounts collisions_;
   std::vector<CollisionCounts> per_thread_;

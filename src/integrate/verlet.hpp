@@ -8,15 +8,17 @@
 
 namespace tribo {
 
+// A half kick of one particle, h = dt / 2.
+inline void half_kick_one(Particles &p, std::size_t i, double h) {
+  p.v[i] += (h / p.mass[i]) * p.f[i];
+  p.w[i] += (h / p.inertia[i]) * p.t[i];
+}
+
 // Both move the first n particles (the owned ones; ghosts are refreshed from their owners).
 inline void half_kick(Particles &p, std::size_t count, double dt) {
   const double h = 0.5 * dt;
   const std::int64_t n = static_cast<std::int64_t>(count);
-  for_each_index(n, [&](std::int64_t ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    p.v[i] += (h / p.mass[i]) * p.f[i];
-    p.w[i] += (h / p.inertia[i]) * p.t[i];
-  });
+  for_each_index(n, [&](std::int64_t ii) { half_kick_one(p, static_cast<std::size_t>(ii), h); });
 }
 
 // The half kick and the drift in one pass over the particles (the same arithmetic).

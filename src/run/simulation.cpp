@@ -315,7 +315,7 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   contacts_.set_wall_slots(std::move(slots));
   reach_ = 2 * rmax + list_.skin();
   distribute(std::move(contacts), true);
-  if (fresh) compute_forces();  // a resumed run has them from its checkpoint
+  if (fresh) compute_forces(false);  // a resumed run has them from its checkpoint
 }
 
 void Simulation::distribute(std::vector<PairContact> contacts, bool rebalance) {
@@ -461,7 +461,7 @@ void Simulation::prepare_grid_output() {
   if (solver_) solver_->gather_grid();
 }
 
-void Simulation::compute_forces() {
+void Simulation::compute_forces(bool kick) {
   // the field of the charges as they are before this step's exchange
   // (the far part every field.update_interval steps; the near part alone in between, when asked)
   const bool whole = steps_ % sc_.field_update_interval == 0;
@@ -481,16 +481,20 @@ void Simulation::compute_forces() {
     });
   }
   contacts_.set_external_field(e, local ? &external_at_ : nullptr);
-  const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_);
-  // body forces: gravity along -z, and q E on each charge
-  const double g = sc_.gravity;
+  // the body forces (gravity along -z, q E on each charge) and, in a step, the second
+  // half kick, on each block of particles as soon as its contact forces are final
+  const double g = sc_.gravity, h = 0.5 * dt_;
   const bool with_field = solver_ != nullptr;
-  for_each_index(static_cast<std::int64_t>(n_owned_), [&](std::int64_t ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    p_.f[i].z -= p_.mass[i] * g;
-    const Vec3 ext = local ? external_at_[i] : e;
-    p_.f[i] += p_.charge[i] * (with_field ? ext + p_.efield[i] : ext);
-  });
+  const ContactForces::BlockDone finish = [&](std::int64_t b, std::int64_t end) {
+    for (std::int64_t ii = b; ii < end; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      p_.f[i].z -= p_.mass[i] * g;
+      const Vec3 ext = local ? external_at_[i] : e;
+      p_.f[i] += p_.charge[i] * (with_field ? ext + p_.efield[i] : ext);
+      if (kick) half_kick_one(p_, i, h);
+    }
+  };
+  const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_, &finish);
   const auto problem = contact_problem(stats);
   comm_.agree(problem ? &*problem : nullptr);
 }
@@ -559,7 +563,7 @@ void Simulation::step() {
     exchange_.update_ghosts(comm_, p_);
     times_.exchange += seconds_since(t0);
   }
-  compute_forces();
+  compute_forces(true);  // with the second half kick
   if (relaxing_) relax_charges();
   if (sc_.charging.enabled) {
     const auto problem = charge_problem();
@@ -567,7 +571,6 @@ void Simulation::step() {
     comm_.agree(problem ? &*problem : nullptr);
     times_.exchange += seconds_since(t1);
   }
-  half_kick(p_, n_owned_, dt_);
   ++steps_;
 }
 
@@ -652,7 +655,7 @@ void Simulation::settle(double duration) {
   contacts_.set_charging(true);
   contacts_.reset_collisions();  // count from time zero
   update_walls();
-  compute_forces();
+  compute_forces(false);
 }
 
 Observables Simulation::observe(const RunState &st) const {

@@ -115,7 +115,8 @@ class Simulation {
   void init(bool fresh, std::vector<WallSlot> slots, std::vector<PairContact> contacts);
   void distribute(std::vector<PairContact> contacts, bool rebalance);
   void update_walls();
-  void compute_forces();
+  // Forces, torques and charge exchange at the current positions; `kick`: then the second half kick.
+  void compute_forces(bool kick);
   std::optional<Error> particle_problem() const;
   void relax_charges();
   std::optional<Error> charge_problem() const;
