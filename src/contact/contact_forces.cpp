@@ -71,8 +71,15 @@ template <typename Law, bool Charging>
 void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                          const std::vector<WallState> &ws, double dt, bool fuse, ContactStats &stats) {
   const std::int64_t n = static_cast<std::int64_t>(list.owned());
-  share_.resize(list.pair_count());
-  if constexpr (Charging) share_dq_.resize(list.pair_count());
+  // Fused, the stored shares are zeroed as pass 2 takes them, so they only need zeroing for a new list.
+  if (share_builds_ != list.builds() || share_.size() != list.pair_count()) {
+    share_.assign(list.pair_count(), PartnerShare{});
+    share_dq_.clear();
+    share_builds_ = list.builds();
+  }
+  if (Charging && share_dq_.size() != list.pair_count()) share_dq_.assign(list.pair_count(), 0.0);
+  if (sum_.size() != static_cast<std::size_t>(n)) sum_.assign(static_cast<std::size_t>(n), PartnerShare{});
+  if (Charging && sum_dq_.size() != static_cast<std::size_t>(n)) sum_dq_.assign(static_cast<std::size_t>(n), 0.0);
   if constexpr (Charging) own_dq_.resize(static_cast<std::size_t>(n));
   const PairTable &table = *pairs_;
   const ChargingLaw law = charging_.law;
@@ -86,8 +93,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   const double *radius = p.radius.data();
   const int *owner = list.owner_.data(), *partner = list.partner_.data();
   ContactHistory *history = list.history_.data();
-  PartnerShare *share = share_.data();
-  double *share_dq = Charging ? share_dq_.data() : nullptr;
+  PartnerShare *share = share_.data(), *sum = sum_.data();
+  double *share_dq = Charging ? share_dq_.data() : nullptr, *sum_dq = Charging ? sum_dq_.data() : nullptr;
   const int used = for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
     std::vector<std::int64_t> &touching = touching_[static_cast<std::size_t>(thread)];
@@ -99,9 +106,27 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     PairBatch &batch = batches_[static_cast<std::size_t>(thread)];
     std::vector<BlockRange> &deferred = deferred_[static_cast<std::size_t>(thread)];
     deferred.clear();
-    const int *lowest_source = list.lowest_source_.data();
+    // A block is served here (its shares summed as they come, its forces final at its end) when this
+    // thread computes every pair of its particles: a pair sits in its lower member's row, so only a
+    // source below `begin` (another thread's) can be missing.
+    std::vector<char> &direct = direct_[static_cast<std::size_t>(thread)];
+    direct.assign(static_cast<std::size_t>((end - begin + kBlock - 1) / kBlock), 0);
+    if (fuse) {
+      const int *lowest_source = list.lowest_source_.data();
+      for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
+        std::int64_t lowest = b0;
+        for (std::int64_t j = b0; j < std::min(end, b0 + kBlock); ++j) lowest = std::min<std::int64_t>(lowest, lowest_source[j]);
+        direct[static_cast<std::size_t>((b0 - begin) / kBlock)] = lowest >= begin;
+      }
+    }
+    // whether pass 1 serves partner j of a pair in this range (j > the pair's owner >= begin)
+    auto served = [&](std::size_t j) {
+      const auto jj = static_cast<std::int64_t>(j);
+      return jj < end && direct[static_cast<std::size_t>((jj - begin) / kBlock)];
+    };
     for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
       const std::int64_t b1 = std::min(end, b0 + kBlock);
+      const bool block_direct = direct[static_cast<std::size_t>((b0 - begin) / kBlock)];
       const std::int64_t k0 = list.first_[static_cast<std::size_t>(b0)], k1 = list.first_[static_cast<std::size_t>(b1)];
       if (touching.size() < static_cast<std::size_t>(k1 - k0)) touching.resize(static_cast<std::size_t>(k1 - k0));
       std::int64_t *pending = touching.data();
@@ -120,8 +145,10 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         const bool touches = r2 < rsum * rsum;
         pending[m] = kk;
         m += touches;
-        share[k] = PartnerShare{};
-        if constexpr (Charging) share_dq[k] = 0;
+        if (!fuse) {  // (under MPI the exchange fills some of them)
+          share[k] = PartnerShare{};
+          if constexpr (Charging) share_dq[k] = 0;
+        }
         ContactHistory &h = history[k];
         // one branch, almost never taken: ended = had an area and does not touch
         if ((h.area > 0) > touches) {  // the contact ended this step
@@ -135,7 +162,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
                                                                    p.charge[i] / (radius[i] * radius[i]));
               const double dq_pair = law.exchanged(-h.area, p.work_function[i], p.work_function[j], e_n);
               dq_acc[static_cast<std::int64_t>(i) - b0] += dq_pair;
-              share_dq[k] = -dq_pair;
+              if (served(j)) sum_dq[j] += -dq_pair;
+              else share_dq[k] = -dq_pair;
             }
           }
           h = ContactHistory{};  // (a pair never in contact keeps its zero history untouched)
@@ -195,8 +223,15 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           f_acc[local] += f;
           t_acc[local] += Vec3{batch.tix[q], batch.tiy[q], batch.tiz[q]};
           dq_acc[local] += dq_pair;
-          share[k] = PartnerShare{-f, Vec3{batch.tjx[q], batch.tjy[q], batch.tjz[q]}};
-          if constexpr (Charging) share_dq[k] = -dq_pair;
+          const Vec3 t_j{batch.tjx[q], batch.tjy[q], batch.tjz[q]};
+          if (served(j)) {
+            sum[j].f += -f;
+            sum[j].t += t_j;
+            if constexpr (Charging) sum_dq[j] += -dq_pair;
+          } else {
+            share[k] = PartnerShare{-f, t_j};
+            if constexpr (Charging) share_dq[k] = -dq_pair;
+          }
           keep_worst(delta / std::min(ri, rj), static_cast<std::int64_t>(i), my_worst, my_i);
         }
       }
@@ -272,17 +307,29 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           h.area_peak = std::max(h.area_peak, area);
           keep_worst(delta / ri, ii, my_worst, my_i);
         }
-        p.f[i] = f;
-        p.t[i] = t;
-        if constexpr (Charging) own_dq_[i] = dq;
+        if (block_direct) {
+          // every share is in: own + shares, as pass 2 adds them. Nothing reads the block's particles'
+          // charges after this: their pairs with higher rows are theirs.
+          PartnerShare &s = sum[i];
+          p.f[i] = f + s.f;
+          p.t[i] = t + s.t;
+          s = PartnerShare{};
+          if constexpr (Charging) {
+            p.charge[i] += dq + sum_dq[i];
+            sum_dq[i] = 0;
+          }
+        } else {
+          p.f[i] = f;
+          p.t[i] = t;
+          if constexpr (Charging) own_dq_[i] = dq;
+        }
       }
-      // 4. the block's shares now, while they are in the cache, if this thread has computed them all:
-      // a pair sits in its lower member's row, so only a source below `begin` (another thread's) can be missing.
-      // Nothing reads the block's particles' charges after this: their pairs with higher rows are theirs.
-      std::int64_t lowest = b0;
-      for (std::int64_t j = b0; j < b1; ++j) lowest = std::min<std::int64_t>(lowest, lowest_source[j]);
-      if (fuse && lowest >= begin) add_block<Charging>(p, list, b0, b1);
-      else deferred.push_back({b0, b1});
+      // 4. a served block is final now, while it is in the cache; the others wait for pass 2
+      if (block_direct) {
+        if (done_) (*done_)(b0, b1);
+      } else {
+        deferred.push_back({b0, b1});
+      }
     }
     scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_i, my_behind, my_behind_wall};
   });
@@ -321,7 +368,11 @@ void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64
     const std::int64_t local = list.by_partner_particle_[static_cast<std::size_t>(s)] - b0;
     f_acc[local] += share_[k].f;
     t_acc[local] += share_[k].t;
-    if constexpr (Charging) dq_acc[local] += share_dq_[k];
+    share_[k] = PartnerShare{};  // taken: zero for the next step (a pair out of contact writes none)
+    if constexpr (Charging) {
+      dq_acc[local] += share_dq_[k];
+      share_dq_[k] = 0;
+    }
   }
   for (std::int64_t jj = b0; jj < b1; ++jj) {
     const std::size_t j = static_cast<std::size_t>(jj);
@@ -380,6 +431,7 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   touching_.resize(threads);
   batches_.resize(threads);
   deferred_.resize(threads);
+  direct_.resize(threads);
   for (auto &c : per_thread_)
     if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
   const ContactStats stats = model_ == ContactModel::Linear

@@ -2,11 +2,15 @@
 // (Hertz-Mindlin or linear) and whether charge is exchanged are template
 // parameters chosen once per step. Two passes over the particles:
 //  1. each particle's row of the list (its higher-id partners, in id order) and
-//     its walls, summed on the spot; what a pair gives the partner (force,
-//     torque, dq) is stored in list order;
-//  2. each particle adds the shares of its transposed row, in id order.
-// So every sum runs in a fixed order whatever the thread count, and
-// dq_j = -dq_i holds by construction.
+//     its walls, summed on the spot. What a pair gives the partner (force,
+//     torque, dq) is added to the partner's running sum when this thread owns
+//     the partner's whole column (all its lower-id partners), else stored in
+//     list order;
+//  2. the particles whose shares were stored add them, over their transposed
+//     row, in id order.
+// A partner's shares are summed from zero in its partners' id order either way
+// (rows run in id order), then added to its own sum: the same bits whatever the
+// thread count, and dq_j = -dq_i holds by construction.
 #pragma once
 #include <cstdint>
 
@@ -136,8 +140,14 @@ class ContactForces {
   bool charging_allowed_ = false;
   std::size_t n_particles_ = 0, n_walls_ = 0;
   int n_species_ = 1;
-  std::vector<PartnerShare> share_;  // per pair of the list
-  std::vector<double> share_dq_;     // per pair of the list, when charging: the charge the partner takes
+  // per pair of the list, for the partners pass 2 serves (zero between steps when pass 1 fuses)
+  std::vector<PartnerShare> share_;
+  std::vector<double> share_dq_;     // the same, when charging: the charge the partner takes
+  std::int64_t share_builds_ = -1;   // the list build share_ is indexed by
+  // per owned particle, served in pass 1: its partners' shares so far (zero between steps)
+  std::vector<PartnerShare> sum_;
+  std::vector<double> sum_dq_;
+  std::vector<std::vector<char>> direct_;  // per thread, per block of its range: served in pass 1
   std::vector<double> own_dq_;       // per owned particle: its rows' and walls' charge, until pass 2
   std::vector<std::vector<BlockRange>> deferred_;  // per thread: the blocks whose shares wait for pass 2
   std::vector<BlockRange> deferred_all_;
