@@ -20,15 +20,13 @@ void sort_contacts(std::vector<PairContact> &c) {
 }
 
 bool NeighborList::needs_rebuild(const Particles &p, std::size_t n_owned) const {
-  if (first_.size() != p.size() + 1) return true;
-  const double limit2 = 0.25 * skin_ * skin_;
+  if (!fits(p)) return true;
   const std::int64_t n = static_cast<std::int64_t>(n_owned);
   // each thread scans its range and stops at the first particle that moved too far
   int moved[256] = {};
   const int used = for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
     for (std::int64_t i = begin; i < end; ++i)
-      // written so that a non-finite position also asks for a rebuild, where it is caught
-      if (!(norm2(p.x[static_cast<std::size_t>(i)] - p.x_listed[static_cast<std::size_t>(i)]) <= limit2)) {
+      if (moved_too_far(p.x[static_cast<std::size_t>(i)], p.x_listed[static_cast<std::size_t>(i)])) {
         moved[thread & 255] = 1;
         break;
       }

@@ -39,6 +39,10 @@ class NeighborList {
   // True when one of the first n_owned particles moved more than skin/2 since
   // the last build (x against x_listed).
   bool needs_rebuild(const Particles &p, std::size_t n_owned) const;
+  // The same test on one particle (a non-finite position counts as moved, so that it is caught at the build).
+  bool moved_too_far(const Vec3 &x, const Vec3 &x_listed) const { return !(norm2(x - x_listed) <= 0.25 * skin_ * skin_); }
+  // The list was built for this many particles (else it needs a rebuild whatever moved).
+  bool fits(const Particles &p) const { return first_.size() == p.size() + 1; }
   // Rebuilds the list from the positions at the build (x_listed) of all local
   // particles, owned ones first; a pair of two ghosts is left out. Histories
   // come from `contacts` (sorted).

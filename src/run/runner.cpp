@@ -199,6 +199,9 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
   const std::int64_t k_series = every_steps(sc.series_every, sim.dt());
   const std::int64_t k_csv = every_steps(sc.particles_csv_every, sim.dt());
   const std::int64_t k_snap = every_steps(sc.snapshot_every, sim.dt());
+  auto output_due = [&](std::int64_t s, bool last) {
+    return (k_series && (s % k_series == 0 || last)) || (k_csv && s % k_csv == 0) || (k_snap && s % k_snap == 0);
+  };
   auto outputs = [&](std::int64_t s, bool last) {
     const bool series = k_series && (s % k_series == 0 || last), csv = k_csv && s % k_csv == 0,
                snap = k_snap && s % k_snap == 0;
@@ -238,8 +241,12 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
     rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (show) std::fputs("\n", stderr);
   };
+  bool hold = false;  // a checkpoint or a stop waits for a step that leaves the state whole
   for (std::int64_t s = first; s <= total; ++s) {
-    sim.step();
+    // When nothing reads the state after step s, step s + 1's drift is done inside it (Simulation::step).
+    const bool follows = s < total && !hold && !output_due(s, false) && s != opt.checkpoint_at_step;
+    sim.step(follows);
+    hold = false;
     outputs(s, s == total);
     const bool asked = s == opt.checkpoint_at_step;
     const auto now = std::chrono::steady_clock::now();
@@ -247,6 +254,10 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
     // every rank stops or writes together: one signalled or due is enough
     const bool stop = comm.parallel() ? comm.any(g_signal != 0 || asked) : (g_signal != 0 || asked);
     if ((stop || (comm.parallel() ? comm.any(due) : due)) && s < total) {
+      if (sim.ahead()) {  // one step more, then (the signal stays set, the checkpoint stays due)
+        hold = true;
+        continue;
+      }
       write_run_checkpoint(opt.out, sc, sim, out, warned_field);
       last_checkpoint = now;
       if (stop) {

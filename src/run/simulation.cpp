@@ -109,6 +109,7 @@ Simulation::Simulation(const Scenario &sc, ByteReader &r) : sc_(sc) {
 }
 
 RunState Simulation::gather() const {
+  if (ahead_) throw Error("bug: the state was read between a step and the one it promised to follow");
   RunState st;
   const std::size_t nw = walls_.size();
   // this rank's owned particles, packed, then gathered on the root
@@ -166,6 +167,7 @@ RunState Simulation::gather() const {
 }
 
 void Simulation::save(ByteWriter &w) const {
+  if (ahead_) throw Error("bug: a checkpoint was asked between a step and the one it promised to follow");
   // one process holds its particles in id order already: no gathered copy of them
   const bool alone = !comm_.parallel();
   const RunState st = alone ? RunState{} : gather();
@@ -461,7 +463,7 @@ void Simulation::prepare_grid_output() {
   if (solver_) solver_->gather_grid();
 }
 
-void Simulation::compute_forces(bool kick) {
+void Simulation::compute_forces(bool kick, bool drift_next) {
   // the field of the charges as they are before this step's exchange
   // (the far part every field.update_interval steps; the near part alone in between, when asked)
   const bool whole = steps_ % sc_.field_update_interval == 0;
@@ -493,7 +495,18 @@ void Simulation::compute_forces(bool kick) {
       p_.f[i] += p_.charge[i] * (with_field ? ext + p_.efield[i] : ext);
       if (kick) half_kick_one(p_, i, h);
     }
+    if (!drift_next) return;
+    // the next step's kick_drift() and its rebuild test, on the same particles
+    bool moved = false;
+    for (std::int64_t ii = b; ii < end; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      half_kick_one(p_, i, h);
+      p_.x[i] += dt_ * p_.v[i];
+      moved = moved || list_.moved_too_far(p_.x[i], p_.x_listed[i]);
+    }
+    if (moved) moved_far_.store(true, std::memory_order_relaxed);
   };
+  moved_far_.store(false, std::memory_order_relaxed);
   const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_, &finish);
   const auto problem = contact_problem(stats);
   comm_.agree(problem ? &*problem : nullptr);
@@ -540,12 +553,19 @@ std::optional<Error> Simulation::particle_problem() const {
   return std::nullopt;
 }
 
-void Simulation::step() {
-  kick_drift(p_, n_owned_, dt_);
+void Simulation::step(bool next_follows) {
+  bool moved;
+  if (ahead_) {  // the last step did the drift
+    moved = moved_far_.load(std::memory_order_relaxed) || !list_.fits(p_);
+    ahead_ = false;
+  } else {
+    kick_drift(p_, n_owned_, dt_);
+    moved = list_.needs_rebuild(p_, n_owned_);
+  }
   time_ += dt_;
   update_walls();
   auto t0 = std::chrono::steady_clock::now();
-  const bool rebuild = comm_.any(list_.needs_rebuild(p_, n_owned_));
+  const bool rebuild = comm_.any(moved);
   times_.exchange += seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
   if (rebuild) {
@@ -563,7 +583,7 @@ void Simulation::step() {
     exchange_.update_ghosts(comm_, p_);
     times_.exchange += seconds_since(t0);
   }
-  compute_forces(true);  // with the second half kick
+  compute_forces(true, next_follows);  // with the second half kick
   if (relaxing_) relax_charges();
   if (sc_.charging.enabled) {
     const auto problem = charge_problem();
@@ -572,6 +592,7 @@ void Simulation::step() {
     times_.exchange += seconds_since(t1);
   }
   ++steps_;
+  ahead_ = next_follows;
 }
 
 std::optional<Error> Simulation::charge_problem() const {
@@ -645,7 +666,7 @@ void Simulation::settle(double duration) {
   const double t0 = time_;
   update_walls();
   const auto n = static_cast<std::int64_t>(std::ceil(duration / dt_ - 1e-9));
-  for (std::int64_t s = 0; s < n; ++s) step();
+  for (std::int64_t s = 0; s < n; ++s) step(s + 1 < n);
   const auto problem = particle_problem();
   comm_.agree(problem ? &*problem : nullptr);
   time_ = t0;

@@ -1,6 +1,7 @@
 // One DEM run: owns the particles, walls, neighbour list and contact loops,
 // and advances them by velocity Verlet. step() reads like the physics.
 #pragma once
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -68,7 +69,13 @@ class Simulation {
   // Collective; the root's writer gets the payload.
   void save(ByteWriter &w) const;
 
-  void step();
+  // One step. `next_follows`: the caller promises to call step() again before it
+  // reads or changes anything; the next step's first half kick and drift are then
+  // done in this step's last pass over each block, while it is in the cache (the
+  // same arithmetic, so the same bits). Until that next step the state is between
+  // two steps: ahead() is true and gather() and save() refuse.
+  void step(bool next_follows = false);
+  bool ahead() const { return ahead_; }
   // Lets the bed settle with the container at rest for `duration` (time stays 0).
   void settle(double duration);
 
@@ -116,7 +123,8 @@ class Simulation {
   void distribute(std::vector<PairContact> contacts, bool rebalance);
   void update_walls();
   // Forces, torques and charge exchange at the current positions; `kick`: then the second half kick.
-  void compute_forces(bool kick);
+  // `drift_next` (with `kick`): then the next step's first half kick and drift too.
+  void compute_forces(bool kick, bool drift_next = false);
   std::optional<Error> particle_problem() const;
   void relax_charges();
   std::optional<Error> charge_problem() const;
@@ -148,6 +156,8 @@ class Simulation {
   double dt_ = 0, time_ = 0;
   std::int64_t steps_ = 0;
   bool container_moving_ = true;
+  bool ahead_ = false;               // the next step's drift is done (see step())
+  std::atomic<bool> moved_far_{false};  // and in it a particle moved far enough to need a new list
   double lost_below_ = 0, lost_above_ = 0;
   double lost_lo_[2] = {0, 0}, lost_hi_[2] = {0, 0};  // x and y
   bool relaxing_ = false;

@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include "scenario/scenario.hpp"
+#include "core/error.hpp"
 #include "run/simulation.hpp"
 
 using namespace tribo;
@@ -57,11 +58,13 @@ radius = "1.4 mm"
 initial_speed = "0.1 m/s"
 )";
 
-std::vector<double> state_after(int threads, int steps) {
+// `fused`: each step but the last promises the next (its drift done in the step before)
+std::vector<double> state_after(int threads, int steps, bool fused = false, std::int64_t *builds = nullptr) {
   omp_set_num_threads(threads);
   const Scenario sc = parse_scenario(kBed, "bed");
   Simulation sim(sc);
-  for (int s = 0; s < steps; ++s) sim.step();
+  for (int s = 0; s < steps; ++s) sim.step(fused && s + 1 < steps);
+  if (builds) *builds = sim.neighbors().builds();
   std::vector<double> out;
   const auto &p = sim.particles();
   for (std::size_t i = 0; i < p.size(); ++i)
@@ -81,6 +84,29 @@ TEST(Determinism, OneAndTwoThreadsAgreeBitForBit) {
   ASSERT_EQ(one.size(), two.size());
   EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(double)), 0);
   omp_set_num_threads(2);
+}
+
+TEST(Determinism, ADriftDoneInTheStepBeforeGivesTheSameBits) {
+  std::int64_t builds_plain = 0, builds_fused = 0;
+  const auto plain = state_after(1, 3000, false, &builds_plain);
+  const auto fused = state_after(1, 3000, true, &builds_fused);
+  const auto fused_two = state_after(2, 3000, true);
+  EXPECT_GT(builds_plain, 2);  // the rebuild test taken in the fused pass is exercised
+  EXPECT_EQ(builds_fused, builds_plain);
+  ASSERT_EQ(plain.size(), fused.size());
+  EXPECT_EQ(std::memcmp(plain.data(), fused.data(), plain.size() * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(plain.data(), fused_two.data(), plain.size() * sizeof(double)), 0);
+  omp_set_num_threads(2);
+}
+
+TEST(Determinism, TheStateCannotBeReadBetweenAStepAndTheOneItPromised) {
+  Simulation sim(parse_scenario(kBed, "bed"));
+  sim.step(true);
+  EXPECT_TRUE(sim.ahead());
+  EXPECT_THROW(sim.gather(), Error);
+  sim.step();
+  EXPECT_FALSE(sim.ahead());
+  EXPECT_NO_THROW(sim.gather());
 }
 
 TEST(Determinism, SameSeedSameBedOtherSeedOtherBed) {
