@@ -109,24 +109,30 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     // A block is served here (its shares summed as they come, its forces final at its end) when this
     // thread computes every pair of its particles: a pair sits in its lower member's row, so only a
     // source below `begin` (another thread's) can be missing.
-    std::vector<char> &direct = direct_[static_cast<std::size_t>(thread)];
-    direct.assign(static_cast<std::size_t>((end - begin + kBlock - 1) / kBlock), 0);
+    // Those are the blocks from `served_from` on, the first block after which every one qualifies
+    // (the first blocks of a range have sources in the range before; one that qualifies among them
+    // just waits for pass 2).
+    std::int64_t served_from = end;
     if (fuse) {
       const int *lowest_source = list.lowest_source_.data();
-      for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
+      for (std::int64_t b0 = begin + (end - begin - 1) / kBlock * kBlock; b0 >= begin; b0 -= kBlock) {
         std::int64_t lowest = b0;
         for (std::int64_t j = b0; j < std::min(end, b0 + kBlock); ++j) lowest = std::min<std::int64_t>(lowest, lowest_source[j]);
-        direct[static_cast<std::size_t>((b0 - begin) / kBlock)] = lowest >= begin;
+        if (lowest < begin) break;
+        served_from = b0;
       }
     }
     // whether pass 1 serves partner j of a pair in this range (j > the pair's owner >= begin)
     auto served = [&](std::size_t j) {
-      const auto jj = static_cast<std::int64_t>(j);
-      return jj < end && direct[static_cast<std::size_t>((jj - begin) / kBlock)];
+      return static_cast<std::uint64_t>(static_cast<std::int64_t>(j) - served_from) <
+             static_cast<std::uint64_t>(end - served_from);
     };
+    const PairMaterial *uniform = table.n == 1 ? &table.pairs[0] : nullptr;
+    batch.uniform = uniform;
+    batch.area_model = law.area;
     for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
       const std::int64_t b1 = std::min(end, b0 + kBlock);
-      const bool block_direct = direct[static_cast<std::size_t>((b0 - begin) / kBlock)];
+      const bool block_direct = b0 >= served_from;
       const std::int64_t k0 = list.first_[static_cast<std::size_t>(b0)], k1 = list.first_[static_cast<std::size_t>(b1)];
       if (touching.size() < static_cast<std::size_t>(k1 - k0)) touching.resize(static_cast<std::size_t>(k1 - k0));
       std::int64_t *pending = touching.data();
@@ -184,9 +190,10 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           batch.wix[q] = wi.x, batch.wiy[q] = wi.y, batch.wiz[q] = wi.z;
           batch.wjx[q] = wj.x, batch.wjy[q] = wj.y, batch.wjz[q] = wj.z;
           batch.xix[q] = xi.x, batch.xiy[q] = xi.y, batch.xiz[q] = xi.z;
-          batch.set_material(q, table(p.material[i], p.material[j]));
+          if (!uniform) batch.set_material(q, table(p.material[i], p.material[j]));
         }
         pair_forces<Law>(batch, dt);
+        double batch_worst = 0;
         for (int q = 0; q < batch.n; ++q) {
           const std::size_t k = static_cast<std::size_t>(pending[c0 + q]);
           const std::size_t i = static_cast<std::size_t>(owner[k]), j = static_cast<std::size_t>(partner[k]);
@@ -195,8 +202,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           const double ri = radius[i], rj = radius[j], delta = batch.delta[q], r = batch.r[q];
           h.xi = Vec3{batch.xix[q], batch.xiy[q], batch.xiz[q]};
           const Vec3 f{batch.fx[q], batch.fy[q], batch.fz[q]};
-          const PairMaterial &pm = table(p.material[i], p.material[j]);
-          const double area = pm.area_factor * pair_contact_area(law.area, batch.r_star[q], delta, r, ri, rj);
+          const double area = batch.area[q];
           if (h.area == 0) ++counts.started[static_cast<std::size_t>(counts.pair_type(p.species[i], p.species[j]))];
           double dq_pair = 0;
           if constexpr (Charging) {
@@ -232,8 +238,11 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
             share[k] = PartnerShare{-f, t_j};
             if constexpr (Charging) share_dq[k] = -dq_pair;
           }
-          keep_worst(delta / std::min(ri, rj), static_cast<std::int64_t>(i), my_worst, my_i);
+          batch_worst = std::max(batch_worst, batch.overlap_ratio[q]);
         }
+        if (batch_worst >= my_worst)  // (rarely, once a step is under way)
+          for (int q = 0; q < batch.n; ++q)
+            keep_worst(batch.overlap_ratio[q], owner[static_cast<std::size_t>(pending[c0 + q])], my_worst, my_i);
       }
       // 3. each particle's walls
       for (std::int64_t ii = b0; ii < b1; ++ii) {
@@ -431,7 +440,6 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   touching_.resize(threads);
   batches_.resize(threads);
   deferred_.resize(threads);
-  direct_.resize(threads);
   for (auto &c : per_thread_)
     if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
   const ContactStats stats = model_ == ContactModel::Linear

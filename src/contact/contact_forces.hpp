@@ -147,7 +147,6 @@ class ContactForces {
   // per owned particle, served in pass 1: its partners' shares so far (zero between steps)
   std::vector<PartnerShare> sum_;
   std::vector<double> sum_dq_;
-  std::vector<std::vector<char>> direct_;  // per thread, per block of its range: served in pass 1
   std::vector<double> own_dq_;       // per owned particle: its rows' and walls' charge, until pass 2
   std::vector<std::vector<BlockRange>> deferred_;  // per thread: the blocks whose shares wait for pass 2
   std::vector<BlockRange> deferred_all_;

@@ -1,5 +1,6 @@
 #include "contact/pair_batch.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace tribo {
@@ -7,9 +8,12 @@ namespace {
 
 // The loop over the batch, for one law; inlined into each clone below, so that
 // each compiles it for its own vector width.
-template <typename Law>
+template <typename Law, bool Uniform>
 __attribute__((always_inline)) inline void batch_law(PairBatch &b, double dt) {
   const int n = b.n;
+  // copied out: the loop's stores could otherwise change them, as far as the compiler knows
+  const PairMaterial uniform = Uniform ? *b.uniform : PairMaterial{};
+  const AreaModel area_model = b.area_model;
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep
 #endif
@@ -28,7 +32,7 @@ __attribute__((always_inline)) inline void batch_law(PairBatch &b, double dt) {
     g.w_rel = wi - wj;
     g.r_star = b.ri[q] * b.rj[q] / rsum;
     g.m_star = b.mi[q] * b.mj[q] / (b.mi[q] + b.mj[q]);
-    const PairMaterial pm = b.material(q);
+    const PairMaterial pm = Uniform ? uniform : b.material(q);
     ContactHistory h;
     h.xi = Vec3{b.xix[q], b.xiy[q], b.xiz[q]};
     const ContactForce cf = Law::force(pm, g, h, dt);
@@ -52,7 +56,16 @@ __attribute__((always_inline)) inline void batch_law(PairBatch &b, double dt) {
     b.delta[q] = delta;
     b.r[q] = r;
     b.r_star[q] = g.r_star;
+    b.area[q] = (Uniform ? uniform.area_factor : b.area_factor[q]) *
+                pair_contact_area(area_model, g.r_star, delta, r, b.ri[q], b.rj[q]);
+    b.overlap_ratio[q] = delta / std::min(b.ri[q], b.rj[q]);
   }
+}
+
+template <typename Law>
+__attribute__((always_inline)) inline void batch_law(PairBatch &b, double dt) {
+  if (b.uniform) batch_law<Law, true>(b, dt);
+  else batch_law<Law, false>(b, dt);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include <type_traits>
 
+#include "charging/charging_law.hpp"
 #include "contact/laws/contact_geometry.hpp"
 #include "contact/laws/hertz_mindlin.hpp"
 #include "contact/pair_material.hpp"
@@ -18,13 +19,16 @@ namespace tribo {
 struct PairBatch {
   static constexpr int kSize = 32;
   int n = 0;
+  // in: every contact's material pair is *uniform (then set_material() is not called), or null
+  const PairMaterial *uniform = nullptr;
+  AreaModel area_model = AreaModel::Hertz;  // the charging law's contact area
   // in: the pair (i, j) as the pair loop sees it
   double dx[kSize], dy[kSize], dz[kSize];  // X_i - X_j, minimum image
   double ri[kSize], rj[kSize], mi[kSize], mj[kSize];
   double vx[kSize], vy[kSize], vz[kSize];  // v_i - v_j
   double wix[kSize], wiy[kSize], wiz[kSize], wjx[kSize], wjy[kSize], wjz[kSize];
   double e_star[kSize], g_star[kSize], damping_n[kSize], damping_t[kSize], friction[kSize], rolling[kSize];
-  double kn[kSize], kt[kSize], alpha[kSize];
+  double kn[kSize], kt[kSize], alpha[kSize], area_factor[kSize];
   // in and out: the tangential elongation
   double xix[kSize], xiy[kSize], xiz[kSize];
   // out
@@ -33,6 +37,8 @@ struct PairBatch {
   double tjx[kSize], tjy[kSize], tjz[kSize];  // torque on j
   double nx[kSize], ny[kSize], nz[kSize];     // unit normal from j to i
   double delta[kSize], r[kSize], r_star[kSize];
+  double area[kSize];           // contact area (pair_contact_area() times the material's area_factor)
+  double overlap_ratio[kSize];  // delta / min(R_i, R_j)
 
   void set_material(int q, const PairMaterial &pm) {
     e_star[q] = pm.e_star;
@@ -44,6 +50,7 @@ struct PairBatch {
     kn[q] = pm.kn;
     kt[q] = pm.kt;
     alpha[q] = pm.alpha;
+    area_factor[q] = pm.area_factor;
   }
   // what set_material() stored, as the law reads it
   PairMaterial material(int q) const {
@@ -62,7 +69,7 @@ struct PairBatch {
 };
 
 // The law at every contact of the batch (model.md section 1): forces, torques,
-// and the new elongations (pair_batch.cpp).
+// the new elongations, and the contact areas (pair_batch.cpp).
 void pair_forces_hertz_mindlin(PairBatch &b, double dt);
 void pair_forces_linear(PairBatch &b, double dt);
 

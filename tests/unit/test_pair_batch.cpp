@@ -4,6 +4,7 @@
 // depend on where a contact falls in a batch.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "contact/laws/hertz_mindlin.hpp"
@@ -15,10 +16,13 @@ using namespace tribo;
 
 namespace {
 
+// `uniform`: the batch is told every contact has pm (no per-contact copy); `area`: the area model
 template <typename Law>
-void expect_batch_equals_single(PairMaterial pm) {
+void expect_batch_equals_single(PairMaterial pm, bool uniform, AreaModel area) {
   Rng rng(7);
   PairBatch b;
+  b.uniform = uniform ? &pm : nullptr;
+  b.area_model = area;
   b.n = PairBatch::kSize - 3;  // a remainder too
   for (int q = 0; q < b.n; ++q) {
     b.ri[q] = 1.5e-3 * (1 + 0.2 * rng.uniform());
@@ -35,7 +39,7 @@ void expect_batch_equals_single(PairMaterial pm) {
     // some contacts with a history, some that slide (a long one), some fresh
     const double xi = q % 3 == 0 ? 0.0 : (q % 3 == 1 ? 1e-7 : 1e-4);
     b.xix[q] = xi * rng.normal(), b.xiy[q] = xi * rng.normal(), b.xiz[q] = xi * rng.normal();
-    b.set_material(q, pm);
+    if (!uniform) b.set_material(q, pm);
   }
   PairBatch in = b;
   pair_forces<Law>(b, 1e-6);
@@ -59,10 +63,12 @@ void expect_batch_equals_single(PairMaterial pm) {
     const ContactForce cf = Law::force(pm, g, h, 1e-6);
     const Vec3 c = cross(nrm, cf.tangential);
     const Vec3 ti = -li * c + cf.rolling, tj = -lj * c - cf.rolling;
+    const double area_single = pm.area_factor * pair_contact_area(area, g.r_star, delta, r, in.ri[q], in.rj[q]);
     const double single[] = {cf.force.x, cf.force.y, cf.force.z, ti.x, ti.y, ti.z, tj.x, tj.y, tj.z,
-                             h.xi.x, h.xi.y, h.xi.z, delta, r};
+                             h.xi.x, h.xi.y, h.xi.z, delta, r, area_single, delta / std::min(in.ri[q], in.rj[q])};
     const double batch[] = {b.fx[q], b.fy[q], b.fz[q], b.tix[q], b.tiy[q], b.tiz[q], b.tjx[q], b.tjy[q], b.tjz[q],
-                            b.xix[q], b.xiy[q], b.xiz[q], b.delta[q], b.r[q]};
+                            b.xix[q], b.xiy[q], b.xiz[q], b.delta[q], b.r[q], b.area[q], b.overlap_ratio[q]};
+    EXPECT_GT(b.area[q], 0);
     EXPECT_EQ(std::memcmp(single, batch, sizeof single), 0) << "contact " << q;
     slid += norm2(cf.tangential) >= 0.999999 * (pm.friction * cf.normal) * (pm.friction * cf.normal) && cf.normal > 0;
   }
@@ -78,11 +84,22 @@ PairMaterial material() {
   pm.kn = 2e4;
   pm.kt = 1e4;
   pm.set_damping(alpha_for_restitution(kHertzDamping, 0.8));
+  pm.area_factor = 0.37;
   return pm;
 }
 
 }  // namespace
 
-TEST(PairBatch, HertzMindlinGivesTheBitsOfOneContactAtATime) { expect_batch_equals_single<HertzMindlin>(material()); }
+TEST(PairBatch, HertzMindlinGivesTheBitsOfOneContactAtATime) {
+  expect_batch_equals_single<HertzMindlin>(material(), false, AreaModel::Hertz);
+}
 
-TEST(PairBatch, LinearGivesTheBitsOfOneContactAtATime) { expect_batch_equals_single<LinearSpringDashpot>(material()); }
+TEST(PairBatch, LinearGivesTheBitsOfOneContactAtATime) {
+  expect_batch_equals_single<LinearSpringDashpot>(material(), false, AreaModel::Geometric);
+}
+
+// one material pair for the whole batch, read once instead of per contact
+TEST(PairBatch, AUniformMaterialGivesTheSameBits) {
+  expect_batch_equals_single<HertzMindlin>(material(), true, AreaModel::Geometric);
+  expect_batch_equals_single<LinearSpringDashpot>(material(), true, AreaModel::Hertz);
+}
