@@ -33,4 +33,10 @@ inline void kick_drift(Particles &p, std::size_t count, double dt) {
   });
 }
 
+// The end of a step on particles [b, e) whose forces are final: the second half kick,
+// and with `drift_next` the next step's first half kick and drift too. The same
+// arithmetic, element by element, as half_kick_one() and kick_drift(), in flat loops
+// over the coordinates that compile to vector instructions (verlet.cpp).
+void kick_block(Particles &p, std::int64_t b, std::int64_t e, double dt, bool drift_next);
+
 }  // namespace tribo

@@ -485,14 +485,11 @@ void Simulation::compute_forces(bool kick, bool drift_next) {
   contacts_.set_external_field(e, local ? &external_at_ : nullptr);
   // the body forces (gravity along -z, q E on each charge) and, in a step, the second
   // half kick, on each block of particles as soon as its contact forces are final
-  const double g = sc_.gravity, h = 0.5 * dt_, dt = dt_;
+  const double g = sc_.gravity, dt = dt_;
   const bool with_field = solver_ != nullptr;
   const ContactForces::BlockDone finish = [&](std::int64_t b, std::int64_t end) {
-    // one pass: the kicks' factors are divided once (the same values as half_kick_one's and kick_drift's)
-    Vec3 *x = p_.x.data(), *v = p_.v.data(), *w = p_.w.data(), *f = p_.f.data();
-    const Vec3 *t = p_.t.data(), *listed = p_.x_listed.data();
-    const double *mass = p_.mass.data(), *inertia = p_.inertia.data(), *charge = p_.charge.data();
-    bool moved = false;
+    Vec3 *f = p_.f.data();
+    const double *mass = p_.mass.data(), *charge = p_.charge.data();
     for (std::int64_t ii = b; ii < end; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       Vec3 fi = f[i];
@@ -500,17 +497,14 @@ void Simulation::compute_forces(bool kick, bool drift_next) {
       const Vec3 ext = local ? external_at_[i] : e;
       fi += charge[i] * (with_field ? ext + p_.efield[i] : ext);
       f[i] = fi;
-      if (!kick) continue;
-      const double kv = h / mass[i], kw = h / inertia[i];
-      v[i] += kv * fi;
-      w[i] += kw * t[i];
-      if (!drift_next) continue;
-      // the next step's kick_drift() and its rebuild test
-      v[i] += kv * fi;
-      w[i] += kw * t[i];
-      x[i] += dt * v[i];
-      moved = moved || list_.moved_too_far(x[i], listed[i]);
     }
+    if (!kick) return;
+    kick_block(p_, b, end, dt, drift_next);
+    if (!drift_next) return;
+    // the next step's rebuild test
+    bool moved = false;
+    for (std::int64_t ii = b; ii < end && !moved; ++ii)
+      moved = list_.moved_too_far(p_.x[static_cast<std::size_t>(ii)], p_.x_listed[static_cast<std::size_t>(ii)]);
     if (moved) moved_far_.store(true, std::memory_order_relaxed);
   };
   moved_far_.store(false, std::memory_order_relaxed);
