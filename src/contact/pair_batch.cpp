@@ -8,12 +8,11 @@ namespace {
 
 // The loop over the batch, for one law; inlined into each clone below, so that
 // each compiles it for its own vector width.
-template <typename Law, bool Uniform>
+template <typename Law, bool Uniform, AreaModel Area>
 __attribute__((always_inline)) inline void batch_law(PairBatch &b, double dt) {
   const int n = b.n;
-  // copied out: the loop's stores could otherwise change them, as far as the compiler knows
+  // copied out: the loop's stores could otherwise change it, as far as the compiler knows
   const PairMaterial uniform = Uniform ? *b.uniform : PairMaterial{};
-  const AreaModel area_model = b.area_model;
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep
 #endif
@@ -57,15 +56,17 @@ __attribute__((always_inline)) inline void batch_law(PairBatch &b, double dt) {
     b.r[q] = r;
     b.r_star[q] = g.r_star;
     b.area[q] = (Uniform ? uniform.area_factor : b.area_factor[q]) *
-                pair_contact_area(area_model, g.r_star, delta, r, b.ri[q], b.rj[q]);
+                pair_contact_area(Area, g.r_star, delta, r, b.ri[q], b.rj[q]);
     b.overlap_ratio[q] = delta / std::min(b.ri[q], b.rj[q]);
   }
 }
 
+// one loop for each case, none with a test inside
 template <typename Law>
 __attribute__((always_inline)) inline void batch_law(PairBatch &b, double dt) {
-  if (b.uniform) batch_law<Law, true>(b, dt);
-  else batch_law<Law, false>(b, dt);
+  constexpr AreaModel H = AreaModel::Hertz, G = AreaModel::Geometric;
+  if (b.area_model == H) b.uniform ? batch_law<Law, true, H>(b, dt) : batch_law<Law, false, H>(b, dt);
+  else b.uniform ? batch_law<Law, true, G>(b, dt) : batch_law<Law, false, G>(b, dt);
 }
 
 }  // namespace
