@@ -106,33 +106,18 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     PairBatch &batch = batches_[static_cast<std::size_t>(thread)];
     std::vector<BlockRange> &deferred = deferred_[static_cast<std::size_t>(thread)];
     deferred.clear();
-    // A block is served here (its shares summed as they come, its forces final at its end) when this
-    // thread computes every pair of its particles: a pair sits in its lower member's row, so only a
-    // source below `begin` (another thread's) can be missing.
-    // Those are the blocks from `served_from` on, the first block after which every one qualifies
-    // (the first blocks of a range have sources in the range before; one that qualifies among them
-    // just waits for pass 2).
-    std::int64_t served_from = end;
-    if (fuse) {
-      const int *lowest_source = list.lowest_source_.data();
-      for (std::int64_t b0 = begin + (end - begin - 1) / kBlock * kBlock; b0 >= begin; b0 -= kBlock) {
-        std::int64_t lowest = b0;
-        for (std::int64_t j = b0; j < std::min(end, b0 + kBlock); ++j) lowest = std::min<std::int64_t>(lowest, lowest_source[j]);
-        if (lowest < begin) break;
-        served_from = b0;
-      }
-    }
-    // whether pass 1 serves partner j of a pair in this range (j > the pair's owner >= begin)
-    auto served = [&](std::size_t j) {
-      return static_cast<std::uint64_t>(static_cast<std::int64_t>(j) - served_from) <
-             static_cast<std::uint64_t>(end - served_from);
+    // A particle is served here (its shares summed as they come, its forces final at its block's end)
+    // when this thread computes every pair it is in: a pair sits in its lower member's row, so only a
+    // source below `begin` (another thread's) can be missing. The others wait for pass 2.
+    const int *lowest_source = list.lowest_source_.data();
+    auto served = [&](std::size_t j) {  // j > the owner of a pair in this range, so j >= begin
+      return fuse && static_cast<std::int64_t>(j) < end && lowest_source[j] >= begin;
     };
     const PairMaterial *uniform = table.n == 1 ? &table.pairs[0] : nullptr;
     batch.uniform = uniform;
     batch.area_model = law.area;
     for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
       const std::int64_t b1 = std::min(end, b0 + kBlock);
-      const bool block_direct = b0 >= served_from;
       const std::int64_t k0 = list.first_[static_cast<std::size_t>(b0)], k1 = list.first_[static_cast<std::size_t>(b1)];
       if (touching.size() < static_cast<std::size_t>(k1 - k0)) touching.resize(static_cast<std::size_t>(k1 - k0));
       std::int64_t *pending = touching.data();
@@ -316,9 +301,9 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           h.area_peak = std::max(h.area_peak, area);
           keep_worst(delta / ri, ii, my_worst, my_i);
         }
-        if (block_direct) {
-          // every share is in: own + shares, as pass 2 adds them. Nothing reads the block's particles'
-          // charges after this: their pairs with higher rows are theirs.
+        if (served(i)) {
+          // every share is in: own + shares, as pass 2 adds them. Nothing reads the particle's
+          // charge after this: its pairs with higher rows are its own.
           PartnerShare &s = sum[i];
           p.f[i] = f + s.f;
           p.t[i] = t + s.t;
@@ -333,11 +318,18 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           if constexpr (Charging) own_dq_[i] = dq;
         }
       }
-      // 4. a served block is final now, while it is in the cache; the others wait for pass 2
-      if (block_direct) {
-        if (done_) (*done_)(b0, b1);
-      } else {
+      // 4. the runs of served particles are final now, while they are in the cache; the others wait
+      if (!fuse) {
         deferred.push_back({b0, b1});
+        continue;
+      }
+      for (std::int64_t r0 = b0; r0 < b1;) {
+        const bool final = served(static_cast<std::size_t>(r0));
+        std::int64_t r1 = r0 + 1;
+        while (r1 < b1 && served(static_cast<std::size_t>(r1)) == final) ++r1;
+        if (!final) deferred.push_back({r0, r1});
+        else if (done_) (*done_)(r0, r1);
+        r0 = r1;
       }
     }
     scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_i, my_behind, my_behind_wall};
