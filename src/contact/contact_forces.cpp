@@ -14,6 +14,9 @@ void CollisionCounts::resize(int ns, int nw) {
   n_species = ns;
   n_walls = nw;
   const std::size_t n = static_cast<std::size_t>(ns * ns + ns * nw);
+  // room past the end: each thread has its own counts, and two small blocks of the heap
+  // side by side would share a cache line that both threads write
+  for (auto *v : {&started, &ended, &peak_area_sum}) v->reserve(n + 16);
   started.assign(n, 0);
   ended.assign(n, 0);
   peak_area_sum.assign(n, 0);
@@ -95,7 +98,20 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   ContactHistory *history = list.history_.data();
   PartnerShare *share = share_.data(), *sum = sum_.data();
   double *share_dq = Charging ? share_dq_.data() : nullptr, *sum_dq = Charging ? sum_dq_.data() : nullptr;
-  const int used = for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
+  // ranges of about equal work: a listed pair, and about twice that for a particle (its walls, its kicks)
+  const std::int64_t *first = list.first_.data();
+  auto work = [&](std::int64_t i) { return first[i] + 2 * i; };
+  for (auto &d : deferred_) d.clear();
+  // pass 2 for the particles that waited (fused; else run() does it for all, after the MPI exchange):
+  // each writes its own particles only, so any thread may take any run; taken in turn
+  auto waited = [&](int thread, int threads) {
+    if (!fuse) return;
+    std::size_t g = 0;
+    for (const auto &d : deferred_)
+      for (const BlockRange &b : d)
+        if (static_cast<int>(g++ % static_cast<std::size_t>(threads)) == thread) add_block<Charging>(p, list, b.begin, b.end);
+  };
+  const int used = for_each_weighted_range(n, work, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
     std::vector<std::int64_t> &touching = touching_[static_cast<std::size_t>(thread)];
     double my_worst = 0;
@@ -105,7 +121,6 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     double dq_acc[kBlock];
     PairBatch &batch = batches_[static_cast<std::size_t>(thread)];
     std::vector<BlockRange> &deferred = deferred_[static_cast<std::size_t>(thread)];
-    deferred.clear();
     // A particle is served here (its shares summed as they come, its forces final at its block's end)
     // when this thread computes every pair it is in: a pair sits in its lower member's row, so only a
     // source below `begin` (another thread's) can be missing. The others wait for pass 2.
@@ -319,10 +334,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         }
       }
       // 4. the runs of served particles are final now, while they are in the cache; the others wait
-      if (!fuse) {
-        deferred.push_back({b0, b1});
-        continue;
-      }
+      if (!fuse) continue;
       for (std::int64_t r0 = b0; r0 < b1;) {
         const bool final = served(static_cast<std::size_t>(r0));
         std::int64_t r1 = r0 + 1;
@@ -333,7 +345,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
       }
     }
     scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_i, my_behind, my_behind_wall};
-  });
+  }, waited);
   // merged in thread order (the threads' ranges are in index order): the largest
   // overlap and the lowest particle that has it, the first particle behind a wall
   double worst = 0;
@@ -385,19 +397,10 @@ void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64
 }
 
 template <bool Charging>
-void ContactForces::add_shares(Particles &p, const NeighborList &list, const std::vector<BlockRange> *deferred) {
+void ContactForces::add_shares(Particles &p, const NeighborList &list) {
   const std::int64_t n = static_cast<std::int64_t>(list.owned());
-  if (!deferred) {
-    for_each_range(n, [&](std::int64_t begin, std::int64_t end, int) {
-      for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) add_block<Charging>(p, list, b0, std::min(end, b0 + kBlock));
-    });
-    return;
-  }
-  // each block writes its own particles only: any order, any thread
-  const auto &blocks = *deferred;
-  for_each_index(static_cast<std::int64_t>(blocks.size()), [&](std::int64_t k) {
-    const BlockRange &b = blocks[static_cast<std::size_t>(k)];
-    add_block<Charging>(p, list, b.begin, b.end);
+  for_each_range(n, [&](std::int64_t begin, std::int64_t end, int) {
+    for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) add_block<Charging>(p, list, b0, std::min(end, b0 + kBlock));
   });
 }
 
@@ -409,11 +412,9 @@ ContactStats ContactForces::run(Particles &p, NeighborList &list, const Domain &
   const bool fuse = !exchange_shares_;
   auto both_passes = [&]<bool Charging>() {
     rows<Law, Charging>(p, list, domain, walls, ws, dt, fuse, stats);
-    if (exchange_shares_) exchange_shares_(share_, Charging ? &share_dq_ : nullptr);
-    if (!fuse) return add_shares<Charging>(p, list, nullptr);
-    deferred_all_.clear();
-    for (const auto &d : deferred_) deferred_all_.insert(deferred_all_.end(), d.begin(), d.end());
-    add_shares<Charging>(p, list, &deferred_all_);
+    if (fuse) return;  // (pass 2 done in rows())
+    exchange_shares_(share_, Charging ? &share_dq_ : nullptr);
+    add_shares<Charging>(p, list);
   };
   if (charging_.enabled) both_passes.template operator()<true>();
   else both_passes.template operator()<false>();
@@ -432,6 +433,7 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   touching_.resize(threads);
   batches_.resize(threads);
   deferred_.resize(threads);
+  for (auto &d : deferred_) d.reserve(4096);  // (each thread's own, far from the others' in the heap)
   for (auto &c : per_thread_)
     if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
   const ContactStats stats = model_ == ContactModel::Linear

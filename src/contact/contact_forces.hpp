@@ -118,16 +118,15 @@ class ContactForces {
   std::vector<WallSlot> wall_slots_;
 
  private:
-  // pass 1: rows and walls
+  // pass 1: rows and walls; and when `fuse`, pass 2 for the particles it left
   template <typename Law, bool Charging>
   void rows(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
             const std::vector<WallState> &ws, double dt, bool fuse, ContactStats &stats);
-  // pass 2: the partners' shares, for the blocks pass 1 left (all of them when `deferred` is null)
   struct BlockRange {
     std::int64_t begin, end;
   };
   template <bool Charging>
-  void add_shares(Particles &p, const NeighborList &list, const std::vector<BlockRange> *deferred);
+  void add_shares(Particles &p, const NeighborList &list);  // pass 2 for all, under MPI
   template <bool Charging>
   void add_block(Particles &p, const NeighborList &list, std::int64_t b0, std::int64_t b1);
   template <typename Law>
@@ -148,8 +147,7 @@ class ContactForces {
   std::vector<PartnerShare> sum_;
   std::vector<double> sum_dq_;
   std::vector<double> own_dq_;       // per owned particle: its rows' and walls' charge, until pass 2
-  std::vector<std::vector<BlockRange>> deferred_;  // per thread: the blocks whose shares wait for pass 2
-  std::vector<BlockRange> deferred_all_;
+  std::vector<std::vector<BlockRange>> deferred_;  // per thread: the runs of particles that wait for pass 2
   const BlockDone *done_ = nullptr;  // during compute()
   PartnerShareExchange exchange_shares_;
   CollisionCounts collisions_;

@@ -16,7 +16,8 @@
 
 namespace tribo {
 
-struct PairBatch {
+// (aligned to cache lines: the threads' batches sit side by side and must not share one)
+struct alignas(64) PairBatch {
   static constexpr int kSize = 32;
   int n = 0;
   // in: every contact's material pair is *uniform (then set_material() is not called), or null

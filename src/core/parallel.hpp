@@ -46,4 +46,41 @@ int for_each_range(std::int64_t n, Fn &&fn) {
   return used;
 }
 
+// The same over ranges of about equal work: weight(i), non-decreasing, is the work
+// of [0, i). The ranges depend on the weights and the thread count only. Then, once
+// every thread is done with its range, then(thread, threads) on each thread (in the
+// same parallel region: one fork and join, not two).
+template <typename Weight, typename Fn, typename Then>
+int for_each_weighted_range(std::int64_t n, Weight &&weight, Fn &&fn, Then &&then) {
+  if (!worth_threads(n)) {
+    fn(std::int64_t{0}, n, 0);
+    then(0, 1);
+    return 1;
+  }
+  int used = 1;
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const double total = static_cast<double>(weight(n));
+    // the first index whose weight reaches the share of the threads before
+    auto start = [&](int k) {
+      if (k == 0) return std::int64_t{0};
+      if (k == nt) return n;
+      const double target = total * k / nt;
+      std::int64_t lo = 0, hi = n;
+      while (lo < hi) {
+        const std::int64_t mid = lo + (hi - lo) / 2;
+        if (static_cast<double>(weight(mid)) < target) lo = mid + 1;
+        else hi = mid;
+      }
+      return lo;
+    };
+    fn(start(t), start(t + 1), t);
+    if (t == 0) used = nt;
+#pragma omp barrier
+    then(t, nt);
+  }
+  return used;
+}
+
 }  // namespace tribo
