@@ -12,7 +12,7 @@ constexpr std::int64_t kChunk = 64;  // particles per pass: the factors sit on t
 __attribute__((target_clones("avx512f", "avx2", "default"))) void kick_chunk(
     double *__restrict x, double *__restrict v, double *__restrict w, const double *__restrict f,
     const double *__restrict t, const double *__restrict mass, const double *__restrict inertia, std::int64_t n,
-    double dt, bool drift_next) {
+    double dt, bool end_kick, bool start) {
   const double h = 0.5 * dt;
   double kv[3 * kChunk], kw[3 * kChunk];  // h / m and h / I, once per coordinate
   for (std::int64_t i = 0; i < n; ++i) {
@@ -21,11 +21,12 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void kick_chunk(
     kw[3 * i] = c, kw[3 * i + 1] = c, kw[3 * i + 2] = c;
   }
   const std::int64_t m = 3 * n;
-  for (std::int64_t k = 0; k < m; ++k) {
-    v[k] += kv[k] * f[k];
-    w[k] += kw[k] * t[k];
-  }
-  if (!drift_next) return;
+  if (end_kick)
+    for (std::int64_t k = 0; k < m; ++k) {
+      v[k] += kv[k] * f[k];
+      w[k] += kw[k] * t[k];
+    }
+  if (!start) return;
   for (std::int64_t k = 0; k < m; ++k) {
     v[k] += kv[k] * f[k];
     w[k] += kw[k] * t[k];
@@ -35,11 +36,11 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void kick_chunk(
 
 }  // namespace
 
-void kick_block(Particles &p, std::int64_t b, std::int64_t e, double dt, bool drift_next) {
+void kick_block(Particles &p, std::int64_t b, std::int64_t e, double dt, bool end_kick, bool start) {
   for (std::int64_t c = b; c < e; c += kChunk) {
     const auto i = static_cast<std::size_t>(c);
     kick_chunk(&p.x[i].x, &p.v[i].x, &p.w[i].x, &p.f[i].x, &p.t[i].x, &p.mass[i], &p.inertia[i],
-               std::min(kChunk, e - c), dt, drift_next);
+               std::min(kChunk, e - c), dt, end_kick, start);
   }
 }
 

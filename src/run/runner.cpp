@@ -199,12 +199,15 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
   const std::int64_t k_series = every_steps(sc.series_every, sim.dt());
   const std::int64_t k_csv = every_steps(sc.particles_csv_every, sim.dt());
   const std::int64_t k_snap = every_steps(sc.snapshot_every, sim.dt());
-  auto output_due = [&](std::int64_t s, bool last) {
-    return (k_series && (s % k_series == 0 || last)) || (k_csv && s % k_csv == 0) || (k_snap && s % k_snap == 0);
+  struct Due {
+    bool series, csv, snap;
+    bool any() const { return series || csv || snap; }
+  };
+  auto due_at = [&](std::int64_t s, bool last) {
+    return Due{k_series && (s % k_series == 0 || last), k_csv && s % k_csv == 0, k_snap && s % k_snap == 0};
   };
   auto outputs = [&](std::int64_t s, bool last) {
-    const bool series = k_series && (s % k_series == 0 || last), csv = k_csv && s % k_csv == 0,
-               snap = k_snap && s % k_snap == 0;
+    const auto [series, csv, snap] = due_at(s, last);
     if (!series && !csv && !snap) return;
     const RunState st = sim.gather();
     if (series) sim.check_charge_conservation(st);
@@ -244,7 +247,7 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
   bool hold = false;  // a checkpoint or a stop waits for a step that leaves the state whole
   for (std::int64_t s = first; s <= total; ++s) {
     // When nothing reads the state after step s, step s + 1's drift is done inside it (Simulation::step).
-    const bool follows = s < total && !hold && !output_due(s, false) && s != opt.checkpoint_at_step;
+    const bool follows = s < total && !hold && !due_at(s, false).any() && s != opt.checkpoint_at_step;
     sim.step(follows);
     hold = false;
     outputs(s, s == total);

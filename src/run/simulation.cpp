@@ -499,7 +499,7 @@ void Simulation::compute_forces(bool kick, bool drift_next) {
       f[i] = fi;
     }
     if (!kick) return;
-    kick_block(p_, b, end, dt, drift_next);
+    kick_block(p_, b, end, dt, true, drift_next);
     if (!drift_next) return;
     // the next step's rebuild test
     bool moved = false;
