@@ -207,7 +207,8 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
     return Due{k_series && (s % k_series == 0 || last), k_csv && s % k_csv == 0, k_snap && s % k_snap == 0};
   };
   auto outputs = [&](std::int64_t s, bool last) {
-    const auto [series, csv, snap] = due_at(s, last);
+    const Due due = due_at(s, last);  // (plain names: clang does not capture structured bindings)
+    const bool series = due.series, csv = due.csv, snap = due.snap;
     if (!series && !csv && !snap) return;
     const RunState st = sim.gather();
     if (series) sim.check_charge_conservation(st);
