@@ -48,6 +48,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) Vec3 sum_cells(cons
       const int reach = src.reach_x[(dz + kPerCutoff) * kSpan + dy + kPerCutoff];
       if (reach < 0 || z < 0 || z >= src.nc[2] || yy < 0 || yy >= src.nc[1]) continue;
       const int x0 = std::max(0, c[0] - reach), x1 = std::min(src.nc[0] - 1, c[0] + reach);
+      if (x0 > x1) continue;
       const std::size_t row = (static_cast<std::size_t>(z) * src.nc[1] + yy) * src.nc[0];
       const std::int64_t b = src.start[row + x0], e = src.start[row + x1 + 1];
       double close[kLanes] = {};
@@ -190,12 +191,20 @@ int ShortRangeField::cell_coord(int k, double x) const {
   return static_cast<int>(std::clamp<std::int64_t>(m, 0, nc_[k] - 1));
 }
 
+// The lattice cell of a point, which may lie outside the kept cells (an image
+// point behind a conducting face, a point beyond the charges): its stencil is
+// then centred where the point is, and scans only the kept cells within reach.
+int ShortRangeField::stencil_centre(int k, double x) const {
+  const std::int64_t m = static_cast<std::int64_t>(std::floor(x * inv_cell_[k])) - first_cell_[k];
+  return static_cast<int>(std::clamp<std::int64_t>(m, -kPerCutoff - 1, nc_[k] + kPerCutoff));
+}
+
 // sum over binned charges j within r_c of y of q_j K(|y - x_j|) (y - x_j); r = 0 (the point's own charge) is skipped
 Vec3 ShortRangeField::sum_around(const Vec3 &y) const {
   // a point farther than r_c outside the charges' box has no neighbours
   for (int k = 0; k < 3; ++k)
     if (y[k] < lo_[k] - rc_ || y[k] > hi_[k] + rc_) return {};
-  const int c[3] = {cell_coord(0, y.x), cell_coord(1, y.y), cell_coord(2, y.z)};
+  const int c[3] = {stencil_centre(0, y.x), stencil_centre(1, y.y), stencil_centre(2, y.z)};
   const Sources src{sx_.data(),   sy_.data(),      sz_.data(), sq_.data(),    start_.data(), {nc_[0], nc_[1], nc_[2]},
                     table_lo_,    table_inv_step_, rc2_,       table_.data(), kTable - 1,    reach_x_.data()};
   const auto exact = [](double r2, const void *self) { return static_cast<const ShortRangeField *>(self)->kernel(r2); };

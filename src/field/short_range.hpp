@@ -35,6 +35,7 @@ class ShortRangeField {
  private:
   void bin(const Particles &p);
   int cell_coord(int k, double x) const;
+  int stencil_centre(int k, double x) const;
   Vec3 sum_around(const Vec3 &y) const;
   double kernel(double r2) const;
 

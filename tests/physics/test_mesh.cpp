@@ -8,7 +8,9 @@
 
 #include <omp.h>
 
+#include "charging/charging_law.hpp"
 #include "field/mesh_solver.hpp"
+#include "field/short_range.hpp"
 #include "core/rng.hpp"
 #include "helpers.hpp"
 
@@ -201,4 +203,55 @@ TEST(Mesh, ShortRangePartRefreshedBetweenWholeRefreshes) {
   std::printf("after 39 steps at 5 m/s: field error %.3g with the near part refreshed, %.3g without\n", err_near, err_stale);
   EXPECT_GT(err_stale, 0.0);
   EXPECT_LT(err_near, 0.5 * err_stale);
+}
+
+// The mesh's short-range part on its own, against the erfc sum written out:
+// points inside the charges' box, their mirror points behind a grounded floor,
+// and points beyond the box on every side (whose stencils are centred outside
+// the kept cells). A candidate the stencil missed would cost a whole term.
+TEST(Mesh, ShortRangePartAgreesWithTheErfcSumAnywhere) {
+  const double rc = 4e-3, alpha = std::sqrt(-std::log(1e-4)) / rc;  // 8 radii, as by default
+  PeriodicAxes axes;  // none periodic
+  ShortRangeField sr(rc, alpha, axes);
+  Particles p;
+  Rng rng(11);
+  // spheres of 0.5 mm on a jittered lattice, no two closer than a diameter (where the table holds 1e-5)
+  int id = 0;
+  for (int c = 0; c < 7; ++c)
+    for (int b = 0; b < 11; ++b)
+      for (int a = 0; a < 14; ++a) {
+        const Vec3 at{1.1e-3 * a + 0.05e-3 * rng.uniform(), 1.1e-3 * b + 0.05e-3 * rng.uniform(),
+                      0.6e-3 + 1.1e-3 * c + 0.05e-3 * rng.uniform()};
+        p.add(id++, 0, 0, at, Vec3{}, 0.5e-3, 1000, (rng.uniform() - 0.4) * 1e-12);
+      }
+  const std::size_t charges = p.size();
+  // and uncharged points around the charges' box: below the floor, above, beside, beyond a corner, far away
+  const std::vector<Vec3> extra = {{8e-3, 6e-3, -0.3e-3}, {8e-3, 6e-3, 9e-3}, {-2e-3, 6e-3, 3e-3},
+                                   {16e-3, 12.5e-3, 8e-3}, {7e-3, -2.5e-3, 3e-3}, {0.2, 0.2, 0.2}};
+  for (const Vec3 &x : extra) p.add(id++, 0, 0, x, Vec3{}, 0.5e-3, 1000, 0);
+  const std::vector<ConductingPlane> floor = {{Vec3{0, 0, 0}, Vec3{0, 0, 1}}};
+  std::vector<Vec3> e(p.size(), Vec3{}), ref(p.size(), Vec3{});
+  sr.add(p, floor, e);
+  auto erfc_field = [&](const Vec3 &y, const Vec3 &x, double q) {
+    const Vec3 d = y - x;
+    const double r = std::sqrt(norm2(d));
+    if (r == 0 || r >= rc) return Vec3{};
+    const double k = (std::erfc(alpha * r) / r + 2 * alpha / std::sqrt(M_PI) * std::exp(-alpha * alpha * r * r)) / (r * r);
+    return (kCoulomb * q * k) * d;
+  };
+  double worst = 0;  // the error against the sum of the terms' sizes (the table's relative error)
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 y = p.x[i], mirror{y.x, y.y, -y.z};
+    double size = 0;
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      const Vec3 s = erfc_field(y, p.x[j], p.charge[j]), m = erfc_field(mirror, p.x[j], p.charge[j]);
+      ref[i] += s - Vec3{m.x, m.y, -m.z};  // the image of q_j is -q_j at (x, y, -z)
+      size += std::sqrt(norm2(s)) + std::sqrt(norm2(m));
+    }
+    if (size > 0) worst = std::max(worst, std::sqrt(norm2(e[i] - ref[i])) / size);
+  }
+  EXPECT_LT(worst, 2e-5);
+  // the points beyond the box feel something (they are within r_c of charges), the far one nothing
+  for (std::size_t k = 0; k + 1 < extra.size(); ++k) EXPECT_GT(norm2(ref[charges + k]), 0) << k;
+  EXPECT_EQ(norm2(e.back()), 0);
 }
