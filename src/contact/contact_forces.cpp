@@ -129,6 +129,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
       return fuse && static_cast<std::int64_t>(j) < end && lowest_source[j] >= begin;
     };
     const PairMaterial *uniform = table.n == 1 ? &table.pairs[0] : nullptr;
+    const BatchCharging charge_setup{law, e_uniform, e_local != nullptr, particle_field};
     batch.uniform = uniform;
     batch.area_model = law.area;
     for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
@@ -191,39 +192,35 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           batch.wjx[q] = wj.x, batch.wjy[q] = wj.y, batch.wjz[q] = wj.z;
           batch.xix[q] = xi.x, batch.xiy[q] = xi.y, batch.xiz[q] = xi.z;
           if (!uniform) batch.set_material(q, table(p.material[i], p.material[j]));
+          if constexpr (Charging) {
+            batch.qi[q] = p.charge[i], batch.qj[q] = p.charge[j];
+            batch.vi[q] = p.work_function[i], batch.vj[q] = p.work_function[j];
+            batch.area_before[q] = history[k].area, batch.area_peak[q] = history[k].area_peak;
+            if (e_local) {
+              const Vec3 e = 0.5 * (e_local[i] + e_local[j]);
+              batch.ex[q] = e.x, batch.ey[q] = e.y, batch.ez[q] = e.z;
+            }
+            if (particle_field) {
+              const Vec3 e = 0.5 * (p.efield[i] + p.efield[j]);
+              batch.pex[q] = e.x, batch.pey[q] = e.y, batch.pez[q] = e.z;
+            }
+          }
         }
         pair_forces<Law>(batch, dt);
+        if constexpr (Charging) pair_charges(batch, charge_setup);
         double batch_worst = 0;
         for (int q = 0; q < batch.n; ++q) {
           const std::size_t k = static_cast<std::size_t>(pending[c0 + q]);
           const std::size_t i = static_cast<std::size_t>(owner[k]), j = static_cast<std::size_t>(partner[k]);
           const std::int64_t local = static_cast<std::int64_t>(i) - b0;
           ContactHistory &h = history[k];
-          const double ri = radius[i], rj = radius[j], delta = batch.delta[q], r = batch.r[q];
           h.xi = Vec3{batch.xix[q], batch.xiy[q], batch.xiz[q]};
           const Vec3 f{batch.fx[q], batch.fy[q], batch.fz[q]};
           const double area = batch.area[q];
           if (h.area == 0) ++counts.started[static_cast<std::size_t>(counts.pair_type(p.species[i], p.species[j]))];
-          double dq_pair = 0;
-          if constexpr (Charging) {
-            const double grow = law.effective_growth(area, h.area, h.area_peak);
-            // Computed whether or not the contact grew (no growth gives no charge): a resting bed grows
-            // and shrinks at random, and the branch mispredicted there.
-            // field at the contact point: external (the mean of the two centres' where it varies), plus the
-            // pair's own charges at their centres (the field is the one of the step before)
-            const Vec3 nrm{batch.nx[q], batch.ny[q], batch.nz[q]};
-            const double li = ri - 0.5 * delta, lj = rj - 0.5 * delta;
-            const double q_i = p.charge[i], q_j = p.charge[j];
-            const Vec3 e_ext = e_local ? 0.5 * (e_local[i] + e_local[j]) : e_uniform;
-            double e_n = dot(e_ext, nrm) + kCoulomb * (q_j / (lj * lj) - q_i / (li * li));
-            if (particle_field) {
-              // the other charges' field at the contact point: the mean of the two centres' fields,
-              // each without the partner's own contribution (k q n / r^2)
-              const Vec3 others = 0.5 * (p.efield[i] + p.efield[j]) + (0.5 * kCoulomb * (q_i - q_j) / (r * r)) * nrm;
-              e_n += dot(others, nrm);
-            }
-            dq_pair = law.exchanged(grow, p.work_function[i], p.work_function[j], e_n);
-          }
+          // (computed whether or not the contact grew: no growth gives no charge, and a resting bed
+          // grows and shrinks at random, where a branch mispredicted)
+          const double dq_pair = Charging ? batch.dq[q] : 0.0;
           h.area = area;
           h.area_peak = std::max(h.area_peak, area);
           f_acc[local] += f;

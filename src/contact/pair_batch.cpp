@@ -69,7 +69,47 @@ __attribute__((always_inline)) inline void batch_law(PairBatch &b, double dt) {
   else b.uniform ? batch_law<Law, true, G>(b, dt) : batch_law<Law, false, G>(b, dt);
 }
 
+// The field along the normal at the contact point: the external field (the mean of the two centres'
+// where it varies), the pair's own charges at their centres, and when the particles' field is on, the
+// mean of the two centres' fields without the partner's own k q n / r^2. Then seed equation 2.
+template <TransferRule Rule, bool Local, bool Particle>
+__attribute__((always_inline)) inline void batch_charges(PairBatch &b, const BatchCharging &c) {
+  const double eps = c.law.eps_over_cutoff, cutoff = c.law.cutoff;
+  const double ux = c.e_uniform.x, uy = c.e_uniform.y, uz = c.e_uniform.z;
+  for (int q = 0; q < b.n; ++q) {
+    const double before = b.area_before[q], now = b.area[q];
+    const double grow = Rule == TransferRule::Growing   ? std::max(0.0, now - before)
+                        : Rule == TransferRule::NewArea ? std::max(0.0, now - b.area_peak[q])
+                                                        : now - before;
+    const double nx = b.nx[q], ny = b.ny[q], nz = b.nz[q];
+    const double li = b.ri[q] - 0.5 * b.delta[q], lj = b.rj[q] - 0.5 * b.delta[q];
+    const double q_i = b.qi[q], q_j = b.qj[q];
+    const double ex = Local ? b.ex[q] : ux, ey = Local ? b.ey[q] : uy, ez = Local ? b.ez[q] : uz;
+    double e_n = (ex * nx + ey * ny + ez * nz) + kCoulomb * (q_j / (lj * lj) - q_i / (li * li));
+    if constexpr (Particle) {
+      const double own = 0.5 * kCoulomb * (q_i - q_j) / (b.r[q] * b.r[q]);
+      const double ox = b.pex[q] + own * nx, oy = b.pey[q] + own * ny, oz = b.pez[q] + own * nz;
+      e_n += ox * nx + oy * ny + oz * nz;
+    }
+    b.dq[q] = -grow * eps * (b.vi[q] - b.vj[q] - cutoff * e_n);
+  }
+}
+
+template <TransferRule Rule>
+__attribute__((always_inline)) inline void batch_charges(PairBatch &b, const BatchCharging &c) {
+  if (c.local_field) c.particle_field ? batch_charges<Rule, true, true>(b, c) : batch_charges<Rule, true, false>(b, c);
+  else c.particle_field ? batch_charges<Rule, false, true>(b, c) : batch_charges<Rule, false, false>(b, c);
+}
+
 }  // namespace
+
+__attribute__((target_clones("avx512f", "avx2", "default"))) void pair_charges(PairBatch &b, const BatchCharging &c) {
+  switch (c.law.rule) {
+    case TransferRule::Growing: batch_charges<TransferRule::Growing>(b, c); break;
+    case TransferRule::NewArea: batch_charges<TransferRule::NewArea>(b, c); break;
+    case TransferRule::Reversible: batch_charges<TransferRule::Reversible>(b, c); break;
+  }
+}
 
 // Compiled also for wider vectors, taken where the processor has them. The
 // results are the same bits: the build contracts no multiply-adds

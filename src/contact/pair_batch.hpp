@@ -40,6 +40,12 @@ struct alignas(64) PairBatch {
   double delta[kSize], r[kSize], r_star[kSize];
   double area[kSize];           // contact area (pair_contact_area() times the material's area_factor)
   double overlap_ratio[kSize];  // delta / min(R_i, R_j)
+  // charging, in (only when the step exchanges charge): the pair's charges (C) and work functions (V),
+  // the contact's area at the last step and its peak, the external field at the contact (when it
+  // varies in space; else BatchCharging's uniform one), the mean of the two centres' particle fields
+  double qi[kSize], qj[kSize], vi[kSize], vj[kSize], area_before[kSize], area_peak[kSize];
+  double ex[kSize], ey[kSize], ez[kSize], pex[kSize], pey[kSize], pez[kSize];
+  double dq[kSize];  // out: the charge i gains, and j loses
 
   void set_material(int q, const PairMaterial &pm) {
     e_star[q] = pm.e_star;
@@ -73,6 +79,18 @@ struct alignas(64) PairBatch {
 // the new elongations, and the contact areas (pair_batch.cpp).
 void pair_forces_hertz_mindlin(PairBatch &b, double dt);
 void pair_forces_linear(PairBatch &b, double dt);
+
+// What the batch's charging needs besides its arrays.
+struct BatchCharging {
+  ChargingLaw law;
+  Vec3 e_uniform;               // the external field, where it does not vary in space
+  bool local_field = false;     // the external field is in ex, ey, ez
+  bool particle_field = false;  // the particles' own field is in pex, pey, pez
+};
+// The charge exchanged at every contact of the batch (model.md section 2), after
+// the law has filled the normals, overlaps and areas: dq, the same bits as the
+// scalar expression of contact_forces.cpp had.
+void pair_charges(PairBatch &b, const BatchCharging &c);
 
 template <typename Law>
 void pair_forces(PairBatch &b, double dt) {
