@@ -103,3 +103,55 @@ TEST(PairBatch, AUniformMaterialGivesTheSameBits) {
   expect_batch_equals_single<HertzMindlin>(material(), true, AreaModel::Geometric);
   expect_batch_equals_single<LinearSpringDashpot>(material(), true, AreaModel::Hertz);
 }
+
+// The batch's charge exchange against the charging law called one contact at a
+// time (seed equation 2, with the field along n at the contact point written
+// out: the external field, the pair's own charges at their centres, and the
+// others' field), for every transfer rule, with and without a field that
+// varies in space and the particles' own field; the same bits.
+TEST(PairBatch, ChargeExchangeGivesTheBitsOfTheLawAtOneContact) {
+  for (TransferRule rule : {TransferRule::Growing, TransferRule::NewArea, TransferRule::Reversible})
+    for (int mode = 0; mode < 4; ++mode) {
+      Rng rng(13 + mode);
+      BatchCharging c;
+      c.law.rule = rule;
+      c.law.cutoff = 4e-7;
+      c.law.eps_over_cutoff = 8.854e-12 / 4e-7 * 30;
+      c.e_uniform = Vec3{1e4, -2e4, 5e4};
+      c.local_field = mode & 1;
+      c.particle_field = mode & 2;
+      PairBatch b;
+      b.n = PairBatch::kSize - 5;
+      for (int q = 0; q < b.n; ++q) {
+        const Vec3 n = Vec3{rng.normal(), rng.normal(), rng.normal()};
+        const Vec3 u = n * (1 / norm(n));
+        b.nx[q] = u.x, b.ny[q] = u.y, b.nz[q] = u.z;
+        b.ri[q] = 1.5e-3 * (1 + 0.2 * rng.uniform()), b.rj[q] = 1.5e-3 * (1 + 0.2 * rng.uniform());
+        b.delta[q] = 2e-6 * rng.uniform(), b.r[q] = b.ri[q] + b.rj[q] - b.delta[q];
+        b.area[q] = 3e-9 * rng.uniform(), b.area_before[q] = 3e-9 * rng.uniform();
+        b.area_peak[q] = std::max(b.area_before[q], 3e-9 * rng.uniform());
+        b.qi[q] = 1e-11 * rng.normal(), b.qj[q] = 1e-11 * rng.normal();
+        b.vi[q] = 4.5 + rng.uniform(), b.vj[q] = 4.5 + rng.uniform();
+        b.ex[q] = 1e5 * rng.normal(), b.ey[q] = 1e5 * rng.normal(), b.ez[q] = 1e5 * rng.normal();
+        b.pex[q] = 1e5 * rng.normal(), b.pey[q] = 1e5 * rng.normal(), b.pez[q] = 1e5 * rng.normal();
+      }
+      pair_charges(b, c);
+      for (int q = 0; q < b.n; ++q) {
+        const Vec3 n{b.nx[q], b.ny[q], b.nz[q]};
+        const Vec3 e_ext = c.local_field ? Vec3{b.ex[q], b.ey[q], b.ez[q]} : c.e_uniform;
+        const double li = b.ri[q] - 0.5 * b.delta[q], lj = b.rj[q] - 0.5 * b.delta[q];
+        // at the contact point, i's charge pushes along -n and j's along +n
+        double e_n = dot(e_ext, n) + kCoulomb * (b.qj[q] / (lj * lj) - b.qi[q] / (li * li));
+        if (c.particle_field) {
+          // the mean field of the two centres holds each partner's k q n / r^2 at the other: taken out
+          const Vec3 others = Vec3{b.pex[q], b.pey[q], b.pez[q]} +
+                              (0.5 * kCoulomb * (b.qi[q] - b.qj[q]) / (b.r[q] * b.r[q])) * n;
+          e_n += dot(others, n);
+        }
+        const double grow = c.law.effective_growth(b.area[q], b.area_before[q], b.area_peak[q]);
+        const double expect = c.law.exchanged(grow, b.vi[q], b.vj[q], e_n);
+        EXPECT_EQ(std::memcmp(&b.dq[q], &expect, sizeof expect), 0)
+            << "rule " << static_cast<int>(rule) << " mode " << mode << " contact " << q << ": " << b.dq[q] << " vs " << expect;
+      }
+    }
+}
