@@ -98,18 +98,27 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   ContactHistory *history = list.history_.data();
   PartnerShare *share = share_.data(), *sum = sum_.data();
   double *share_dq = Charging ? share_dq_.data() : nullptr, *sum_dq = Charging ? sum_dq_.data() : nullptr;
-  // ranges of about equal work: a listed pair, and about twice that for a particle (its walls, its kicks)
-  const std::int64_t *first = list.first_.data();
-  auto work = [&](std::int64_t i) { return first[i] + 2 * i; };
+  // ranges of about equal work (see update_balance)
+  if (worth_threads(n)) update_balance(list, nw);
+  const std::int64_t *balance = balance_.data();
+  auto work = [&](std::int64_t i) { return balance[i]; };
   for (auto &d : deferred_) d.clear();
   // pass 2 for the particles that waited (fused; else run() does it for all, after the MPI exchange):
-  // each writes its own particles only, so any thread may take any run; taken in turn
+  // each writes its own particles only, so any thread may take any of them; each takes an equal
+  // share of them, in order
   auto waited = [&](int thread, int threads) {
     if (!fuse) return;
-    std::size_t g = 0;
+    std::int64_t total = 0;
     for (const auto &d : deferred_)
-      for (const BlockRange &b : d)
-        if (static_cast<int>(g++ % static_cast<std::size_t>(threads)) == thread) add_block<Charging>(p, list, b.begin, b.end);
+      for (const BlockRange &b : d) total += b.end - b.begin;
+    const std::int64_t from = total * thread / threads, to = total * (thread + 1) / threads;
+    std::int64_t seen = 0;  // particles of the runs before this one
+    for (const auto &d : deferred_)
+      for (const BlockRange &b : d) {
+        const std::int64_t lo = std::max(from, seen), hi = std::min(to, seen + b.end - b.begin);
+        if (lo < hi) add_block<Charging>(p, list, b.begin + lo - seen, b.begin + hi - seen);
+        seen += b.end - b.begin;
+      }
   };
   const int used = for_each_weighted_range(n, work, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
@@ -357,6 +366,28 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   stats.worst_particle = worst_i;
   stats.through_wall_particle = behind;
   stats.through_wall = behind_wall;
+}
+
+// The threads' ranges split the cost of the pair pass evenly: each particle weighs a listed pair's
+// sweep for each pair of its row, more for each that touches (the law on it), much more for each wall
+// it touches (the scalar law), and a little for itself (its kicks). The contacts are counted from the
+// histories every 64 steps and at each list build: the cost moves as slowly as the bed does. Where
+// the ranges fall changes no result (the same sums in the same order either way).
+void ContactForces::update_balance(const NeighborList &list, std::size_t nw) {
+  const std::size_t n = list.owned();
+  if (balance_builds_ == list.builds() && balance_.size() == n + 1 && ++balance_age_ < 64) return;
+  constexpr std::int64_t kListed = 1, kTouching = 4, kWall = 35, kParticle = 3;
+  balance_builds_ = list.builds();
+  balance_age_ = 0;
+  balance_.resize(n + 1);
+  balance_[0] = 0;
+  const ContactHistory *history = list.history_.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int64_t w = kParticle;
+    for (auto k = list.first_[i]; k < list.first_[i + 1]; ++k) w += kListed + kTouching * (history[k].area > 0);
+    for (std::size_t m = 0; m < nw && i * nw + m < wall_slots_.size(); ++m) w += kWall * (wall_slots_[i * nw + m].h.area > 0);
+    balance_[i + 1] = balance_[i] + w;
+  }
 }
 
 template <bool Charging>

@@ -148,6 +148,10 @@ class ContactForces {
   std::vector<double> sum_dq_;
   std::vector<double> own_dq_;       // per owned particle: its rows' and walls' charge, until pass 2
   std::vector<std::vector<BlockRange>> deferred_;  // per thread: the runs of particles that wait for pass 2
+  void update_balance(const NeighborList &list, std::size_t n_walls);
+  std::vector<std::int64_t> balance_;  // the pass's work over [0, i), for the threads' ranges
+  std::int64_t balance_builds_ = -1;   // the list build it was counted on
+  int balance_age_ = 0;                // calls since
   const BlockDone *done_ = nullptr;  // during compute()
   PartnerShareExchange exchange_shares_;
   CollisionCounts collisions_;
