@@ -120,6 +120,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         seen += b.end - b.begin;
       }
   };
+  const int threads = omp_get_max_threads();
+  if (pace_.rate.size() != static_cast<std::size_t>(threads)) pace_.reset(threads);
   const int used = for_each_weighted_range(n, work, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
     std::vector<std::int64_t> &touching = touching_[static_cast<std::size_t>(thread)];
@@ -351,7 +353,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
       }
     }
     scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_i, my_behind, my_behind_wall};
-  }, waited);
+  }, waited, pace_.cut.data(), pace_.seconds.data());
+  if (used > 1) pace_.update(used);
   // merged in thread order (the threads' ranges are in index order): the largest
   // overlap and the lowest particle that has it, the first particle behind a wall
   double worst = 0;
@@ -366,6 +369,46 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   stats.worst_particle = worst_i;
   stats.through_wall_particle = behind;
   stats.through_wall = behind_wall;
+}
+
+void ContactForces::Pace::reset(int threads) {
+  rate.assign(static_cast<std::size_t>(threads), 1.0);
+  seconds.assign(static_cast<std::size_t>(threads), 0.0);
+  cut.resize(static_cast<std::size_t>(threads) + 1);
+  for (int t = 0; t <= threads; ++t) cut[static_cast<std::size_t>(t)] = static_cast<double>(t) / threads;
+}
+
+// Each thread's pace (its share of the counted work over its time), smoothed over
+// about 20 steps, sets its next share: a thread whose core runs slower, or whose
+// range costs more than counted, gets less.
+void ContactForces::Pace::update(int threads) {
+  double total = 0;
+  for (int t = 0; t < threads; ++t) {
+    const auto k = static_cast<std::size_t>(t);
+    const double share = cut[k + 1] - cut[k];
+    if (seconds[k] > 0 && share > 0) rate[k] = 0.95 * rate[k] + 0.05 * share / seconds[k] / reference(threads);
+    total += rate[k];
+  }
+  double sum = 0;
+  for (int t = 0; t < threads; ++t) {
+    sum += rate[static_cast<std::size_t>(t)];
+    // (kept from the extremes: a thread stalled once by the system must not lose its whole range)
+    cut[static_cast<std::size_t>(t) + 1] = t + 1 == threads ? 1.0 : sum / total;
+  }
+  for (int t = 1; t < threads; ++t) {
+    const double even = static_cast<double>(t) / threads;
+    cut[static_cast<std::size_t>(t)] = std::clamp(cut[static_cast<std::size_t>(t)], 0.5 * even, even + 0.5 * (1 - even));
+  }
+}
+
+// a scale for the rates (their ratios are what counts): the mean of share / seconds this step
+double ContactForces::Pace::reference(int threads) const {
+  double s = 0;
+  for (int t = 0; t < threads; ++t) {
+    const auto k = static_cast<std::size_t>(t);
+    s += seconds[k] > 0 ? (cut[k + 1] - cut[k]) / seconds[k] : 0.0;
+  }
+  return s > 0 ? s / threads : 1.0;
 }
 
 // The threads' ranges split the cost of the pair pass evenly: each particle weighs a listed pair's

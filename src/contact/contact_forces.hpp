@@ -152,6 +152,13 @@ class ContactForces {
   std::vector<std::int64_t> balance_;  // the pass's work over [0, i), for the threads' ranges
   std::int64_t balance_builds_ = -1;   // the list build it was counted on
   int balance_age_ = 0;                // calls since
+  // the threads' shares of the counted work, from their measured pace (no result depends on them)
+  struct Pace {
+    std::vector<double> rate, seconds, cut;
+    void reset(int threads);
+    void update(int threads);
+    double reference(int threads) const;
+  } pace_;
   const BlockDone *done_ = nullptr;  // during compute()
   PartnerShareExchange exchange_shares_;
   CollisionCounts collisions_;

@@ -47,11 +47,14 @@ int for_each_range(std::int64_t n, Fn &&fn) {
 }
 
 // The same over ranges of about equal work: weight(i), non-decreasing, is the work
-// of [0, i). The ranges depend on the weights and the thread count only. Then, once
-// every thread is done with its range, then(thread, threads) on each thread (in the
-// same parallel region: one fork and join, not two).
+// of [0, i). Thread t takes the work from cut[t] to cut[t + 1] (fractions of the
+// whole, cut[0] = 0 and cut[threads] = 1; null: equal shares), and its time on it
+// goes to seconds[t] when given. Then, once every thread is done with its range,
+// then(thread, threads) on each thread (in the same parallel region: one fork and
+// join, not two).
 template <typename Weight, typename Fn, typename Then>
-int for_each_weighted_range(std::int64_t n, Weight &&weight, Fn &&fn, Then &&then) {
+int for_each_weighted_range(std::int64_t n, Weight &&weight, Fn &&fn, Then &&then, const double *cut = nullptr,
+                            double *seconds = nullptr) {
   if (!worth_threads(n)) {
     fn(std::int64_t{0}, n, 0);
     then(0, 1);
@@ -66,7 +69,7 @@ int for_each_weighted_range(std::int64_t n, Weight &&weight, Fn &&fn, Then &&the
     auto start = [&](int k) {
       if (k == 0) return std::int64_t{0};
       if (k == nt) return n;
-      const double target = total * k / nt;
+      const double target = total * (cut ? cut[k] : static_cast<double>(k) / nt);
       std::int64_t lo = 0, hi = n;
       while (lo < hi) {
         const std::int64_t mid = lo + (hi - lo) / 2;
@@ -75,7 +78,9 @@ int for_each_weighted_range(std::int64_t n, Weight &&weight, Fn &&fn, Then &&the
       }
       return lo;
     };
+    const double t0 = seconds ? omp_get_wtime() : 0.0;
     fn(start(t), start(t + 1), t);
+    if (seconds) seconds[t] = omp_get_wtime() - t0;
     if (t == 0) used = nt;
 #pragma omp barrier
     then(t, nt);
