@@ -122,6 +122,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   };
   const int threads = omp_get_max_threads();
   if (pace_.rate.size() != static_cast<std::size_t>(threads)) pace_.reset(threads);
+  if (pace_.pinned.size() == static_cast<std::size_t>(threads) + 1) pace_.cut = pace_.pinned;
   const int used = for_each_weighted_range(n, work, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
     std::vector<std::int64_t> &touching = touching_[static_cast<std::size_t>(thread)];

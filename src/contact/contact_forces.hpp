@@ -83,6 +83,9 @@ class ContactForces {
   void configure(ContactModel model, const PairTable *pairs, ChargingSetup charging, int n_species);
   void resize_walls(std::size_t n_particles, std::size_t n_walls);
   void set_charging(bool on) { charging_.enabled = on && charging_allowed_; }
+  // Fixes the threads' shares of the work (cumulative, threads + 1 of them from 0 to 1) instead of
+  // following their pace: no result may depend on them (the tests check it).
+  void pin_split(std::vector<double> cut) { pace_.pinned = std::move(cut); }
   // Under MPI: sends the shares of the pairs computed here whose partner is a
   // ghost, and fills those computed by the ghosts' ranks (indexed like the list).
   void set_pair_exchange(PartnerShareExchange fn) { exchange_shares_ = std::move(fn); }
@@ -155,6 +158,7 @@ class ContactForces {
   // the threads' shares of the counted work, from their measured pace (no result depends on them)
   struct Pace {
     std::vector<double> rate, seconds, cut;
+    std::vector<double> pinned;  // when not empty, the cut
     void reset(int threads);
     void update(int threads);
     double reference(int threads) const;

@@ -59,10 +59,13 @@ initial_speed = "0.1 m/s"
 )";
 
 // `fused`: each step but the last promises the next (its drift done in the step before)
-std::vector<double> state_after(int threads, int steps, bool fused = false, std::int64_t *builds = nullptr) {
+// `cut`: the threads' shares of the work pinned (else they follow the threads' pace)
+std::vector<double> state_after(int threads, int steps, bool fused = false, std::int64_t *builds = nullptr,
+                                std::vector<double> cut = {}) {
   omp_set_num_threads(threads);
   const Scenario sc = parse_scenario(kBed, "bed");
   Simulation sim(sc);
+  if (!cut.empty()) sim.contacts().pin_split(cut);
   for (int s = 0; s < steps; ++s) sim.step(fused && s + 1 < steps);
   if (builds) *builds = sim.neighbors().builds();
   std::vector<double> out;
@@ -83,6 +86,19 @@ TEST(Determinism, OneAndTwoThreadsAgreeBitForBit) {
   const auto two = state_after(2, 6000);
   ASSERT_EQ(one.size(), two.size());
   EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(double)), 0);
+  omp_set_num_threads(2);
+}
+
+// The threads' ranges follow their measured pace, so where they fall differs from run to run:
+// pinned far apart (and on three threads), the bits are those of one thread.
+TEST(Determinism, WhereTheThreadsRangesFallChangesNoBit) {
+  const auto one = state_after(1, 2000, true);
+  for (const std::vector<double> &cut : {std::vector<double>{0, 0.2, 1}, std::vector<double>{0, 0.8, 1},
+                                         std::vector<double>{0, 0.1, 0.5, 1}}) {
+    const auto many = state_after(static_cast<int>(cut.size()) - 1, 2000, true, nullptr, cut);
+    ASSERT_EQ(one.size(), many.size());
+    EXPECT_EQ(std::memcmp(one.data(), many.data(), one.size() * sizeof(double)), 0) << cut[1];
+  }
   omp_set_num_threads(2);
 }
 
