@@ -48,7 +48,19 @@ void ContactForces::resize_walls(std::size_t n_particles, std::size_t n_walls) {
   n_particles_ = n_particles;
   n_walls_ = n_walls;
   wall_slots_.assign(n_particles * n_walls, WallSlot{});
+  touched_.assign(n_particles, TouchedWalls{0});
   collisions_.resize(n_species_, static_cast<int>(n_walls));
+}
+
+// Which walls each particle touched at the last step, from the slots.
+void ContactForces::mark_touched() {
+  touched_.assign(n_particles_, TouchedWalls{0});
+  for (std::size_t i = 0; i < n_particles_; ++i) {
+    unsigned bits = 0;
+    for (std::size_t w = 0; w < n_walls_; ++w)
+      if (wall_slots_[i * n_walls_ + w].h.area != 0) bits |= 1u << std::min<std::size_t>(w, kTouchBits - 1);
+    touched_[i] = TouchedWalls{static_cast<std::uint8_t>(bits)};
+  }
 }
 
 namespace {
@@ -84,6 +96,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   if (sum_.size() != static_cast<std::size_t>(n)) sum_.assign(static_cast<std::size_t>(n), PartnerShare{});
   if (Charging && sum_dq_.size() != static_cast<std::size_t>(n)) sum_dq_.assign(static_cast<std::size_t>(n), 0.0);
   if constexpr (Charging) own_dq_.resize(static_cast<std::size_t>(n));
+  if (touched_.size() != static_cast<std::size_t>(n)) mark_touched();
   const PairTable &table = *pairs_;
   const ChargingLaw law = charging_.law;
   const Vec3 e_uniform = charging_.external_field;
@@ -262,11 +275,17 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         const double q_i = p.charge[i];
         Vec3 f = f_acc[local], t = t_acc[local];
         double dq = dq_acc[local];
+        // a wall the particle is off and was off at the last step has nothing in its slot (no history,
+        // no force): the slot is not read, which on a large bed saves the memory traffic of all of them
+        const unsigned was = static_cast<unsigned>(touched_[i]);
+        unsigned now = 0;
         for (std::size_t w = 0; w < nw; ++w) {
-          WallSlot &slot = wall_slots_[i * nw + w];
-          ContactHistory &h = slot.h;
           const Vec3 &nrm = walls[w].normal;
           const double dist = dot(xi - ws[w].point, nrm);
+          const unsigned bit = 1u << std::min<std::size_t>(w, kTouchBits - 1);
+          if (dist >= ri && !(was & bit)) continue;
+          WallSlot &slot = wall_slots_[i * nw + w];
+          ContactHistory &h = slot.h;
           const WallElectrical kind = walls[w].electrical;
           if (dist >= ri) {
             if (h.area != 0) {
@@ -323,8 +342,10 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           }
           h.area = area;
           h.area_peak = std::max(h.area_peak, area);
+          now |= bit;
           keep_worst(delta / ri, ii, my_worst, my_i);
         }
+        if (now != was) touched_[i] = TouchedWalls{static_cast<std::uint8_t>(now)};
         if (served(i)) {
           // every share is in: own + shares, as pass 2 adds them. Nothing reads the particle's
           // charge after this: its pairs with higher rows are its own.
@@ -541,6 +562,7 @@ double ContactForces::wall_charge(std::size_t w) const {
 void ContactForces::set_wall_slots(std::vector<WallSlot> slots) {
   if (slots.size() != n_particles_ * n_walls_) throw Error("bug: wall contacts for the wrong number of particles");
   wall_slots_ = std::move(slots);
+  mark_touched();
 }
 
 void ContactForces::set_owned(std::size_t n_owned, std::vector<WallSlot> slots) {

@@ -121,6 +121,14 @@ class ContactForces {
   std::vector<WallSlot> wall_slots_;
 
  private:
+  // per owned particle, a bit per wall it touched at the last step (walls from the 8th on share the
+  // last bit); a byte enum, since a char store could alias anything and make the loops reload
+  enum class TouchedWalls : std::uint8_t {};
+  static constexpr std::size_t kTouchBits = 8;
+  std::vector<TouchedWalls> touched_;
+  void mark_touched();
+
+ private:
   // pass 1: rows and walls; and when `fuse`, pass 2 for the particles it left
   template <typename Law, bool Charging>
   void rows(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
