@@ -633,12 +633,14 @@ int smooth_at_least(int m) {
 
 }  // namespace
 
-std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_radius, MeshParameters *chosen,
-                                              const Comm *comm) {
+namespace {
+
+// The grid of a cut-off: the splitting, the spacing and the axes that give field.accuracy.
+MeshParameters grid_for(const Scenario &sc, double cutoff, Axis axes[3]) {
   const auto &c = sc.container;
   MeshParameters par;
   const double acc = sc.field_accuracy;
-  par.cutoff = sc.field_cutoff > 0 ? sc.field_cutoff : 8 * max_radius;
+  par.cutoff = cutoff;
   const double xi = std::sqrt(-std::log(acc));  // erfc(xi) ~ exp(-xi^2) = accuracy
   par.alpha = xi / par.cutoff;
   par.order = sc.field_order;
@@ -666,7 +668,6 @@ std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_rad
   for (int k = 0; k < 3; ++k)
     if ((k < 2 && c.periodic[k]) || (conducting(k, 0) && conducting(k, 1))) free_space = false;
   par.free_space = free_space;
-  Axis axes[3];
   const int margin = par.order + 1;  // nodes a stencil reaches past a charge
   for (int k = 0; free_space && k < 3; ++k) {
     Axis &ax = axes[k];
@@ -720,6 +721,57 @@ std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_rad
     ax.support = ax.n;
     par.nodes[k] = ax.n;
   }
+  return par;
+}
+
+double node_count(const MeshParameters &par) {
+  return static_cast<double>(par.nodes[0]) * par.nodes[1] * par.nodes[2];
+}
+
+}  // namespace
+
+// The cost model behind the default cut-off, measured on the charged vibrated bed
+// (N = 20000, 3 mm, grounded floor; 7.5, 9, 10.5 and 12 mm fitted to within 2 %):
+// 1.9 ns for each short-range candidate (about 8.5 r_c^3 rho of them a charge, rho
+// the charges' number density) and 19 ns for each grid node (the transforms, the
+// copies and the Green's function), per evaluation. Under gravity the charges are
+// taken to settle into a bed of packing 0.6 on the floor (no thicker than its own
+// height across the stencil), else to spread through the box.
+double default_cutoff(const Scenario &sc, double max_radius, std::size_t count, double particle_volume) {
+  const auto &c = sc.container;
+  const double n = static_cast<double>(std::max<std::size_t>(count, 1));
+  const double box = c.size.x * c.size.y * c.size.z;
+  const double mean_volume = particle_volume / n;
+  double density = n / box, height = c.size.z;
+  if (sc.gravity > 0 && mean_volume > 0) {
+    density = std::max(density, 0.6 / mean_volume);
+    height = std::min(c.size.z, n / (density * c.size.x * c.size.y));
+  }
+  double best = 8 * max_radius, best_cost = 1e300;
+  for (int halves = 10; halves <= 24; ++halves) {  // 5 to 12 radii
+    const double rc = 0.5 * halves * max_radius;
+    bool fits = true;
+    for (int k = 0; k < 2; ++k) fits = fits && !(c.periodic[k] && c.size[k] < 2 * rc);
+    if (!fits) continue;
+    Axis axes[3];
+    const double nodes = node_count(grid_for(sc, rc, axes));
+    if (nodes > 2e8) continue;
+    const double candidates = 8.5 * density * rc * rc * rc * std::min(1.0, height / (2 * rc));
+    const double cost = 1.9e-9 * n * candidates + 19e-9 * nodes;
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = rc;
+    }
+  }
+  return best;
+}
+
+std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_radius, MeshParameters *chosen,
+                                              const Comm *comm, std::size_t count, double particle_volume) {
+  const auto &c = sc.container;
+  Axis axes[3];
+  const double cutoff = sc.field_cutoff > 0 ? sc.field_cutoff : default_cutoff(sc, max_radius, count, particle_volume);
+  MeshParameters par = grid_for(sc, cutoff, axes);
   const double nodes = static_cast<double>(par.nodes[0]) * par.nodes[1] * par.nodes[2];
   if (nodes > 2e8)
     throw Error(fmt::format("field.solver = \"mesh\" would need {:.3g} grid nodes; raise field.cutoff", nodes),

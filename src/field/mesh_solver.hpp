@@ -30,9 +30,16 @@ struct MeshParameters {
 };
 
 class Comm;
-// The container's mesh solver; `cutoff` <= 0 chooses one from the particle size.
-// With a Comm of several ranks the grid is shared between them (each its planes).
+// The container's mesh solver; field.cutoff 0 takes default_cutoff() for `count`
+// particles of total volume `particle_volume` (m^3, every rank's) and the largest
+// radius. With a Comm of several ranks the grid is shared between them (each its planes).
 std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_radius, MeshParameters *chosen = nullptr,
-                                              const Comm *comm = nullptr);
+                                              const Comm *comm = nullptr, std::size_t count = 0,
+                                              double particle_volume = 0);
+// The cut-off, between 5 and 12 largest radii, that makes an evaluation cheapest by
+// a cost model of the short-range sum against the grid (mesh_solver.cpp): it depends
+// on the scenario and the particles' count and volume only, the same on every rank
+// and on a resumed run. The accuracy does not depend on it.
+double default_cutoff(const Scenario &sc, double max_radius, std::size_t count, double particle_volume);
 
 }  // namespace tribo

@@ -82,6 +82,10 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
                    "  \"charging\": {},\n  \"charging_speedup\": {:g},\n",
                    sim->dt(), ts.rayleigh_time, ts.contact_time, sim->motion().gamma(sc.gravity), sim->time(),
                    sim->neighbors().builds(), sc.charging.enabled ? "true" : "false", sc.charging.speedup);
+    if (const auto &m = sim->mesh_parameters())
+      fmt::format_to(std::back_inserter(out),
+                     "  \"mesh\": {{\"cutoff_m\": {:.6g}, \"alpha_per_m\": {:.6g}, \"spacing_m\": {:.6g}, \"nodes\": [{}, {}, {}]}},\n",
+                     m->cutoff, m->alpha, m->spacing, m->nodes[0], m->nodes[1], m->nodes[2]);
   }
   fmt::format_to(std::back_inserter(out),
                  "  \"settle_wall_time_s\": {:.6g},\n  \"wall_time_s\": {:.6g},\n  \"ns_per_particle_step\": {:.6g},\n",
@@ -331,6 +335,9 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
       std::fputs(describe_setup(sc).c_str(), stderr);
       std::fprintf(stderr, "particles     %lld%s\n", static_cast<long long>(rec.particles),
                    comm.parallel() ? fmt::format(" on {} ranks", comm.size()).c_str() : "");
+      if (const auto &m = sim->mesh_parameters())
+        std::fprintf(stderr, "mesh field    cut-off %.3g mm, grid %d x %d x %d (spacing %.3g mm)\n", m->cutoff * 1e3,
+                     m->nodes[0], m->nodes[1], m->nodes[2], m->spacing * 1e3);
     }
     // before settling: an unwritable folder fails at once
     std::optional<RunOutputs> out;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <cstring>
 
 #include <fmt/format.h>
@@ -272,7 +273,11 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
     for (auto &w : walls_) w.imaged = sc_.field_images && w.container_face && w.electrical == WallElectrical::Grounded;
   } else if (sc_.field_solver == FieldSolverKind::Mesh) {
     // the mesh takes the box's conducting faces as boundary conditions, and their near images
-    solver_ = make_mesh_solver(sc_, rmax, nullptr, &comm_);  // under MPI each rank holds its planes of the grid
+    // (every rank holds every particle here: the cut-off is the same on all)
+    double volume = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p_.radius[i], 3);
+    mesh_.emplace();
+    solver_ = make_mesh_solver(sc_, rmax, &*mesh_, &comm_, p_.size(), volume);  // under MPI each rank holds its planes
     for (auto &w : walls_) w.imaged = w.container_face && w.electrical == WallElectrical::Grounded;
   }
   contacts_.configure(sc_.contact.model, &pairs_, charging, static_cast<int>(sc_.species.size()));

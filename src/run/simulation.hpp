@@ -11,6 +11,7 @@
 #include "field/electrodes.hpp"
 #include "io/binary.hpp"
 #include "field/field_solver.hpp"
+#include "field/mesh_solver.hpp"
 #include "neighbor/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "parallel/comm.hpp"
@@ -104,6 +105,8 @@ class Simulation {
   Observables observe(const RunState &state) const;  // on the root
   Observables observe() const { return observe(gather()); }  // collective; on one rank, everything
   const ContactForces &contacts() const { return contacts_; }
+  // the mesh solver's cut-off and grid as chosen (none for other solvers)
+  const std::optional<MeshParameters> &mesh_parameters() const { return mesh_; }
   ContactForces &contacts() { return contacts_; }
   // Collective: under MPI the mesh's grid is assembled on the root for field_grid().
   void prepare_grid_output();
@@ -167,6 +170,7 @@ class Simulation {
   ExternalField external_;
   std::vector<Vec3> external_at_;  // the external field at each centre, where it varies in space (not saved: derived)
   std::unique_ptr<FieldSolver> solver_;
+  std::optional<MeshParameters> mesh_;  // the mesh's cut-off and grid, when field.solver = "mesh"
   std::vector<ConductingPlane> planes_;
   double field_energy_ = 0;
 };
