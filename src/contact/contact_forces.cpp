@@ -404,19 +404,20 @@ void ContactForces::Pace::reset(int threads) {
 // about 20 steps, sets its next share: a thread whose core runs slower, or whose
 // range costs more than counted, gets less.
 void ContactForces::Pace::update(int threads) {
+  const double scale = reference(threads);
   double total = 0;
   for (int t = 0; t < threads; ++t) {
     const auto k = static_cast<std::size_t>(t);
     const double share = cut[k + 1] - cut[k];
-    if (seconds[k] > 0 && share > 0) rate[k] = 0.95 * rate[k] + 0.05 * share / seconds[k] / reference(threads);
+    if (seconds[k] > 0 && share > 0) rate[k] = 0.95 * rate[k] + 0.05 * share / seconds[k] / scale;
     total += rate[k];
   }
   double sum = 0;
   for (int t = 0; t < threads; ++t) {
     sum += rate[static_cast<std::size_t>(t)];
-    // (kept from the extremes: a thread stalled once by the system must not lose its whole range)
     cut[static_cast<std::size_t>(t) + 1] = t + 1 == threads ? 1.0 : sum / total;
   }
+  // kept from the extremes: a thread stalled once by the system must not lose its whole range
   for (int t = 1; t < threads; ++t) {
     const double even = static_cast<double>(t) / threads;
     cut[static_cast<std::size_t>(t)] = std::clamp(cut[static_cast<std::size_t>(t)], 0.5 * even, even + 0.5 * (1 - even));
@@ -441,7 +442,7 @@ double ContactForces::Pace::reference(int threads) const {
 void ContactForces::update_balance(const NeighborList &list, std::size_t nw) {
   const std::size_t n = list.owned();
   if (balance_builds_ == list.builds() && balance_.size() == n + 1 && ++balance_age_ < 64) return;
-  constexpr std::int64_t kListed = 1, kTouching = 4, kWall = 35, kParticle = 3;
+  constexpr std::int64_t kListed = 1, kTouching = 4, kWall = 40, kParticle = 3;
   balance_builds_ = list.builds();
   balance_age_ = 0;
   balance_.resize(n + 1);

@@ -128,7 +128,6 @@ class ContactForces {
   std::vector<TouchedWalls> touched_;
   void mark_touched();
 
- private:
   // pass 1: rows and walls; and when `fuse`, pass 2 for the particles it left
   template <typename Law, bool Charging>
   void rows(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,

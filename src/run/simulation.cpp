@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numbers>
 #include <cstring>
+#include <numbers>
 
 #include <fmt/format.h>
 

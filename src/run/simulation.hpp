@@ -105,9 +105,9 @@ class Simulation {
   Observables observe(const RunState &state) const;  // on the root
   Observables observe() const { return observe(gather()); }  // collective; on one rank, everything
   const ContactForces &contacts() const { return contacts_; }
+  ContactForces &contacts() { return contacts_; }  // (the tests pin the threads' split through it)
   // the mesh solver's cut-off and grid as chosen (none for other solvers)
   const std::optional<MeshParameters> &mesh_parameters() const { return mesh_; }
-  ContactForces &contacts() { return contacts_; }
   // Collective: under MPI the mesh's grid is assembled on the root for field_grid().
   void prepare_grid_output();
   // The field solver's grid, when it has one (the mesh solver, for output).
