@@ -349,9 +349,14 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         if (served(i)) {
           // every share is in: own + shares, as pass 2 adds them. Nothing reads the particle's
           // charge after this: its pairs with higher rows are its own.
+          // (kept in the block's arrays for the hook, which stores them when the state needs them)
           PartnerShare &s = sum[i];
-          p.f[i] = f + s.f;
-          p.t[i] = t + s.t;
+          f_acc[local] = f + s.f;
+          t_acc[local] = t + s.t;
+          if (!done_) {
+            p.f[i] = f_acc[local];
+            p.t[i] = t_acc[local];
+          }
           s = PartnerShare{};
           if constexpr (Charging) {
             p.charge[i] += dq + sum_dq[i];
@@ -370,7 +375,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         std::int64_t r1 = r0 + 1;
         while (r1 < b1 && served(static_cast<std::size_t>(r1)) == final) ++r1;
         if (!final) deferred.push_back({r0, r1});
-        else if (done_) (*done_)(r0, r1);
+        else if (done_) (*done_)(r0, r1, f_acc + (r0 - b0), t_acc + (r0 - b0));
         r0 = r1;
       }
     }
@@ -487,7 +492,7 @@ void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64
     p.t[j] += t_acc[jj - b0];
     if constexpr (Charging) p.charge[j] += own_dq_[j] + dq_acc[jj - b0];
   }
-  if (done_) (*done_)(b0, b1);
+  if (done_) (*done_)(b0, b1, &p.f[static_cast<std::size_t>(b0)], &p.t[static_cast<std::size_t>(b0)]);
 }
 
 template <bool Charging>

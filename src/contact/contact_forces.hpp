@@ -102,7 +102,11 @@ class ContactForces {
   // once for each run [b, e) of owned particles whose forces and charges are
   // final, on the thread that finished them (for work on those particles alone
   // while they are in the cache: the body forces and the half kick).
-  using BlockDone = std::function<void(std::int64_t, std::int64_t)>;
+  // Its f and t hold the run's contact forces and torques (f[k] for particle b + k), which it may
+  // change; they are in p.f and p.t only when the run waited for pass 2, and else only if the hook
+  // stores them there (a hook that spends them at once, on the kicks, need not: 48 B a particle less
+  // to and from memory).
+  using BlockDone = std::function<void(std::int64_t b, std::int64_t e, Vec3 *f, Vec3 *t)>;
   ContactStats compute(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                        const std::vector<WallState> &wall_states, double dt, const BlockDone *done = nullptr);
 

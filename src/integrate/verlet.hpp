@@ -12,7 +12,9 @@ namespace tribo {
 // `start` the half kick and the drift that begin the next one. Flat loops over the
 // coordinates that compile to vector instructions (verlet.cpp); each element sees
 // the same operations whichever pieces run together, so the bits are the same.
-void kick_block(Particles &p, std::int64_t b, std::int64_t e, double dt, bool end_kick, bool start);
+// The forces and torques are p.f and p.t, or f[k] and t[k] for particle b + k when given.
+void kick_block(Particles &p, std::int64_t b, std::int64_t e, double dt, bool end_kick, bool start,
+                const Vec3 *f = nullptr, const Vec3 *t = nullptr);
 
 // Both move the first `count` particles (the owned ones; ghosts are refreshed from their owners).
 inline void half_kick(Particles &p, std::size_t count, double dt) {

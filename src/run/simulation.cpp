@@ -492,19 +492,24 @@ void Simulation::compute_forces(bool kick, bool drift_next) {
   // half kick, on each block of particles as soon as its contact forces are final
   const double g = sc_.gravity, dt = dt_;
   const bool with_field = solver_ != nullptr;
-  const ContactForces::BlockDone finish = [&](std::int64_t b, std::int64_t end) {
-    Vec3 *f = p_.f.data();
+  const ContactForces::BlockDone finish = [&](std::int64_t b, std::int64_t end, Vec3 *f, Vec3 *t) {
     const double *mass = p_.mass.data(), *charge = p_.charge.data();
     for (std::int64_t ii = b; ii < end; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
-      Vec3 fi = f[i];
+      Vec3 fi = f[ii - b];
       fi.z -= mass[i] * g;
       const Vec3 ext = local ? external_at_[i] : e;
       fi += charge[i] * (with_field ? ext + p_.efield[i] : ext);
-      f[i] = fi;
+      f[ii - b] = fi;
     }
+    // the state keeps the forces unless the next step's first half kick spends them now
+    if (!(kick && drift_next) && f != &p_.f[static_cast<std::size_t>(b)])
+      for (std::int64_t ii = b; ii < end; ++ii) {
+        p_.f[static_cast<std::size_t>(ii)] = f[ii - b];
+        p_.t[static_cast<std::size_t>(ii)] = t[ii - b];
+      }
     if (!kick) return;
-    kick_block(p_, b, end, dt, true, drift_next);
+    kick_block(p_, b, end, dt, true, drift_next, f, t);
     if (!drift_next) return;
     // the next step's rebuild test
     bool moved = false;
