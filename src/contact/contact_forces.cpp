@@ -492,7 +492,7 @@ void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64
     p.t[j] += t_acc[jj - b0];
     if constexpr (Charging) p.charge[j] += own_dq_[j] + dq_acc[jj - b0];
   }
-  if (done_) (*done_)(b0, b1, &p.f[static_cast<std::size_t>(b0)], &p.t[static_cast<std::size_t>(b0)]);
+  if (done_) (*done_)(b0, b1, p.f.data() + b0, p.t.data() + b0);
 }
 
 template <bool Charging>

@@ -38,8 +38,8 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void kick_chunk(
 
 void kick_block(Particles &p, std::int64_t b, std::int64_t e, double dt, bool end_kick, bool start, const Vec3 *f,
                 const Vec3 *t) {
-  if (!f) f = &p.f[static_cast<std::size_t>(b)];
-  if (!t) t = &p.t[static_cast<std::size_t>(b)];
+  if (!f) f = p.f.data() + b;  // (b may be the end: an empty range)
+  if (!t) t = p.t.data() + b;
   for (std::int64_t c = b; c < e; c += kChunk) {
     const auto i = static_cast<std::size_t>(c);
     kick_chunk(&p.x[i].x, &p.v[i].x, &p.w[i].x, &f[c - b].x, &t[c - b].x, &p.mass[i], &p.inertia[i],

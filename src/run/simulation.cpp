@@ -503,7 +503,7 @@ void Simulation::compute_forces(bool kick, bool drift_next) {
       f[ii - b] = fi;
     }
     // the state keeps the forces unless the next step's first half kick spends them now
-    if (!(kick && drift_next) && f != &p_.f[static_cast<std::size_t>(b)])
+    if (!(kick && drift_next) && f != p_.f.data() + b)
       for (std::int64_t ii = b; ii < end; ++ii) {
         p_.f[static_cast<std::size_t>(ii)] = f[ii - b];
         p_.t[static_cast<std::size_t>(ii)] = t[ii - b];
