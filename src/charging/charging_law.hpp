@@ -27,11 +27,18 @@ struct ChargingLaw {
   // area at the last step and the largest area of this contact before now.
   double effective_growth(double area_now, double area_before, double area_peak) const {
     switch (rule) {
-      case TransferRule::Growing: return std::max(0.0, area_now - area_before);
-      case TransferRule::NewArea: return std::max(0.0, area_now - area_peak);
-      case TransferRule::Reversible: return area_now - area_before;
+      case TransferRule::Growing: return growth<TransferRule::Growing>(area_now, area_before, area_peak);
+      case TransferRule::NewArea: return growth<TransferRule::NewArea>(area_now, area_before, area_peak);
+      case TransferRule::Reversible: return growth<TransferRule::Reversible>(area_now, area_before, area_peak);
     }
     return 0.0;
+  }
+  // the same for a rule known at compile time (the batch's loop, one per rule)
+  template <TransferRule Rule>
+  static double growth(double area_now, double area_before, double area_peak) {
+    if constexpr (Rule == TransferRule::Growing) return std::max(0.0, area_now - area_before);
+    else if constexpr (Rule == TransferRule::NewArea) return std::max(0.0, area_now - area_peak);
+    else return area_now - area_before;
   }
   // Charge gained by i for an area change dA, with E.n the field at the contact along n_ij.
   double exchanged(double d_area, double v_i, double v_j, double e_n) const {

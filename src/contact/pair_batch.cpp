@@ -74,13 +74,10 @@ __attribute__((always_inline)) inline void batch_law(PairBatch &b, double dt) {
 // mean of the two centres' fields without the partner's own k q n / r^2. Then seed equation 2.
 template <TransferRule Rule, bool Local, bool Particle>
 __attribute__((always_inline)) inline void batch_charges(PairBatch &b, const BatchCharging &c) {
-  const double eps = c.law.eps_over_cutoff, cutoff = c.law.cutoff;
+  const ChargingLaw law = c.law;
   const double ux = c.e_uniform.x, uy = c.e_uniform.y, uz = c.e_uniform.z;
   for (int q = 0; q < b.n; ++q) {
-    const double before = b.area_before[q], now = b.area[q];
-    const double grow = Rule == TransferRule::Growing   ? std::max(0.0, now - before)
-                        : Rule == TransferRule::NewArea ? std::max(0.0, now - b.area_peak[q])
-                                                        : now - before;
+    const double grow = ChargingLaw::growth<Rule>(b.area[q], b.area_before[q], b.area_peak[q]);
     const double nx = b.nx[q], ny = b.ny[q], nz = b.nz[q];
     const double li = b.ri[q] - 0.5 * b.delta[q], lj = b.rj[q] - 0.5 * b.delta[q];
     const double q_i = b.qi[q], q_j = b.qj[q];
@@ -91,7 +88,7 @@ __attribute__((always_inline)) inline void batch_charges(PairBatch &b, const Bat
       const double ox = b.pex[q] + own * nx, oy = b.pey[q] + own * ny, oz = b.pez[q] + own * nz;
       e_n += ox * nx + oy * ny + oz * nz;
     }
-    b.dq[q] = -grow * eps * (b.vi[q] - b.vj[q] - cutoff * e_n);
+    b.dq[q] = law.exchanged(grow, b.vi[q], b.vj[q], e_n);
   }
 }
 

@@ -88,8 +88,8 @@ struct BatchCharging {
   bool particle_field = false;  // the particles' own field is in pex, pey, pez
 };
 // The charge exchanged at every contact of the batch (model.md section 2), after
-// the law has filled the normals, overlaps and areas: dq, the same bits as the
-// scalar expression of contact_forces.cpp had.
+// the law has filled the normals, overlaps and areas: dq, the bits of ChargingLaw
+// at one contact (tests/unit/test_pair_batch.cpp).
 void pair_charges(PairBatch &b, const BatchCharging &c);
 
 template <typename Law>

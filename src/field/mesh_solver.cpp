@@ -772,7 +772,7 @@ std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_rad
   Axis axes[3];
   const double cutoff = sc.field_cutoff > 0 ? sc.field_cutoff : default_cutoff(sc, max_radius, count, particle_volume);
   MeshParameters par = grid_for(sc, cutoff, axes);
-  const double nodes = static_cast<double>(par.nodes[0]) * par.nodes[1] * par.nodes[2];
+  const double nodes = node_count(par);
   if (nodes > 2e8)
     throw Error(fmt::format("field.solver = \"mesh\" would need {:.3g} grid nodes; raise field.cutoff", nodes),
                 sc.place_of("field.solver"), "field.solver");
