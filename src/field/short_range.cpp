@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <immintrin.h>
+
 #include "charging/charging_law.hpp"
 #include "core/parallel.hpp"
 
@@ -16,10 +18,12 @@ struct Sources {
   const double *x, *y, *z, *q;  // by cell, then padded with kLanes far-away zero charges
   const std::int64_t *start;
   int nc[3];
-  double table_lo, inv_step, rc2;
-  const double *table;  // the kernel at table_lo + k / inv_step, k = 0 .. kTable
-  int table_last;       // the last interval's index
+  double inv_rc2;       // t = r^2 / r_c^2
+  const double *coef;   // the kernel's polynomials (ErfcKernelFit::coef)
+  int degree;
   const int *reach_x;   // the stencil: per (dz, dy) offset, how many cells either side along x (-1: none)
+  double (*kernel)(double, const void *);  // K(r^2) itself, for the rare charges closer than the fit's start
+  const void *kernel_arg;
 };
 
 constexpr int kLanes = 8;
@@ -28,20 +32,16 @@ constexpr int kLanes = 8;
 constexpr int kPerCutoff = 3;
 constexpr int kSpan = 2 * kPerCutoff + 1;
 
-// The field at p (in cell c) from the cells of the stencil. Candidates go kLanes
-// at a time into kLanes running sums, without branches (half of them lie past
-// r_c, at random); the sums are added in a fixed order, so the bits do not depend
-// on the vector width this is compiled for. The rare charges closer than the
-// table's start (r_c / 8) are added apart, with the kernel itself.
-__attribute__((target_clones("avx512f", "avx2", "default"))) Vec3 sum_cells(const Sources &src, const Vec3 &p,
-                                                                            const int c[3],
-                                                                            double (*kernel)(double, const void *),
-                                                                            const void *kernel_arg) {
-  double ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {};
-  Vec3 near{};
-  const double lo = src.table_lo, inv_step = src.inv_step, rc2 = src.rc2, last = src.table_last;
-  const double px = p.x, py = p.y, pz = p.z;
-  const double *table = src.table;
+// r^2 as both sums take it (fused, so that the vector and the scalar code agree
+// on which side of a bound a candidate falls)
+inline double distance2(double dx, double dy, double dz) { return std::fma(dz, dz, std::fma(dy, dy, dx * dx)); }
+
+// The stencil's rows around cell c: the binned charges [b, e) of each, into `rows`; their count.
+struct Row {
+  std::int64_t b, e;
+};
+inline int stencil_rows(const Sources &src, const int c[3], Row rows[kSpan * kSpan]) {
+  int n = 0;
   for (int dz = -kPerCutoff; dz <= kPerCutoff; ++dz)
     for (int dy = -kPerCutoff; dy <= kPerCutoff; ++dy) {
       const int z = c[2] + dz, yy = c[1] + dy;
@@ -50,41 +50,156 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) Vec3 sum_cells(cons
       const int x0 = std::max(0, c[0] - reach), x1 = std::min(src.nc[0] - 1, c[0] + reach);
       if (x0 > x1) continue;
       const std::size_t row = (static_cast<std::size_t>(z) * src.nc[1] + yy) * src.nc[0];
-      const std::int64_t b = src.start[row + x0], e = src.start[row + x1 + 1];
-      double close[kLanes] = {};
-      for (std::int64_t m = b; m < e; m += kLanes) {
-        const double *xr = src.x + m, *yr = src.y + m, *zr = src.z + m, *qr = src.q + m;
-        const double left = static_cast<double>(e - m);
-        for (int l = 0; l < kLanes; ++l) {
-          const double dx = px - xr[l], dy = py - yr[l], dz = pz - zr[l];
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          // masks as factors of 0 or 1 and every load made (on a clamped index): GCC
-          // vectorises this, with gathers from the table, only in that form
-          const double valid = static_cast<double>(l) < left ? 1.0 : 0.0;
-          const double below = r2 < lo ? 1.0 : 0.0;
-          const double on_table = valid * (r2 < rc2 ? 1.0 : 0.0) * (1.0 - below);
-          close[l] += valid * below * (r2 > 0 ? 1.0 : 0.0);
-          const double t = std::min(std::max((r2 - lo) * inv_step, 0.0), last);
-          const int s = static_cast<int>(t);
-          const double f = t - s;
-          const double k = (on_table * qr[l]) * ((1 - f) * table[s] + f * table[s + 1]);
-          ax[l] += k * dx;
-          ay[l] += k * dy;
-          az[l] += k * dz;
-        }
-      }
-      double any_close = 0;
-      for (int l = 0; l < kLanes; ++l) any_close += close[l];
-      for (std::int64_t m = b; any_close > 0 && m < e; ++m) {
-        const Vec3 d{px - src.x[m], py - src.y[m], pz - src.z[m]};
-        const double r2 = norm2(d);
-        if (r2 >= lo || r2 == 0) continue;
-        near += (src.q[m] * kernel(r2, kernel_arg)) * d;
-      }
+      rows[n++] = Row{src.start[row + x0], src.start[row + x1 + 1]};
     }
+  return n;
+}
+
+// The charges of [b, e) closer than the fit's start (r = 0 skipped), with the kernel itself.
+inline Vec3 close_sum(const Sources &src, const Vec3 &p, std::int64_t b, std::int64_t e) {
+  Vec3 near{};
+  for (std::int64_t m = b; m < e; ++m) {
+    const Vec3 d{p.x - src.x[m], p.y - src.y[m], p.z - src.z[m]};
+    const double r2 = distance2(d.x, d.y, d.z);
+    if (r2 * src.inv_rc2 >= ErfcKernelFit::kLowest || r2 == 0) continue;
+    near += (src.q[m] * src.kernel(r2, src.kernel_arg)) * d;
+  }
+  return near;
+}
+
+inline Vec3 lane_total(const double *ax, const double *ay, const double *az, const Vec3 &near) {
   Vec3 sum{};
   for (int l = 0; l < kLanes; ++l) sum += Vec3{ax[l], ay[l], az[l]};
   return sum + near;
+}
+
+// The field at p from the cells of the stencil, one lane at a time: the
+// reference for the vector code below, and what runs without AVX-512.
+// Candidate m of a row goes into running sum (m - b) mod kLanes, and the sums
+// are added in a fixed order.
+[[gnu::always_inline]] inline Vec3 sum_cells_lanes(const Sources &src, const Vec3 &p, const int c[3]) {
+  double ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {};
+  Vec3 near{};
+  const double *coef = src.coef;
+  const int degree = src.degree;
+  Row rows[kSpan * kSpan];
+  const int n = stencil_rows(src, c, rows);
+  for (int r = 0; r < n; ++r) {
+    const std::int64_t b = rows[r].b, e = rows[r].e;
+    bool close = false;
+    for (std::int64_t m = b; m < e; ++m) {
+      const int l = static_cast<int>((m - b) % kLanes);
+      const double dx = p.x - src.x[m], dy = p.y - src.y[m], dz = p.z - src.z[m];
+      const double r2 = distance2(dx, dy, dz), t = r2 * src.inv_rc2;
+      if (t < ErfcKernelFit::kLowest) close = close || r2 > 0;
+      if (!(t < 1 && t >= ErfcKernelFit::kLowest)) continue;
+      double y;
+      const int s = ErfcKernelFit::segment(t, y);
+      double poly = coef[degree * ErfcKernelFit::kSegments + s];
+      for (int i = degree - 1; i >= 0; --i) poly = std::fma(poly, y, coef[i * ErfcKernelFit::kSegments + s]);
+      const double k = src.q[m] * poly;
+      ax[l] = std::fma(k, dx, ax[l]);
+      ay[l] = std::fma(k, dy, ay[l]);
+      az[l] = std::fma(k, dz, az[l]);
+    }
+    if (close) near += close_sum(src, p, b, e);
+  }
+  return lane_total(ax, ay, az, near);
+}
+
+__attribute__((target("avx2,fma"))) Vec3 sum_cells_fma(const Sources &src, const Vec3 &p, const int c[3]) {
+  return sum_cells_lanes(src, p, c);
+}
+Vec3 sum_cells_plain(const Sources &src, const Vec3 &p, const int c[3]) { return sum_cells_lanes(src, p, c); }
+
+// The same sum, kLanes candidates to a vector without a branch (half of them lie
+// past r_c, at random): the segment and y from the exponent and the mantissa,
+// the coefficients picked from registers by the segment. Each operation is the
+// one sum_cells_lanes does, so the bits are the same.
+// (GCC 12's getexp, getmant and roundscale start from an undefined vector, which
+// -Wmaybe-uninitialized takes for a read of one)
+#if !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+template <int D>
+__attribute__((target("avx512f"))) Vec3 sum_cells_avx512(const Sources &src, const Vec3 &p, const int c[3]) {
+  static_assert(kLanes == 8);
+  constexpr int S = ErfcKernelFit::kSegments;
+  __m512d lo[D + 1], hi[D + 1];
+  for (int i = 0; i <= D; ++i) {
+    lo[i] = _mm512_loadu_pd(src.coef + i * S);
+    hi[i] = _mm512_loadu_pd(src.coef + i * S + 8);
+  }
+  __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), az = _mm512_setzero_pd();
+  Vec3 near{};
+  const __m512d px = _mm512_set1_pd(p.x), py = _mm512_set1_pd(p.y), pz = _mm512_set1_pd(p.z);
+  const __m512d inv_rc2 = _mm512_set1_pd(src.inv_rc2), zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+  const __m512d lowest = _mm512_set1_pd(ErfcKernelFit::kLowest), two = _mm512_set1_pd(2.0),
+                four = _mm512_set1_pd(4.0), minus_two = _mm512_set1_pd(-2.0), twelve = _mm512_set1_pd(12.0),
+                sixteen = _mm512_set1_pd(16.0), shift = _mm512_set1_pd(0x1p52);
+  const __m512d lane = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
+  Row rows[kSpan * kSpan];
+  const int n = stencil_rows(src, c, rows);
+  for (int r = 0; r < n; ++r) {
+    const std::int64_t b = rows[r].b, e = rows[r].e;
+    __mmask8 close = 0;
+    for (std::int64_t m = b; m < e; m += kLanes) {
+      const __m512d dx = _mm512_sub_pd(px, _mm512_loadu_pd(src.x + m));
+      const __m512d dy = _mm512_sub_pd(py, _mm512_loadu_pd(src.y + m));
+      const __m512d dz = _mm512_sub_pd(pz, _mm512_loadu_pd(src.z + m));
+      const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+      const __m512d t = _mm512_mul_pd(r2, inv_rc2);
+      const __mmask8 valid = _mm512_cmp_pd_mask(lane, _mm512_set1_pd(static_cast<double>(e - m)), _CMP_LT_OQ);
+      const __mmask8 above = _mm512_cmp_pd_mask(t, lowest, _CMP_GE_OQ);
+      const __mmask8 in = valid & above & _mm512_cmp_pd_mask(t, one, _CMP_LT_OQ);
+      close |= valid & static_cast<__mmask8>(~above) & _mm512_cmp_pd_mask(r2, zero, _CMP_GT_OQ);
+      const __m512d o = _mm512_getexp_pd(t);
+      const __m512d mant = _mm512_getmant_pd(t, _MM_MANT_NORM_1_2, _MM_MANT_SIGN_src);
+      const __mmask8 fine = _mm512_cmp_pd_mask(o, minus_two, _CMP_GE_OQ);
+      const __m512d w = _mm512_mul_pd(_mm512_sub_pd(mant, one), _mm512_mask_blend_pd(fine, two, four));
+      const __m512d s = _mm512_roundscale_pd(w, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+      const __m512d y = _mm512_sub_pd(_mm512_mul_pd(two, _mm512_sub_pd(w, s)), one);
+      const __m512d base = _mm512_mask_blend_pd(fine, _mm512_add_pd(_mm512_mul_pd(two, o), twelve),
+                                                _mm512_add_pd(_mm512_mul_pd(four, o), sixteen));
+      // a small whole number plus 2^52 holds it in the low bits, which are all the permutes read
+      const __m512i seg = _mm512_castpd_si512(_mm512_add_pd(_mm512_add_pd(base, s), shift));
+      __m512d poly = _mm512_permutex2var_pd(lo[D], seg, hi[D]);
+      for (int i = D - 1; i >= 0; --i) poly = _mm512_fmadd_pd(poly, y, _mm512_permutex2var_pd(lo[i], seg, hi[i]));
+      const __m512d k = _mm512_mul_pd(_mm512_loadu_pd(src.q + m), poly);
+      ax = _mm512_mask3_fmadd_pd(k, dx, ax, in);
+      ay = _mm512_mask3_fmadd_pd(k, dy, ay, in);
+      az = _mm512_mask3_fmadd_pd(k, dz, az, in);
+    }
+    if (close) near += close_sum(src, p, b, e);
+  }
+  alignas(64) double sx[kLanes], sy[kLanes], sz[kLanes];
+  _mm512_store_pd(sx, ax);
+  _mm512_store_pd(sy, ay);
+  _mm512_store_pd(sz, az);
+  return lane_total(sx, sy, sz, near);
+}
+#if !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+using SumCells = Vec3 (*)(const Sources &, const Vec3 &, const int *);
+
+SumCells pick_sum(int degree, bool portable) {
+  if (!portable && __builtin_cpu_supports("avx512f")) {
+    switch (degree) {
+      case 5: return &sum_cells_avx512<5>;
+      case 6: return &sum_cells_avx512<6>;
+      case 7: return &sum_cells_avx512<7>;
+      case 8: return &sum_cells_avx512<8>;
+      case 9: return &sum_cells_avx512<9>;
+      case 10: return &sum_cells_avx512<10>;
+      case 11: return &sum_cells_avx512<11>;
+      case 12: return &sum_cells_avx512<12>;
+      default: break;
+    }
+  }
+  return __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2") ? &sum_cells_fma : &sum_cells_plain;
 }
 
 }  // namespace
@@ -102,14 +217,9 @@ ShortRangeField::ShortRangeField(double cutoff, double alpha, const PeriodicAxes
       reach_x_[static_cast<std::size_t>((dz + kPerCutoff) * kSpan + dy + kPerCutoff)] =
           left < 0 ? -1 : std::min(kPerCutoff, 1 + static_cast<int>(std::sqrt(left) / w));
     }
-  // K(r) tabulated in r^2 from r_c / 8 (a quarter of the closest approach of two
-  // spheres at the default cut-off) to r_c, linear between samples: the relative
-  // error, about (dr^2 / r^2)^2 / 2, stays under 1e-5 there
-  table_lo_ = rc2_ / 64;
-  table_step_ = (rc2_ - table_lo_) / (kTable - 1);
-  table_inv_step_ = 1.0 / table_step_;
-  table_.resize(kTable + 1);
-  for (int k = 0; k <= kTable; ++k) table_[static_cast<std::size_t>(k)] = kernel(table_lo_ + k * table_step_);
+  // K as polynomials in r^2 from r_c / 8 (a quarter of the closest approach of two
+  // spheres at the default cut-off) to r_c, to a relative error under 1e-6
+  fit_ = ErfcKernelFit::fit([this](double t) { return kernel(t * rc2_); }, 1e-6);
 }
 
 // K(r) = [erfc(alpha r)/r + 2 alpha/sqrt(pi) exp(-alpha^2 r^2)] / r^2, so that q K(r) d is the erfc field at d
@@ -205,10 +315,10 @@ Vec3 ShortRangeField::sum_around(const Vec3 &y) const {
   for (int k = 0; k < 3; ++k)
     if (y[k] < lo_[k] - rc_ || y[k] > hi_[k] + rc_) return {};
   const int c[3] = {stencil_centre(0, y.x), stencil_centre(1, y.y), stencil_centre(2, y.z)};
-  const Sources src{sx_.data(),   sy_.data(),      sz_.data(), sq_.data(),    start_.data(), {nc_[0], nc_[1], nc_[2]},
-                    table_lo_,    table_inv_step_, rc2_,       table_.data(), kTable - 1,    reach_x_.data()};
   const auto exact = [](double r2, const void *self) { return static_cast<const ShortRangeField *>(self)->kernel(r2); };
-  return kCoulomb * sum_cells(src, y, c, exact, this);
+  const Sources src{sx_.data(), sy_.data(), sz_.data(), sq_.data(), start_.data(), {nc_[0], nc_[1], nc_[2]},
+                    1 / rc2_,   fit_.coef.data(), fit_.degree, reach_x_.data(), exact, this};
+  return kCoulomb * pick_sum(fit_.degree, portable_)(src, y, c);
 }
 
 void ShortRangeField::add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e,

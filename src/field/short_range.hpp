@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "field/erfc_kernel.hpp"
 #include "field/field_solver.hpp"
 #include "particles/particles.hpp"
 
@@ -32,6 +33,10 @@ class ShortRangeField {
   void add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e,
            const std::vector<std::size_t> *targets = nullptr);
 
+  // The sum one lane at a time instead of the AVX-512 code (the same bits; for tests).
+  void use_portable_sum(bool portable) { portable_ = portable; }
+  const ErfcKernelFit &kernel_fit() const { return fit_; }
+
  private:
   void bin(const Particles &p);
   int cell_coord(int k, double x) const;
@@ -49,10 +54,8 @@ class ShortRangeField {
   std::int64_t first_cell_[3] = {0, 0, 0};  // lattice index of the first cell kept
   std::vector<std::int64_t> start_;
   std::vector<double> sx_, sy_, sz_, sq_;  // positions and charges, one array each
-  // the kernel in r^2
-  static constexpr int kTable = 4096;
-  double table_lo_ = 0, table_step_ = 1, table_inv_step_ = 1;
-  std::vector<double> table_;
+  ErfcKernelFit fit_;     // the kernel in r^2, as polynomials
+  bool portable_ = false;  // sum one lane at a time even where AVX-512 runs
   // reused between calls
   std::vector<Vec3> scratch_x_;
   std::vector<double> scratch_q_;

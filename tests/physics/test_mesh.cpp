@@ -9,6 +9,7 @@
 #include <omp.h>
 
 #include "charging/charging_law.hpp"
+#include "field/erfc_kernel.hpp"
 #include "field/mesh_solver.hpp"
 #include "field/short_range.hpp"
 #include "core/rng.hpp"
@@ -250,10 +251,46 @@ TEST(Mesh, ShortRangePartAgreesWithTheErfcSumAnywhere) {
     }
     if (size > 0) worst = std::max(worst, std::sqrt(norm2(e[i] - ref[i])) / size);
   }
-  EXPECT_LT(worst, 2e-5);
+  std::printf("short-range part against the erfc sum: %.2e of the terms' size (kernel degree %d)\n", worst,
+              sr.kernel_fit().degree);
+  EXPECT_LT(worst, 1e-6);  // the linear table before held 1e-5
   // the points beyond the box feel something (they are within r_c of charges), the far one nothing
   for (std::size_t k = 0; k + 1 < extra.size(); ++k) EXPECT_GT(norm2(ref[charges + k]), 0) << k;
   EXPECT_EQ(norm2(e.back()), 0);
+  // the sum one lane at a time (what runs without AVX-512) gives the same bits
+  std::vector<Vec3> lanes(p.size(), Vec3{});
+  sr.use_portable_sum(true);
+  sr.add(p, floor, lanes);
+  EXPECT_EQ(std::memcmp(lanes.data(), e.data(), e.size() * sizeof(Vec3)), 0);
+}
+
+// The kernel's polynomials against the kernel itself, for splittings from field.accuracy = 0.1
+// to 1e-10, at points other than those the fit was checked at: each t lands in the segment that
+// holds it, with y in [-1, 1), and the relative error stays under 1e-6.
+TEST(Mesh, TheShortRangeKernelsPolynomialsHoldTheKernel) {
+  for (double acc : {0.1, 1e-2, 1e-4, 1e-6, 1e-8, 1e-10}) {
+    const double xi = std::sqrt(-std::log(acc));  // alpha r_c, with r_c = 1
+    const auto kernel = [xi](double t) {
+      const double r = std::sqrt(t);
+      return (std::erfc(xi * r) / r + 2 * xi / std::sqrt(M_PI) * std::exp(-xi * xi * t)) / t;
+    };
+    const ErfcKernelFit fit = ErfcKernelFit::fit(kernel, 1e-6);
+    EXPECT_LE(fit.degree, ErfcKernelFit::kMaxDegree);
+    Rng rng(5);
+    double worst = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const double t = ErfcKernelFit::kLowest * std::pow(64.0, rng.uniform());  // log-uniform over [1/64, 1)
+      double y;
+      const int s = ErfcKernelFit::segment(t, y);
+      ASSERT_GE(s, 0);
+      ASSERT_LT(s, ErfcKernelFit::kSegments);
+      ASSERT_GE(y, -1);
+      ASSERT_LT(y, 1);
+      worst = std::max(worst, std::fabs(fit.value(t) - kernel(t)) / kernel(t));
+    }
+    std::printf("accuracy %g: degree %d, worst relative error %.2e\n", acc, fit.degree, worst);
+    EXPECT_LT(worst, 1e-6) << acc;
+  }
 }
 
 // The default cut-off weighs the short-range sum (candidates as r_c^3 times the charges' density)
