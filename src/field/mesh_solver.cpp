@@ -732,11 +732,13 @@ double node_count(const MeshParameters &par) {
 
 // The cost model behind the default cut-off, measured on the charged vibrated bed
 // (N = 20000, 3 mm, grounded floor; 7.5, 9, 10.5 and 12 mm fitted to within 2 %):
-// 1.9 ns for each short-range candidate (about 8.5 r_c^3 rho of them a charge, rho
-// the charges' number density) and 19 ns for each grid node (the transforms, the
-// copies and the Green's function), per evaluation. Under gravity the charges are
-// taken to settle into a bed of packing 0.6 on the floor (no thicker than its own
-// height across the stencil), else to spread through the box.
+// 19 ns for each grid node (the transforms, the copies and the Green's function),
+// per evaluation, and for each short-range candidate (about 8.5 r_c^3 rho of them
+// a charge, rho the charges' number density) 0.95 ns: it was 1.9 with the kernel
+// read from a table, and the polynomials' sum takes half the time of the table's,
+// against the transforms in one profile. Under gravity the charges are taken to
+// settle into a bed of packing 0.6 on the floor (no thicker than its own height
+// across the stencil), else to spread through the box.
 double default_cutoff(const Scenario &sc, double max_radius, std::size_t count, double particle_volume) {
   const auto &c = sc.container;
   const double n = static_cast<double>(std::max<std::size_t>(count, 1));
@@ -748,7 +750,7 @@ double default_cutoff(const Scenario &sc, double max_radius, std::size_t count, 
     height = std::min(c.size.z, n / (density * c.size.x * c.size.y));
   }
   double best = 8 * max_radius, best_cost = 1e300;
-  for (int halves = 10; halves <= 24; ++halves) {  // 5 to 12 radii
+  for (int halves = 10; halves <= 32; ++halves) {  // 5 to 16 radii
     const double rc = 0.5 * halves * max_radius;
     bool fits = true;
     for (int k = 0; k < 2; ++k) fits = fits && !(c.periodic[k] && c.size[k] < 2 * rc);
@@ -757,7 +759,7 @@ double default_cutoff(const Scenario &sc, double max_radius, std::size_t count, 
     const double nodes = node_count(grid_for(sc, rc, axes));
     if (nodes > 2e8) continue;
     const double candidates = 8.5 * density * rc * rc * rc * std::min(1.0, height / (2 * rc));
-    const double cost = 1.9e-9 * n * candidates + 19e-9 * nodes;
+    const double cost = 0.95e-9 * n * candidates + 19e-9 * nodes;
     if (cost < best_cost) {
       best_cost = cost;
       best = rc;

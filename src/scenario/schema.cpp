@@ -154,7 +154,7 @@ const KeySpec kSchema[] = {
     {"field.accuracy", K::Quantity, "dimensionless", "1e-4", false, 1e-10, 0.1, "",
      "Relative field error the mesh solver aims at (sets its splitting, grid and padding)."},
     {"field.cutoff", K::Quantity, "length", "0.0", false, 0, 10, "",
-     "Short-range cut-off of the mesh solver; 0 chooses the one of 5 to 12 largest radii that makes an evaluation cheapest (the accuracy does not depend on it)."},
+     "Short-range cut-off of the mesh solver; 0 chooses the one of 5 to 16 largest radii that makes an evaluation cheapest (the accuracy does not depend on it)."},
     {"field.padding", K::Quantity, "length", "", false, 0, 100, "",
      "How far the mesh moves open or insulating faces out, grounding them there. Unset, with no axis periodic "
      "and none between two conducting faces, the mesh solves those faces in free space instead; else the "

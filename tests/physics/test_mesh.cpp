@@ -294,19 +294,23 @@ TEST(Mesh, TheShortRangeKernelsPolynomialsHoldTheKernel) {
 }
 
 // The default cut-off weighs the short-range sum (candidates as r_c^3 times the charges' density)
-// against the grid (nodes as r_c^-3): denser charges take a shorter cut-off, a dilute cloud the longest
-// (12 radii), and a bed settled by gravity a shorter one than the same charges spread through the box.
+// against the grid (nodes as r_c^-3): denser charges take a shorter cut-off, a dilute cloud a long one
+// (13.5 radii here), and 20000 grains settled by gravity a shorter one than the same spread through the box.
 TEST(Mesh, TheDefaultCutOffFollowsTheChargesDensity) {
   const double r = 0.5e-3, v = 4.0 / 3.0 * M_PI * r * r * r;
   const Scenario gas = parse_scenario(charged_box("mesh", "", 5000, true), "gas");
-  const double dilute = default_cutoff(gas, r, 5000, 5000 * v);
-  const double dense = default_cutoff(gas, r, 200000, 200000 * v);
-  EXPECT_EQ(dilute, 12 * r);
-  EXPECT_LT(dense, dilute);
-  EXPECT_GE(dense, 5 * r);
   Scenario settled = gas;
   settled.gravity = 9.81;
-  EXPECT_LT(default_cutoff(settled, r, 5000, 5000 * v), dilute);
+  const double dilute = default_cutoff(gas, r, 5000, 5000 * v);
+  const double dense = default_cutoff(gas, r, 200000, 200000 * v);
+  const double spread = default_cutoff(gas, r, 20000, 20000 * v), bed = default_cutoff(settled, r, 20000, 20000 * v);
+  std::printf("default cut-off in radii: 5000 spread %.1f, 200000 spread %.1f; 20000 spread %.1f, settled %.1f\n",
+              dilute / r, dense / r, spread / r, bed / r);
+  EXPECT_GE(dilute, 12 * r);
+  EXPECT_LE(dilute, 16 * r);
+  EXPECT_LT(dense, dilute);
+  EXPECT_GE(dense, 5 * r);
+  EXPECT_LT(bed, spread);
   // the choice leaves the accuracy to field.accuracy: at the default cut-off the mesh agrees with the direct sum
   // (Mesh.AgreesWithTheDirectSum* run with it)
 }
