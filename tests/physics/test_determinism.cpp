@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <string>
+#include <utility>
 
 #include <omp.h>
 
@@ -61,9 +63,9 @@ initial_speed = "0.1 m/s"
 // `fused`: each step but the last promises the next (its drift done in the step before)
 // `cut`: the threads' shares of the work pinned (else they follow the threads' pace)
 std::vector<double> state_after(int threads, int steps, bool fused = false, std::int64_t *builds = nullptr,
-                                std::vector<double> cut = {}) {
+                                std::vector<double> cut = {}, const std::string &text = kBed) {
   omp_set_num_threads(threads);
-  const Scenario sc = parse_scenario(kBed, "bed");
+  const Scenario sc = parse_scenario(text, "bed");
   Simulation sim(sc);
   if (!cut.empty()) sim.contacts().pin_split(cut);
   for (int s = 0; s < steps; ++s) sim.step(fused && s + 1 < steps);
@@ -98,6 +100,27 @@ TEST(Determinism, WhereTheThreadsRangesFallChangesNoBit) {
     const auto many = state_after(static_cast<int>(cut.size()) - 1, 2000, true, nullptr, cut);
     ASSERT_EQ(one.size(), many.size());
     EXPECT_EQ(std::memcmp(one.data(), many.data(), one.size() * sizeof(double)), 0) << cut[1];
+  }
+  omp_set_num_threads(2);
+}
+
+// The pairs between two threads' ranges: their partners wait for pass 2, which adds what each
+// pair left them. 2000 grains thrown at 1 m/s, so that many such pairs touch and the waiting
+// particles span several of the pass's blocks of 256: the bits of one thread, on two and three
+// threads, the ranges pinned or following the threads' pace.
+TEST(Determinism, PairsBetweenTheThreadsRangesGiveTheBitsOfOneThread) {
+  std::string text = kBed;
+  for (const auto &[from, to] : {std::pair<std::string, std::string>{"count = 250", "count = 1000"},
+                                 {"size = [\"24 mm\", \"24 mm\", \"60 mm\"]", "size = [\"48 mm\", \"48 mm\", \"60 mm\"]"},
+                                 {"initial_speed = \"0.1 m/s\"", "initial_speed = \"1 m/s\""}})
+    for (auto at = text.find(from); at != std::string::npos; at = text.find(from)) text.replace(at, from.size(), to);
+  const auto one = state_after(1, 600, true, nullptr, {}, text);
+  for (const std::vector<double> &cut : {std::vector<double>{}, std::vector<double>{0, 0.3, 1},
+                                         std::vector<double>{0, 0.4, 0.7, 1}}) {
+    const int threads = cut.empty() ? 2 : static_cast<int>(cut.size()) - 1;
+    const auto many = state_after(threads, 600, true, nullptr, cut, text);
+    ASSERT_EQ(one.size(), many.size());
+    EXPECT_EQ(std::memcmp(one.data(), many.data(), one.size() * sizeof(double)), 0) << threads;
   }
   omp_set_num_threads(2);
 }
