@@ -71,6 +71,10 @@ namespace {
 // than 64 at N = 20000, on 1 and 2 threads.
 constexpr std::int64_t kBlock = 256;
 
+// Owned particles from which the pass prefetches the partners of the next block
+// (about 700 B a particle-step: past 50000 the state no longer fits a 32 MB cache).
+constexpr std::int64_t kPrefetchFrom = 50000;
+
 // The larger overlap, or at equal overlaps the lower index: the same answer
 // whatever order the candidates are seen in.
 inline void keep_worst(double ratio, std::int64_t i, double &worst, std::int64_t &worst_i) {
@@ -157,6 +161,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     const BatchCharging charge_setup{law, e_uniform, e_local != nullptr, particle_field};
     batch.uniform = uniform;
     batch.area_model = law.area;
+    const bool prefetch = n >= kPrefetchFrom;
     for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
       const std::int64_t b1 = std::min(end, b0 + kBlock);
       const std::int64_t k0 = list.first_[static_cast<std::size_t>(b0)], k1 = list.first_[static_cast<std::size_t>(b1)];
@@ -166,6 +171,20 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         f_acc[m] = Vec3{};
         t_acc[m] = Vec3{};
         dq_acc[m] = 0;
+      }
+      // A large bed streams from memory: the next block's partners (their sums, positions,
+      // velocities and spins, a layer's worth of particles ahead) are fetched while this block
+      // runs. 0.91 of the time at N = 200000; at 20000 the state sits in the cache and the
+      // loop would cost 2.5 %.
+      if (prefetch) {
+        const std::int64_t q1 = list.first_[static_cast<std::size_t>(std::min(end, b1 + kBlock))];
+        for (std::int64_t kk = k1; kk < q1; ++kk) {
+          const std::size_t j = static_cast<std::size_t>(partner[kk]);
+          __builtin_prefetch(&sum[j], 1);
+          __builtin_prefetch(&x[j]);
+          __builtin_prefetch(&p.v[j]);
+          __builtin_prefetch(&p.w[j]);
+        }
       }
       // 1. which of the block's pairs touch; the others give their partners nothing
       std::int64_t m = 0;
