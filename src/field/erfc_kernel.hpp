@@ -38,11 +38,12 @@ struct ErfcKernelFit {
   }
   // The polynomial of segment s at y, in Horner's form with fused multiply-adds
   // (the order and rounding of the vector code).
-  double value(int s, double y) const {
-    double p = coef[static_cast<std::size_t>(degree * kSegments + s)];
-    for (int i = degree - 1; i >= 0; --i) p = std::fma(p, y, coef[static_cast<std::size_t>(i * kSegments + s)]);
+  static double horner(const double *coef, int degree, int s, double y) {
+    double p = coef[degree * kSegments + s];
+    for (int i = degree - 1; i >= 0; --i) p = std::fma(p, y, coef[i * kSegments + s]);
     return p;
   }
+  double value(int s, double y) const { return horner(coef.data(), degree, s, y); }
   double value(double t) const {
     double y;
     const int s = segment(t, y);

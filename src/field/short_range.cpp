@@ -95,9 +95,7 @@ inline Vec3 lane_total(const double *ax, const double *ay, const double *az, con
       if (!(t < 1 && t >= ErfcKernelFit::kLowest)) continue;
       double y;
       const int s = ErfcKernelFit::segment(t, y);
-      double poly = coef[degree * ErfcKernelFit::kSegments + s];
-      for (int i = degree - 1; i >= 0; --i) poly = std::fma(poly, y, coef[i * ErfcKernelFit::kSegments + s]);
-      const double k = src.q[m] * poly;
+      const double k = src.q[m] * ErfcKernelFit::horner(coef, degree, s, y);
       ax[l] = std::fma(k, dx, ax[l]);
       ay[l] = std::fma(k, dy, ay[l]);
       az[l] = std::fma(k, dz, az[l]);
