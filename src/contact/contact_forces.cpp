@@ -155,7 +155,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     // source below `begin` (another thread's) can be missing. The others wait for pass 2.
     const int *lowest_source = list.lowest_source_.data();
     auto served = [&](std::size_t j) {  // j > the owner of a pair in this range, so j >= begin
-      return fuse && static_cast<std::int64_t>(j) < end && lowest_source[j] >= begin;
+      return fuse && static_cast<std::int64_t>(j) < end && (begin == 0 || lowest_source[j] >= begin);
     };
     const PairMaterial *uniform = table.n == 1 ? &table.pairs[0] : nullptr;
     const BatchCharging charge_setup{law, e_uniform, e_local != nullptr, particle_field};
