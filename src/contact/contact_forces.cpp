@@ -184,6 +184,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           __builtin_prefetch(&x[j]);
           __builtin_prefetch(&p.v[j]);
           __builtin_prefetch(&p.w[j]);
+          __builtin_prefetch(&radius[j]);
         }
       }
       // 1. which of the block's pairs touch; the others give their partners nothing
