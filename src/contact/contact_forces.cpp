@@ -155,13 +155,14 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     // source below `begin` (another thread's) can be missing. The others wait for pass 2.
     const int *lowest_source = list.lowest_source_.data();
     auto served = [&](std::size_t j) {  // j > the owner of a pair in this range, so j >= begin
+      // (the first range has no source below it: no need to read)
       return fuse && static_cast<std::int64_t>(j) < end && (begin == 0 || lowest_source[j] >= begin);
     };
     const PairMaterial *uniform = table.n == 1 ? &table.pairs[0] : nullptr;
     const BatchCharging charge_setup{law, e_uniform, e_local != nullptr, particle_field};
     batch.uniform = uniform;
     batch.area_model = law.area;
-    const bool prefetch = n >= kPrefetchFrom;
+    const bool prefetch = fuse && n >= kPrefetchFrom;  // (unfused, under MPI, the sums are not used)
     for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
       const std::int64_t b1 = std::min(end, b0 + kBlock);
       const std::int64_t k0 = list.first_[static_cast<std::size_t>(b0)], k1 = list.first_[static_cast<std::size_t>(b1)];
@@ -173,9 +174,9 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         dq_acc[m] = 0;
       }
       // A large bed streams from memory: the next block's partners (their sums, positions,
-      // velocities and spins, a layer's worth of particles ahead) are fetched while this block
-      // runs. 0.91 of the time at N = 200000; at 20000 the state sits in the cache and the
-      // loop would cost 2.5 %.
+      // velocities, spins and radii, a layer's worth of particles ahead) are fetched while this
+      // block runs. 0.91 of the time at N = 200000, 0.84 at 1e6; at 20000 the state sits in the
+      // cache and the loop would cost 2.5 %.
       if (prefetch) {
         const std::int64_t q1 = list.first_[static_cast<std::size_t>(std::min(end, b1 + kBlock))];
         for (std::int64_t kk = k1; kk < q1; ++kk) {
