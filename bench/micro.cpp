@@ -146,7 +146,7 @@ static void BM_StepRestingBed(benchmark::State &state) {
 BENCHMARK(BM_StepRestingBed)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond);
 
 // The mesh field's short-range (erfc) part on the resting bed, every grain charged,
-// at a cut-off of 8 radii (the default was that until the cost model; it now takes about 6.5 on this
+// at a cut-off of 8 radii (the default was that until the cost model; it now takes 7.5 on this
 // bed) and accuracy 1e-4, the bed on a grounded floor
 // (its images): ns per particle for one evaluation.
 static void BM_ShortRangeField(benchmark::State &state) {

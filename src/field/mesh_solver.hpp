@@ -36,7 +36,7 @@ class Comm;
 std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_radius, MeshParameters *chosen = nullptr,
                                               const Comm *comm = nullptr, std::size_t count = 0,
                                               double particle_volume = 0);
-// The cut-off, between 5 and 12 largest radii, that makes an evaluation cheapest by
+// The cut-off, between 5 and 16 largest radii, that makes an evaluation cheapest by
 // a cost model of the short-range sum against the grid (mesh_solver.cpp): it depends
 // on the scenario and the particles' count and volume only, the same on every rank
 // and on a resumed run. The accuracy does not depend on it.
