@@ -75,6 +75,13 @@ constexpr std::int64_t kBlock = 256;
 // (about 700 B a particle-step: past 50000 the state no longer fits a 32 MB cache).
 constexpr std::int64_t kPrefetchFrom = 50000;
 
+// Asks for the cache lines of [first, last) ahead of their use.
+template <typename T>
+inline void prefetch_lines(const T *first, const T *last) {
+  const char *end = reinterpret_cast<const char *>(last);
+  for (const char *c = reinterpret_cast<const char *>(first); c < end; c += 64) __builtin_prefetch(c);
+}
+
 // The larger overlap, or at equal overlaps the lower index: the same answer
 // whatever order the candidates are seen in.
 inline void keep_worst(double ratio, std::int64_t i, double &worst, std::int64_t &worst_i) {
@@ -163,6 +170,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     batch.uniform = uniform;
     batch.area_model = law.area;
     const bool prefetch = fuse && n >= kPrefetchFrom;  // (unfused, under MPI, the sums are not used)
+    // (the end of the step adds q E where there is a field: see Simulation::compute_forces)
+    const bool charges_read = Charging || particle_field || e_local || norm2(e_uniform) != 0;
     for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
       const std::int64_t b1 = std::min(end, b0 + kBlock);
       const std::int64_t k0 = list.first_[static_cast<std::size_t>(b0)], k1 = list.first_[static_cast<std::size_t>(b1)];
@@ -174,11 +183,14 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         dq_acc[m] = 0;
       }
       // A large bed streams from memory: the next block's partners (their sums, positions,
-      // velocities, spins and radii, a layer's worth of particles ahead) are fetched while this
-      // block runs. 0.91 of the time at N = 200000, 0.84 at 1e6; at 20000 the state sits in the
-      // cache and the loop would cost 2.5 %.
+      // velocities, spins, radii and masses, a layer's worth of particles ahead) are fetched while
+      // this block runs, with the next block's own state that no partner brings in (the kick's
+      // inertia, the rebuild test's reference, the wall flags, the charges where q E is added).
+      // 0.91 of the time at N = 200000, 0.84 at 1e6, and 0.97 more for the masses and own state;
+      // at 20000 the state sits in the cache and the loop would cost 2.5 %.
       if (prefetch) {
-        const std::int64_t q1 = list.first_[static_cast<std::size_t>(std::min(end, b1 + kBlock))];
+        const std::int64_t e1 = std::min(end, b1 + kBlock);
+        const std::int64_t q1 = list.first_[static_cast<std::size_t>(e1)];
         for (std::int64_t kk = k1; kk < q1; ++kk) {
           const std::size_t j = static_cast<std::size_t>(partner[kk]);
           __builtin_prefetch(&sum[j], 1);
@@ -186,7 +198,16 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           __builtin_prefetch(&p.v[j]);
           __builtin_prefetch(&p.w[j]);
           __builtin_prefetch(&radius[j]);
+          __builtin_prefetch(&p.mass[j]);
+          if constexpr (Charging) {
+            __builtin_prefetch(&p.charge[j]);
+            __builtin_prefetch(&p.work_function[j]);
+          }
         }
+        prefetch_lines(p.inertia.data() + b1, p.inertia.data() + e1);
+        prefetch_lines(p.x_listed.data() + b1, p.x_listed.data() + e1);
+        prefetch_lines(touched_.data() + b1, touched_.data() + e1);
+        if (charges_read) prefetch_lines(p.charge.data() + b1, p.charge.data() + e1);
       }
       // 1. which of the block's pairs touch; the others give their partners nothing
       std::int64_t m = 0;

@@ -492,14 +492,18 @@ void Simulation::compute_forces(bool kick, bool drift_next) {
   // half kick, on each block of particles as soon as its contact forces are final
   const double g = sc_.gravity, dt = dt_;
   const bool with_field = solver_ != nullptr;
+  // no field anywhere: q E is zero, and the charges need not be read (on a large bed, 8 B a particle)
+  const bool field_on_charges = with_field || local || norm2(e) != 0;
   const ContactForces::BlockDone finish = [&](std::int64_t b, std::int64_t end, Vec3 *f, Vec3 *t) {
     const double *mass = p_.mass.data(), *charge = p_.charge.data();
     for (std::int64_t ii = b; ii < end; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       Vec3 fi = f[ii - b];
       fi.z -= mass[i] * g;
-      const Vec3 ext = local ? external_at_[i] : e;
-      fi += charge[i] * (with_field ? ext + p_.efield[i] : ext);
+      if (field_on_charges) {
+        const Vec3 ext = local ? external_at_[i] : e;
+        fi += charge[i] * (with_field ? ext + p_.efield[i] : ext);
+      }
       f[ii - b] = fi;
     }
     // the state keeps the forces unless the next step's first half kick spends them now
