@@ -97,13 +97,10 @@ template <typename Law, bool Charging>
 void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                          const std::vector<WallState> &ws, double dt, bool fuse, ContactStats &stats) {
   const std::int64_t n = static_cast<std::int64_t>(list.owned());
-  // Fused, the stored shares are zeroed as pass 2 takes them, so they only need zeroing for a new list.
-  if (share_builds_ != list.builds() || share_.size() != list.pair_count()) {
-    share_.assign(list.pair_count(), PartnerShare{});
-    share_dq_.clear();
-    share_builds_ = list.builds();
-  }
-  if (Charging && share_dq_.size() != list.pair_count()) share_dq_.assign(list.pair_count(), 0.0);
+  // A pair whose partner is not served writes its share at every step (zero out of contact), and pass 2
+  // reads only those: the stored shares need no zeroing, not even for a new list.
+  if (share_.size() != list.pair_count()) share_.resize(list.pair_count());
+  if (Charging && share_dq_.size() != list.pair_count()) share_dq_.resize(list.pair_count());
   if (sum_.size() != static_cast<std::size_t>(n)) sum_.assign(static_cast<std::size_t>(n), PartnerShare{});
   if (Charging && sum_dq_.size() != static_cast<std::size_t>(n)) sum_dq_.assign(static_cast<std::size_t>(n), 0.0);
   if constexpr (Charging) own_dq_.resize(static_cast<std::size_t>(n));
@@ -128,14 +125,17 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   auto work = [&](std::int64_t i) { return balance[i]; };
   for (auto &d : deferred_) d.clear();
   // pass 2 for the particles that waited (fused; else run() does it for all, after the MPI exchange):
-  // each writes its own particles only, so any thread may take any of them; each takes an equal
-  // share of them, in order
+  // each writes its own particles only, so any thread may take any of them; each takes a share of
+  // them in order, by its pace on them (the thread that wrote most of their shares reads them faster)
   auto waited = [&](int thread, int threads) {
     if (!fuse) return;
+    const double t0 = omp_get_wtime();
     std::int64_t total = 0;
     for (const auto &d : deferred_)
       for (const BlockRange &b : d) total += b.end - b.begin;
-    const std::int64_t from = total * thread / threads, to = total * (thread + 1) / threads;
+    const double *cut = pace_waiting_.cut.data();
+    const auto from = static_cast<std::int64_t>(static_cast<double>(total) * cut[thread]);
+    const auto to = thread + 1 == threads ? total : static_cast<std::int64_t>(static_cast<double>(total) * cut[thread + 1]);
     std::int64_t seen = 0;  // particles of the runs before this one
     for (const auto &d : deferred_)
       for (const BlockRange &b : d) {
@@ -143,9 +143,12 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         if (lo < hi) add_block<Charging>(p, list, b.begin + lo - seen, b.begin + hi - seen);
         seen += b.end - b.begin;
       }
+    pace_waiting_.seconds[static_cast<std::size_t>(thread)] = omp_get_wtime() - t0;
+    if (thread == 0) waiting_ = total;
   };
   const int threads = omp_get_max_threads();
   if (pace_.rate.size() != static_cast<std::size_t>(threads)) pace_.reset(threads);
+  if (pace_waiting_.rate.size() != static_cast<std::size_t>(threads)) pace_waiting_.reset(threads);
   if (pace_.pinned.size() == static_cast<std::size_t>(threads) + 1) pace_.cut = pace_.pinned;
   const int used = for_each_weighted_range(n, work, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
@@ -219,7 +222,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         const bool touches = r2 < rsum * rsum;
         pending[m] = kk;
         m += touches;
-        if (!fuse) {  // (under MPI the exchange fills some of them)
+        // (always, under MPI: the exchange fills some of them; the pass below overwrites the touching)
+        if (!served(j)) {
           share[k] = PartnerShare{};
           if constexpr (Charging) share_dq[k] = 0;
         }
@@ -424,6 +428,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_i, my_behind, my_behind_wall};
   }, waited, pace_.cut.data(), pace_.seconds.data());
   if (used > 1) pace_.update(used);
+  if (used > 1 && fuse && waiting_ > 0) pace_waiting_.update(used);
   // merged in thread order (the threads' ranges are in index order): the largest
   // overlap and the lowest particle that has it, the first particle behind a wall
   double worst = 0;
@@ -522,11 +527,7 @@ void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64
     const std::int64_t local = list.by_partner_particle_[static_cast<std::size_t>(s)] - b0;
     f_acc[local] += share_[k].f;
     t_acc[local] += share_[k].t;
-    share_[k] = PartnerShare{};  // taken: zero for the next step (a pair out of contact writes none)
-    if constexpr (Charging) {
-      dq_acc[local] += share_dq_[k];
-      share_dq_[k] = 0;
-    }
+    if constexpr (Charging) dq_acc[local] += share_dq_[k];
   }
   for (std::int64_t jj = b0; jj < b1; ++jj) {
     const std::size_t j = static_cast<std::size_t>(jj);

@@ -156,7 +156,6 @@ class ContactForces {
   // per pair of the list, for the partners pass 2 serves (zero between steps when pass 1 fuses)
   std::vector<PartnerShare> share_;
   std::vector<double> share_dq_;     // the same, when charging: the charge the partner takes
-  std::int64_t share_builds_ = -1;   // the list build share_ is indexed by
   // per owned particle, served in pass 1: its partners' shares so far (zero between steps)
   std::vector<PartnerShare> sum_;
   std::vector<double> sum_dq_;
@@ -173,7 +172,8 @@ class ContactForces {
     void reset(int threads);
     void update(int threads);
     double reference(int threads) const;
-  } pace_;
+  } pace_, pace_waiting_;  // the ranges of pass 1; the shares of the particles that wait for pass 2
+  std::int64_t waiting_ = 0;  // how many waited at the last step
   const BlockDone *done_ = nullptr;  // during compute()
   PartnerShareExchange exchange_shares_;
   CollisionCounts collisions_;
