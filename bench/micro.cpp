@@ -1,7 +1,13 @@
 // Micro-benchmarks of the step's parts, with counters in ns per item:
 // the contact kernel (per contact), the neighbour build (per particle),
-// the integration (per particle) and a whole step of a resting bed (per particle).
+// the integration (per particle), a whole step of a resting bed (per particle), and the
+// host's core-to-core round trip (per round trip), which sets much of what two threads gain.
 #include <benchmark/benchmark.h>
+#include <pthread.h>
+#include <sched.h>
+
+#include <atomic>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -144,6 +150,52 @@ static void BM_StepRestingBed(benchmark::State &state) {
   ns_per_item(state, static_cast<double>(state.range(0)));
 }
 BENCHMARK(BM_StepRestingBed)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond);
+
+// One cache line passed from core 0 to core 1 and back. Two threads gain little where
+// this is slow: the pairs that cross from one thread's range into the other's, and the
+// shares pass 2 reads, each cost a line moved between the cores (on this shared host it
+// has measured 490 to 520 ns at times).
+static void BM_CoreToCoreRoundTrip(benchmark::State &state) {
+  if (std::thread::hardware_concurrency() < 2) {
+    state.SkipWithError("needs two cores");
+    return;
+  }
+  auto pin = [](int cpu) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu, &set);
+    pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+  };
+  constexpr int kTrips = 10000;
+  alignas(64) std::atomic<std::int64_t> ball{0};
+  std::atomic<bool> stop{false};
+  std::thread partner([&] {
+    pin(1);
+    std::int64_t seen = 0;
+    while (!stop.load(std::memory_order_relaxed)) {
+      const std::int64_t v = ball.load(std::memory_order_acquire);
+      if (v > seen && v % 2 == 1) {
+        seen = v + 1;
+        ball.store(seen, std::memory_order_release);
+      }
+    }
+  });
+  cpu_set_t before;
+  pthread_getaffinity_np(pthread_self(), sizeof before, &before);
+  pin(0);
+  std::int64_t v = 0;
+  for (auto _ : state)
+    for (int k = 0; k < kTrips; ++k) {
+      ball.store(++v, std::memory_order_release);
+      ++v;
+      while (ball.load(std::memory_order_acquire) != v) {}
+    }
+  stop = true;
+  partner.join();
+  pthread_setaffinity_np(pthread_self(), sizeof before, &before);  // the benchmarks after it run anywhere
+  ns_per_item(state, kTrips);
+}
+BENCHMARK(BM_CoreToCoreRoundTrip)->Unit(benchmark::kMicrosecond);
 
 // The mesh field's short-range (erfc) part on the resting bed, every grain charged,
 // at a cut-off of 8 radii (the default was that until the cost model; it now takes 7.5 on this

@@ -9,6 +9,9 @@
 # Ranks are not bound to cores (--bind-to none): OpenMPI binds each rank to one
 # core by default, which would put all of a rank's threads on it.
 #
+# The host's core-to-core round trip (bench_micro's BM_CoreToCoreRoundTrip, when built) is printed
+# before and after the runs: on a shared host it moves, and the two-thread gain with it.
+#
 # usage: bench/scaling/run_scaling.sh            env: REPS=2 STEPS=2000 RUNDIR=dir TRIBODEM=path
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
@@ -21,6 +24,13 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_
 export OMPI_MCA_btl_vader_single_copy_mechanism=none OMP_WAIT_POLICY=PASSIVE
 mkdir -p "$rundir"
 results=$rundir/results.csv
+micro=$(dirname "$tribodem")/bench/bench_micro
+round_trip() {  # prints the core-to-core round trip in ns, or "-" without bench_micro
+    [[ -x $micro ]] || { echo "-"; return; }
+    "$micro" --benchmark_filter=CoreToCoreRoundTrip --benchmark_format=csv 2>/dev/null |
+        "$py" -c "import csv, sys; r = list(csv.DictReader(l for l in sys.stdin if not l.startswith('Run'))); print('%.0f' % float(r[0]['ns_per_item']) if r and r[0].get('ns_per_item') else '-')"
+}
+trip_before=$(round_trip)
 echo "case,n,ranks,threads,rep,ns_per_particle_step,wall_s,exchange_s,rebuild_s,field_s,ghosts,imbalance" >"$results"
 
 bed20k=$rundir/bed_20000/particles/000000.csv
@@ -93,5 +103,6 @@ done
 
 {
     echo "# strong scaling, $(date -u '+%Y-%m-%d %H:%M UTC'), $(hostname), $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc) cores"
+    echo "# core-to-core round trip: $trip_before ns before the runs, $(round_trip) ns after"
     "$py" bench/scaling/model.py "$results" --table
 } | tee "$rundir/table.txt"
