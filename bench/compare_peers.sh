@@ -7,8 +7,12 @@
 # env:   REPS=3          repetitions; each runs tribodem, then each peer, then (CHARGED=1) tribodem charged and
 #                        LAMMPS coul/cut, so every code alternates with the others: A B C A B C ...
 #        STEPS=20000     timed steps per run (dt = 1e-6 s; 20000 = one vibration period)
-#        PEERS="liggghts lammps"  peers of the uncharged bed (either or both; default both)
-#        CHARGED=0       1: also the charged pair (tribodem charged vs LAMMPS coul/cut, whatever PEERS says)
+#        PEERS="liggghts lammps"  peers of the uncharged bed (either or both, or none; default both)
+#        CHARGING=0      1: also tribodem with charging on (field none) on the uncharged bed, against each peer
+#        CHARGED=0       1: also the charged pair (tribodem charged vs LAMMPS coul/cut, whatever PEERS says),
+#                        and tribodem charged against tribodem uncharged
+#        COUL=1          0: the charged pair without LAMMPS coul/cut (tribodem charged against its uncharged
+#                        self only: coul/cut takes 25 times as long, too long for whole periods)
 #        FIELD_INTERVAL=100  tribodem charged: field.update_interval (steps between refreshes of the mesh field)
 #        Q_MEAN_PC=-5 Q_STD_PC=10  charged bed: every sphere gets a charge drawn from a normal distribution (pC,
 #                        seed 1), written into the bed CSV that both codes read, so both carry the very same charges
@@ -33,6 +37,8 @@ tribodem=${TRIBODEM:-build/tribodem}
 rundir=${RUNDIR:-runs/compare_peers_$(date +%Y%m%d_%H%M%S)}
 peers=${PEERS:-liggghts lammps}
 charged=${CHARGED:-0}
+charging=${CHARGING:-0}
+coul=${COUL:-1}
 field_interval=${FIELD_INTERVAL:-100}
 q_mean=${Q_MEAN_PC:--5}
 q_std=${Q_STD_PC:-10}
@@ -44,10 +50,13 @@ for p in $peers; do
     case $p in
         liggghts) want_liggghts=1 ;;
         lammps) want_lammps=1 ;;
+        none) ;;
         *) echo "compare_peers.sh: unknown peer '$p' in PEERS (liggghts, lammps)" >&2; exit 2 ;;
     esac
 done
 [[ $charged == 0 || $charged == 1 ]] || { echo "compare_peers.sh: CHARGED must be 0 or 1" >&2; exit 2; }
+[[ $charging == 0 || $charging == 1 ]] || { echo "compare_peers.sh: CHARGING must be 0 or 1" >&2; exit 2; }
+[[ $coul == 0 || $coul == 1 ]] || { echo "compare_peers.sh: COUL must be 0 or 1" >&2; exit 2; }
 [[ $field_interval =~ ^[1-9][0-9]*$ ]] || { echo "compare_peers.sh: FIELD_INTERVAL must be a positive integer" >&2; exit 2; }
 
 [[ -x $tribodem ]] || { echo "compare_peers.sh: $tribodem not found or not executable (build it first)" >&2; exit 1; }
@@ -59,7 +68,7 @@ install_pkg() {  # command package
     fi
 }
 [[ $want_liggghts == 1 ]] && install_pkg liggghts liggghts
-[[ $want_lammps == 1 || $charged == 1 ]] && install_pkg lmp lammps
+[[ $want_lammps == 1 || ($charged == 1 && $coul == 1) ]] && install_pkg lmp lammps
 mkdir -p "$rundir"
 results=$rundir/results.csv
 echo "n,rep,code,ns_per_particle_step,loop_s" >"$results"
@@ -142,6 +151,16 @@ for n in "${sizes[@]}"; do
         ns=$(json_ns "$out/run.json")
         echo "$n,$r,tribodem,$ns," >>"$results"
         echo "   N=$n rep $r tribodem ns_per_particle_step=$ns" >&2
+        if [[ $charging == 1 ]]; then
+            out=$rundir/ours_charging_${n}_$r
+            rm -rf "$out"
+            ${pin[@]+"${pin[@]}"} "$tribodem" run bench/bed/vibrate.toml --out "$out" --quiet --threads "$threads" \
+                --set "placement.from_csv=$bed" --set "container.size=$size" --set "simulation.steps=$steps" \
+                --set charging.enabled=true
+            ns=$(json_ns "$out/run.json")
+            echo "$n,$r,tribodem_charging,$ns," >>"$results"
+            echo "   N=$n rep $r tribodem_charging ns_per_particle_step=$ns" >&2
+        fi
 
         if [[ $want_liggghts == 1 ]]; then
             line=$(env RANKS="$threads" "${box[@]}" LIGGGHTS_LOG="$rundir/liggghts_${n}_$r.log" \
@@ -163,9 +182,11 @@ for n in "${sizes[@]}"; do
             ns=$(json_ns "$out/run.json")
             echo "$n,$r,tribodem_charged,$ns," >>"$results"
             echo "   N=$n rep $r tribodem_charged ns_per_particle_step=$ns" >&2
-            line=$(env RANKS="$threads" "${box[@]}" COUL=1 LAMMPS_LOG="$rundir/lammps_coul_${n}_$r.log" \
-                bench/lammps/run_lammps.sh "$qbed" "$steps")
-            peer_run lammps_coul "$line"
+            if [[ $coul == 1 ]]; then
+                line=$(env RANKS="$threads" "${box[@]}" COUL=1 LAMMPS_LOG="$rundir/lammps_coul_${n}_$r.log" \
+                    bench/lammps/run_lammps.sh "$qbed" "$steps")
+                peer_run lammps_coul "$line"
+            fi
         fi
     done
 done
@@ -177,8 +198,9 @@ peers_text=$(IFS=,; echo "${names[*]:-no peer}" | sed 's/,/, /g')
 {
     echo "# tribodem ($threads threads) vs $peers_text ($threads MPI ranks), $steps steps, dt = 1e-6 s, $reps alternating repetitions"
     [[ $charged == 1 ]] && echo "# charged: every sphere q ~ normal($q_mean pC, $q_std pC), seed 1, the same in both codes;" \
-        "tribodem field.solver = mesh, field.update_interval = $field_interval, floor grounded, charging on;" \
-        "LAMMPS granular + coul/cut 15 mm (charges fixed)"
+        "tribodem field.solver = mesh, field.update_interval = $field_interval, floor grounded, charging on" \
+        "$([[ $coul == 1 ]] && echo "; LAMMPS granular + coul/cut 15 mm (charges fixed)")"
+    [[ $charging == 1 ]] && echo "# charging: tribodem with charging.enabled = true on the uncharged bed (field none)"
     echo "# date: $(date -u '+%Y-%m-%d %H:%M:%S UTC')   host: $(hostname)   cpu: $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1)${PIN_CPU:+   pinned to CPU $PIN_CPU}"
     "$py" - "$results" <<'PY'
 import csv, statistics as st, sys
@@ -187,10 +209,13 @@ ns = sorted({int(r["n"]) for r in rows})
 # (ours code, peer code, ours header, peer header, ratio header); the LIGGGHTS block is the table as it always was
 pairs = [("tribodem", "liggghts", "tribodem ns/(particle step)", "LIGGGHTS ns/(particle step)", "ours/L"),
          ("tribodem", "lammps", "tribodem ns/(particle step)", "LAMMPS ns/(particle step)", "ours/M"),
-         ("tribodem_charged", "lammps_coul", "tribodem charged ns/(p step)", "LAMMPS coul/cut ns/(p step)", "ours/M")]
+         ("tribodem_charging", "liggghts", "tribodem charging ns/(p step)", "LIGGGHTS ns/(particle step)", "ours/L"),
+         ("tribodem_charging", "lammps", "tribodem charging ns/(p step)", "LAMMPS ns/(particle step)", "ours/M"),
+         ("tribodem_charged", "lammps_coul", "tribodem charged ns/(p step)", "LAMMPS coul/cut ns/(p step)", "ours/M"),
+         ("tribodem_charged", "tribodem", "tribodem charged ns/(p step)", "tribodem ns/(particle step)", "q/0")]
 first = True
 for ours, peer, ha, hb, hr in pairs:
-    if not any(r["code"] == peer for r in rows):
+    if not any(r["code"] == peer for r in rows) or not any(r["code"] == ours for r in rows):
         continue
     if not first:
         print()
@@ -207,12 +232,15 @@ for ours, peer, ha, hb, hr in pairs:
             n, st.median(a.values()), min(a.values()), max(a.values()),
             st.median(b.values()), min(b.values()), max(b.values()),
             st.median(a.values()) / st.median(b.values()), min(ra), max(ra)))
-if first:  # no peer ran: tribodem alone
-    print("%8s | %28s" % ("N", "tribodem ns/(particle step)"))
-    print("%8s | %8s %9s %9s" % ("", "median", "min", "max"))
-    for n in ns:
-        a = [float(r["ns_per_particle_step"]) for r in rows if int(r["n"]) == n and r["code"] == "tribodem"]
-        print("%8d | %8.1f %9.1f %9.1f" % (n, st.median(a), min(a), max(a)))
+if first:  # nothing to compare with: tribodem alone
+    for code in ("tribodem", "tribodem_charging"):
+        if not any(r["code"] == code for r in rows):
+            continue
+        print("%8s | %28s" % ("N", code + " ns/(p step)"))
+        print("%8s | %8s %9s %9s" % ("", "median", "min", "max"))
+        for n in ns:
+            a = [float(r["ns_per_particle_step"]) for r in rows if int(r["n"]) == n and r["code"] == code]
+            print("%8d | %8.1f %9.1f %9.1f" % (n, st.median(a), min(a), max(a)))
 PY
     echo "# ratio = median(tribodem) / median(peer); 'per rep' = min..max of tribodem/peer within each alternating repetition"
     echo "# raw results: $results"
