@@ -153,7 +153,8 @@ class ContactForces {
   bool charging_allowed_ = false;
   std::size_t n_particles_ = 0, n_walls_ = 0;
   int n_species_ = 1;
-  // per pair of the list, for the partners pass 2 serves (zero between steps when pass 1 fuses)
+  // per pair of the list whose partner pass 2 serves: written at every step (zero out of contact, or by
+  // the MPI exchange for a pair computed on another rank), so never zeroed
   std::vector<PartnerShare> share_;
   std::vector<double> share_dq_;     // the same, when charging: the charge the partner takes
   // per owned particle, served in pass 1: its partners' shares so far (zero between steps)
