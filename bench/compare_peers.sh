@@ -51,7 +51,7 @@ for p in $peers; do
         liggghts) want_liggghts=1 ;;
         lammps) want_lammps=1 ;;
         none) ;;
-        *) echo "compare_peers.sh: unknown peer '$p' in PEERS (liggghts, lammps)" >&2; exit 2 ;;
+        *) echo "compare_peers.sh: unknown peer '$p' in PEERS (liggghts, lammps, none)" >&2; exit 2 ;;
     esac
 done
 [[ $charged == 0 || $charged == 1 ]] || { echo "compare_peers.sh: CHARGED must be 0 or 1" >&2; exit 2; }
@@ -116,6 +116,17 @@ with open(dst, "w", newline="") as f:
 PY
 }
 
+ours_run() {  # CODE OUTNAME CSV [--set ...]: one tribodem run of the bed in CSV, its ns appended to the results
+    local code=$1 out=$rundir/$2 csv=$3 ns
+    shift 3
+    rm -rf "$out"
+    ${pin[@]+"${pin[@]}"} "$tribodem" run bench/bed/vibrate.toml --out "$out" --quiet --threads "$threads" \
+        --set "placement.from_csv=$csv" --set "container.size=$size" --set "simulation.steps=$steps" "$@"
+    ns=$(json_ns "$out/run.json")
+    echo "$n,$r,$code,$ns," >>"$results"
+    echo "   N=$n rep $r $code ns_per_particle_step=$ns" >&2
+}
+
 peer_run() {  # CODE LINE: append the ns and loop time of a run_*.sh output LINE to the results
     local ns loop
     ns=$(sed -n 's/.*ns_per_particle_step=\([^ ]*\).*/\1/p' <<<"$2")
@@ -144,23 +155,8 @@ for n in "${sizes[@]}"; do
     fi
     box=(BOX_X0=0 BOX_X1="$lx" BOX_Y0=0 BOX_Y1="$ly")
     for ((r = 1; r <= reps; r++)); do
-        out=$rundir/ours_${n}_$r
-        rm -rf "$out"
-        ${pin[@]+"${pin[@]}"} "$tribodem" run bench/bed/vibrate.toml --out "$out" --quiet --threads "$threads" \
-            --set "placement.from_csv=$bed" --set "container.size=$size" --set "simulation.steps=$steps"
-        ns=$(json_ns "$out/run.json")
-        echo "$n,$r,tribodem,$ns," >>"$results"
-        echo "   N=$n rep $r tribodem ns_per_particle_step=$ns" >&2
-        if [[ $charging == 1 ]]; then
-            out=$rundir/ours_charging_${n}_$r
-            rm -rf "$out"
-            ${pin[@]+"${pin[@]}"} "$tribodem" run bench/bed/vibrate.toml --out "$out" --quiet --threads "$threads" \
-                --set "placement.from_csv=$bed" --set "container.size=$size" --set "simulation.steps=$steps" \
-                --set charging.enabled=true
-            ns=$(json_ns "$out/run.json")
-            echo "$n,$r,tribodem_charging,$ns," >>"$results"
-            echo "   N=$n rep $r tribodem_charging ns_per_particle_step=$ns" >&2
-        fi
+        ours_run tribodem "ours_${n}_$r" "$bed"
+        [[ $charging == 1 ]] && ours_run tribodem_charging "ours_charging_${n}_$r" "$bed" --set charging.enabled=true
 
         if [[ $want_liggghts == 1 ]]; then
             line=$(env RANKS="$threads" "${box[@]}" LIGGGHTS_LOG="$rundir/liggghts_${n}_$r.log" \
@@ -173,15 +169,9 @@ for n in "${sizes[@]}"; do
             peer_run lammps "$line"
         fi
         if [[ $charged == 1 ]]; then
-            out=$rundir/ours_charged_${n}_$r
-            rm -rf "$out"
-            ${pin[@]+"${pin[@]}"} "$tribodem" run bench/bed/vibrate.toml --out "$out" --quiet --threads "$threads" \
-                --set "placement.from_csv=$qbed" --set "container.size=$size" --set "simulation.steps=$steps" \
+            ours_run tribodem_charged "ours_charged_${n}_$r" "$qbed" \
                 --set field.solver=mesh --set container.electrical=grounded --set charging.enabled=true \
                 --set "field.update_interval=$field_interval"
-            ns=$(json_ns "$out/run.json")
-            echo "$n,$r,tribodem_charged,$ns," >>"$results"
-            echo "   N=$n rep $r tribodem_charged ns_per_particle_step=$ns" >&2
             if [[ $coul == 1 ]]; then
                 line=$(env RANKS="$threads" "${box[@]}" COUL=1 LAMMPS_LOG="$rundir/lammps_coul_${n}_$r.log" \
                     bench/lammps/run_lammps.sh "$qbed" "$steps")
@@ -211,8 +201,9 @@ pairs = [("tribodem", "liggghts", "tribodem ns/(particle step)", "LIGGGHTS ns/(p
          ("tribodem", "lammps", "tribodem ns/(particle step)", "LAMMPS ns/(particle step)", "ours/M"),
          ("tribodem_charging", "liggghts", "tribodem charging ns/(p step)", "LIGGGHTS ns/(particle step)", "ours/L"),
          ("tribodem_charging", "lammps", "tribodem charging ns/(p step)", "LAMMPS ns/(particle step)", "ours/M"),
+         ("tribodem_charging", "tribodem", "tribodem charging ns/(p step)", "tribodem ns/(particle step)", "chg/unq"),
          ("tribodem_charged", "lammps_coul", "tribodem charged ns/(p step)", "LAMMPS coul/cut ns/(p step)", "ours/M"),
-         ("tribodem_charged", "tribodem", "tribodem charged ns/(p step)", "tribodem ns/(particle step)", "q/0")]
+         ("tribodem_charged", "tribodem", "tribodem charged ns/(p step)", "tribodem ns/(particle step)", "q/unq")]
 first = True
 for ours, peer, ha, hb, hr in pairs:
     if not any(r["code"] == peer for r in rows) or not any(r["code"] == ours for r in rows):

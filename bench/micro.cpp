@@ -154,7 +154,7 @@ BENCHMARK(BM_StepRestingBed)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecon
 // One cache line passed from core 0 to core 1 and back. Two threads gain little where
 // this is slow: the pairs that cross from one thread's range into the other's, and the
 // shares pass 2 reads, each cost a line moved between the cores (on this shared host it
-// has measured 490 to 520 ns at times).
+// measured 420 to 540 ns through a session).
 static void BM_CoreToCoreRoundTrip(benchmark::State &state) {
   if (std::thread::hardware_concurrency() < 2) {
     state.SkipWithError("needs two cores");
