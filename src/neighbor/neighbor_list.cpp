@@ -99,11 +99,31 @@ void NeighborList::bin(const Particles &p, const Domain &domain, const CellLayou
 
 void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n_owned,
                          const std::vector<PairContact> &contacts, const CellLayout &layout) {
+  build_rows(p, domain, n_owned, layout, &contacts);
+}
+
+void NeighborList::build_keeping(const Particles &p, const Domain &domain, const CellLayout &layout) {
+  if (!fits(p) || n_owned_ != p.size())
+    throw Error("bug: a list keeps its own histories only for the particles it was built for, all owned");
+  // the histories worth keeping, row by row: each row's in its partners' id order
+  const std::size_t n = p.size();
+  kept_first_.resize(n + 1);
+  kept_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    kept_first_[i] = static_cast<std::int64_t>(kept_.size());
+    for (auto k = static_cast<std::size_t>(first_[i]); k < static_cast<std::size_t>(first_[i + 1]); ++k)
+      if (holds_history(history_[k])) kept_.push_back({partner_[k], history_[k]});
+  }
+  kept_first_[n] = static_cast<std::int64_t>(kept_.size());
+  build_rows(p, domain, n, layout, nullptr);
+}
+
+void NeighborList::build_rows(const Particles &p, const Domain &domain, std::size_t n_owned, const CellLayout &layout,
+                              const std::vector<PairContact> *contacts) {
   const std::size_t n = p.size();
   n_owned_ = n_owned;
   bin(p, domain, layout);
 
-  count_.assign(n + 1, 0);
   const int nx = nc_[0], ny = nc_[1], nz = nc_[2];
   const double skin = skin_;
   // Visits, in a fixed order, the distinct cells around particle i's cell and
@@ -140,11 +160,22 @@ void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n
     }
   };
 
+  // One sweep finds each row's partners, into its thread's buffer (a thread's rows are
+  // consecutive, so its buffer is one run of the list); the rows are copied in after
+  // the counts are summed.
   const std::int64_t sn = static_cast<std::int64_t>(n);
-  for_each_index(sn, [&](std::int64_t i) {
-    std::int64_t cnt = 0;
-    for_each_near(static_cast<std::size_t>(i), [&](int) { ++cnt; });
-    count_[static_cast<std::size_t>(i) + 1] = cnt;
+  count_.assign(n + 1, 0);
+  auto by_id = [&](int a, int b) { return p.id[static_cast<std::size_t>(a)] < p.id[static_cast<std::size_t>(b)]; };
+  found_.resize(std::max(found_.size(), static_cast<std::size_t>(omp_get_max_threads())));
+  for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int thread) {
+    std::vector<int> &found = found_[static_cast<std::size_t>(thread)];
+    found.clear();
+    for (std::int64_t i = begin; i < end; ++i) {
+      const std::size_t row = found.size();
+      for_each_near(static_cast<std::size_t>(i), [&](int j) { found.push_back(j); });
+      std::sort(found.begin() + static_cast<std::ptrdiff_t>(row), found.end(), by_id);
+      count_[static_cast<std::size_t>(i) + 1] = static_cast<std::int64_t>(found.size() - row);
+    }
   });
   first_.resize(n + 1);
   first_[0] = 0;
@@ -155,22 +186,34 @@ void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n
                             npairs));
   partner_.resize(npairs);
   owner_.resize(npairs);
-  history_.assign(npairs, ContactHistory{});
-  auto by_id = [&](int a, int b) { return p.id[static_cast<std::size_t>(a)] < p.id[static_cast<std::size_t>(b)]; };
-  for_each_index(sn, [&](std::int64_t i) {
-    const std::size_t ui = static_cast<std::size_t>(i);
-    const auto row = partner_.begin() + first_[ui], row_end = partner_.begin() + first_[ui + 1];
-    std::int64_t k = first_[ui];
-    for_each_near(ui, [&](int j) { partner_[static_cast<std::size_t>(k++)] = j; });
-    std::sort(row, row_end, by_id);
-    std::fill(owner_.begin() + first_[ui], owner_.begin() + first_[ui + 1], static_cast<int>(i));
-    // the histories of this row's pairs: both lists are sorted by the partner's id
-    const std::int64_t a = p.id[ui];
-    auto c = std::lower_bound(contacts.begin(), contacts.end(), a, [](const PairContact &pc, std::int64_t v) { return pc.a < v; });
-    for (std::int64_t kk = first_[ui]; kk < first_[ui + 1] && c != contacts.end() && c->a == a; ++kk) {
-      const std::int64_t b = p.id[static_cast<std::size_t>(partner_[static_cast<std::size_t>(kk)])];
-      while (c != contacts.end() && c->a == a && c->b < b) ++c;
-      if (c != contacts.end() && c->a == a && c->b == b) history_[static_cast<std::size_t>(kk)] = c->h;
+  history_.resize(npairs);  // every entry is set below
+  for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int thread) {
+    const std::vector<int> &found = found_[static_cast<std::size_t>(thread)];
+    std::copy(found.begin(), found.end(), partner_.begin() + first_[static_cast<std::size_t>(begin)]);
+    for (std::int64_t i = begin; i < end; ++i) {
+      const std::size_t ui = static_cast<std::size_t>(i);
+      const std::int64_t k0 = first_[ui], k1 = first_[ui + 1];
+      std::fill(owner_.begin() + k0, owner_.begin() + k1, static_cast<int>(i));
+      std::fill(history_.begin() + k0, history_.begin() + k1, ContactHistory{});
+      // the histories of this row's pairs: the rows they come from are sorted by the partner's id too
+      if (contacts) {
+        const std::int64_t a = p.id[ui];
+        auto c = std::lower_bound(contacts->begin(), contacts->end(), a,
+                                  [](const PairContact &pc, std::int64_t v) { return pc.a < v; });
+        for (std::int64_t k = k0; k < k1 && c != contacts->end() && c->a == a; ++k) {
+          const std::int64_t b = p.id[static_cast<std::size_t>(partner_[static_cast<std::size_t>(k)])];
+          while (c != contacts->end() && c->a == a && c->b < b) ++c;
+          if (c != contacts->end() && c->a == a && c->b == b) history_[static_cast<std::size_t>(k)] = c->h;
+        }
+      } else {
+        const KeptHistory *c = kept_.data() + kept_first_[ui], *c_end = kept_.data() + kept_first_[ui + 1];
+        for (std::int64_t k = k0; k < k1 && c != c_end; ++k) {
+          const int j = partner_[static_cast<std::size_t>(k)];
+          const std::int64_t b = p.id[static_cast<std::size_t>(j)];
+          while (c != c_end && p.id[static_cast<std::size_t>(c->partner)] < b) ++c;
+          if (c != c_end && c->partner == j) history_[static_cast<std::size_t>(k)] = c->h;
+        }
+      }
     }
   });
   // A pair that was in contact must still be in the list: the skin guarantees it.
@@ -203,14 +246,14 @@ void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n
 }
 
 void NeighborList::rebuild(Particles &p, const Domain &domain) {
-  const std::vector<PairContact> kept = first_.size() == p.size() + 1 ? contacts(p, p.size()) : std::vector<PairContact>{};
   for (std::size_t i = 0; i < p.size(); ++i) {
     domain.wrap(p.x[i]);
     p.x_listed[i] = p.x[i];
   }
   CellLayout layout;
   for (int k = 0; k < 3; ++k) layout.wrap[k] = domain.periodic[k];
-  build(p, domain, p.size(), kept, layout);
+  if (fits(p) && n_owned_ == p.size()) build_keeping(p, domain, layout);
+  else build(p, domain, p.size(), {}, layout);
 }
 
 std::vector<PairContact> NeighborList::contacts(const Particles &p, std::size_t n_owned) const {

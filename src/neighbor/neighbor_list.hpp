@@ -24,6 +24,11 @@ struct PairContact {
 };
 void sort_contacts(std::vector<PairContact> &c);  // by (a, b), one entry per pair
 
+// A pair holds a history worth keeping: in contact, or just out of it with a tangential spring or a peak area.
+inline bool holds_history(const ContactHistory &h) {
+  return h.area != 0 || h.area_peak != 0 || h.xi.x != 0 || h.xi.y != 0 || h.xi.z != 0;
+}
+
 // How this rank's cells treat each axis.
 struct CellLayout {
   bool wrap[3] = {false, false, false};  // periodic cells: the axis is periodic and this rank holds all of it
@@ -48,6 +53,10 @@ class NeighborList {
   // come from `contacts` (sorted).
   void build(const Particles &p, const Domain &domain, std::size_t n_owned, const std::vector<PairContact> &contacts,
              const CellLayout &layout);
+  // The same, with the histories carried over from this list itself: for the particles it was
+  // built for, in the same places, all owned (one process, where nothing migrates). It saves
+  // gathering the contacts by id, sorting them and searching them.
+  void build_keeping(const Particles &p, const Domain &domain, const CellLayout &layout);
   // One process, every particle owned: wraps the positions into the periodic
   // directions, marks them as listed, and rebuilds keeping the histories.
   void rebuild(Particles &p, const Domain &domain);
@@ -61,7 +70,7 @@ class NeighborList {
     for (std::size_t k = 0; k < history_.size(); ++k) {
       if (static_cast<std::size_t>(owner_[k]) >= n_owned) continue;
       const ContactHistory &h = history_[k];
-      if (h.area == 0 && h.area_peak == 0 && h.xi.x == 0 && h.xi.y == 0 && h.xi.z == 0) continue;
+      if (!holds_history(h)) continue;
       fn(PairContact{p.id[static_cast<std::size_t>(owner_[k])], p.id[static_cast<std::size_t>(partner_[k])], h});
     }
   }
@@ -85,6 +94,9 @@ class NeighborList {
 
  private:
   void bin(const Particles &p, const Domain &domain, const CellLayout &layout);
+  // build() and build_keeping(): histories from `contacts`, or from kept_ where null
+  void build_rows(const Particles &p, const Domain &domain, std::size_t n_owned, const CellLayout &layout,
+                  const std::vector<PairContact> *contacts);
 
   double skin_ = 0;
   std::int64_t builds_ = 0;
@@ -97,6 +109,14 @@ class NeighborList {
   std::vector<std::int64_t> cell_start_;
   std::vector<int> cell_members_;
   std::vector<std::int64_t> count_;  // scratch reused between builds
+  std::vector<std::vector<int>> found_;  // per thread: the partners of its rows, as a build finds them
+  // build_keeping(): the histories of the list it replaces, row by row
+  struct KeptHistory {
+    int partner;
+    ContactHistory h;
+  };
+  std::vector<std::int64_t> kept_first_;
+  std::vector<KeptHistory> kept_;
 };
 
 }  // namespace tribo

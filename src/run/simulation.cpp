@@ -321,11 +321,11 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   keep_only(slots, b * nw, e * nw);
   contacts_.set_wall_slots(std::move(slots));
   reach_ = 2 * rmax + list_.skin();
-  distribute(std::move(contacts), true);
+  distribute(&contacts, true);
   if (fresh) compute_forces(false);  // a resumed run has them from its checkpoint
 }
 
-void Simulation::distribute(std::vector<PairContact> contacts, bool rebalance) {
+void Simulation::distribute(std::vector<PairContact> *contacts, bool rebalance) {
   if (rebalance && comm_.parallel()) {
     std::vector<Vec3> x(p_.x_listed.begin(), p_.x_listed.begin() + static_cast<std::ptrdiff_t>(n_owned_));
     decomp_.balance(comm_, x, domain_);
@@ -343,7 +343,8 @@ void Simulation::distribute(std::vector<PairContact> contacts, bool rebalance) {
   }
   const std::size_t nw = walls_.size();
   std::vector<WallSlot> slots = std::move(contacts_.wall_slots_);
-  exchange_.migrate(comm_, decomp_, p_, n_owned_, slots, nw, contacts);
+  std::vector<PairContact> none;
+  exchange_.migrate(comm_, decomp_, p_, n_owned_, slots, nw, contacts ? *contacts : none);
   n_owned_ = p_.size();
   contacts_.set_owned(n_owned_, std::move(slots));
   exchange_.make_ghosts(comm_, decomp_, domain_, p_, reach_);
@@ -354,7 +355,8 @@ void Simulation::distribute(std::vector<PairContact> contacts, bool rebalance) {
     layout_.shift[k] = domain_.periodic[k] && decomp_.cut(k);
     layout_.centre[k] = layout_.shift[k] ? 0.5 * (mine.lo[k] + mine.hi[k]) : 0.0;
   }
-  list_.build(p_, domain_, n_owned_, contacts, layout_);
+  if (contacts) list_.build(p_, domain_, n_owned_, *contacts, layout_);
+  else list_.build_keeping(p_, domain_, layout_);
   exchange_.index_shared_pairs(list_, p_);
 }
 
@@ -586,12 +588,14 @@ void Simulation::step(bool next_follows) {
   if (rebuild) {
     const auto problem = particle_problem();
     comm_.agree(problem ? &*problem : nullptr);
-    std::vector<PairContact> contacts = list_.contacts(p_, n_owned_);  // by id, before the particles move between ranks
+    // the histories by id, before the particles move between ranks (one process: they stay in the list)
+    std::vector<PairContact> contacts;
+    if (comm_.parallel()) contacts = list_.contacts(p_, n_owned_);
     for (std::size_t i = 0; i < n_owned_; ++i) {
       domain_.wrap(p_.x[i]);
       p_.x_listed[i] = p_.x[i];
     }
-    distribute(std::move(contacts), steps_ - balanced_at_ >= sc_.rebalance_every);
+    distribute(comm_.parallel() ? &contacts : nullptr, steps_ - balanced_at_ >= sc_.rebalance_every);
     migrations_ += static_cast<std::int64_t>(exchange_.sent());
     times_.rebuild += seconds_since(t0);
   } else {

@@ -124,7 +124,8 @@ class Simulation {
 
  private:
   void init(bool fresh, std::vector<WallSlot> slots, std::vector<PairContact> contacts);
-  void distribute(std::vector<PairContact> contacts, bool rebalance);
+  // histories from `contacts` (by id), or, where null, from the list as it is (one process: nothing migrates)
+  void distribute(std::vector<PairContact> *contacts, bool rebalance);
   void update_walls();
   // Forces, torques and charge exchange at the current positions; `kick`: then the second half kick.
   // `drift_next` (with `kick`): then the next step's first half kick and drift too.

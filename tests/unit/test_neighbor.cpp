@@ -112,3 +112,58 @@ TEST(NeighborList, HistorySurvivesARebuild) {
     EXPECT_EQ(list.history_[k].area, old_pair ? 1e-9 : 0.0);
   }
 }
+
+// One process carries the histories over from the list itself (build_keeping); under MPI they
+// come by id (build). Both must give the same list with the same histories, whatever the ids.
+TEST(NeighborList, KeepingItsOwnHistoriesMatchesCarryingThemById) {
+  Rng rng(5);
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = {0.02, 0.02, 0.02};
+  d.periodic[0] = d.periodic[1] = true;
+  Particles p = random_particles(800, rng, d);
+  for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = static_cast<std::int64_t>((i * 7919) % p.size());  // shuffled ids
+  CellLayout layout;
+  layout.wrap[0] = layout.wrap[1] = true;
+  NeighborList keeping, by_id;
+  keeping.set_skin(0.6e-3);
+  by_id.set_skin(0.6e-3);
+  auto place = [&] {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      d.wrap(p.x[i]);
+      p.x_listed[i] = p.x[i];
+    }
+  };
+  place();
+  keeping.build(p, d, p.size(), {}, layout);
+  by_id.build(p, d, p.size(), {}, layout);
+  for (int round = 0; round < 3; ++round) {
+    // a history on every other pair, in both lists alike
+    ASSERT_EQ(keeping.pair_count(), by_id.pair_count());
+    for (std::size_t k = 0; k < keeping.pair_count(); k += 2) {
+      ContactHistory h;
+      h.xi = {rng.uniform(-1e-6, 1e-6), rng.uniform(-1e-6, 1e-6), 0};
+      h.area = rng.uniform(0, 1e-9);
+      h.area_peak = 2 * h.area;
+      keeping.history_[k] = by_id.history_[k] = h;
+    }
+    for (std::size_t i = 0; i < p.size(); ++i)  // everyone moves by up to half the skin
+      p.x[i] += Vec3{rng.uniform(-1.5e-4, 1.5e-4), rng.uniform(-1.5e-4, 1.5e-4), rng.uniform(-1.5e-4, 1.5e-4)};
+    const std::vector<PairContact> contacts = by_id.contacts(p, p.size());
+    ASSERT_GT(contacts.size(), 100u);
+    place();
+    keeping.build_keeping(p, d, layout);
+    by_id.build(p, d, p.size(), contacts, layout);
+    ASSERT_EQ(keeping.partner_, by_id.partner_);
+    ASSERT_EQ(keeping.owner_, by_id.owner_);
+    std::size_t carried = 0;
+    for (std::size_t k = 0; k < keeping.pair_count(); ++k) {
+      const ContactHistory &a = keeping.history_[k], &b = by_id.history_[k];
+      EXPECT_TRUE(a.xi.x == b.xi.x && a.xi.y == b.xi.y && a.xi.z == b.xi.z && a.area == b.area &&
+                  a.area_peak == b.area_peak)
+          << "pair " << k << " in round " << round;
+      carried += holds_history(a);
+    }
+    EXPECT_GT(carried, contacts.size() / 2) << "most histories survive a move within the skin";
+  }
+}
