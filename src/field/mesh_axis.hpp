@@ -24,21 +24,32 @@ struct Axis {
   double h = 0;
   // Lattice index m (node at lo + m h) to unknown index and sign; -1 for a node where phi = 0.
   int map(int m, double &sign) const {
+    const int t = period();
+    return map_in_period(((m % t) + t) % t, sign);
+  }
+  // The lattice repeats with this period (in nodes), images and signs included.
+  int period() const {
+    switch (kind) {
+      case AxisKind::Periodic:
+      case AxisKind::Free: return n;
+      case AxisKind::DirichletBoth: return 2 * (n + 1);  // odd about both faces
+      case AxisKind::DirichletLow: return 4 * n;  // odd about 0, even about n
+    }
+    return n;
+  }
+  // map() for m in [0, period()): a stencil's next node is the next m, with no remainder to take.
+  int map_in_period(int m, double &sign) const {
     sign = 1;
     switch (kind) {
       case AxisKind::Periodic:
-      case AxisKind::Free: return ((m % n) + n) % n;
+      case AxisKind::Free: return m;
       case AxisKind::DirichletBoth: {
-        const int period = 2 * (n + 1);
-        m = ((m % period) + period) % period;
         if (m == 0 || m == n + 1) return -1;
-        if (m > n + 1) { m = period - m; sign = -1; }
+        if (m > n + 1) { m = 2 * (n + 1) - m; sign = -1; }
         return m - 1;
       }
       case AxisKind::DirichletLow: {
-        const int period = 4 * n;  // odd about 0, even about n
-        m = ((m % period) + period) % period;
-        if (m > 2 * n) { m = period - m; sign = -sign; }
+        if (m > 2 * n) { m = 4 * n - m; sign = -sign; }
         if (m == 0 || m == 2 * n) return -1;
         if (m > n) m = 2 * n - m;
         return m - 1;

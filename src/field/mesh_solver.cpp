@@ -315,15 +315,23 @@ class MeshSolver final : public FieldSolver {
     double w[kMaxOrder], dw[kMaxOrder];
   };
   void stencil(int k, double x, AxisStencil &s) const {
+    with_order(par_.order, [&]<int P>() { stencil_of_order<P>(k, x, s); });
+  }
+  template <int P>
+  void stencil_of_order(int k, double x, AxisStencil &s) const {
     const Axis &ax = axis_[k];
     const double u = (ax.reversed ? ax.lo + shift_[k] - x : x - ax.lo - shift_[k]) / ax.h;
-    const int start = bspline_weights(par_.order, u, s.w, s.dw);
+    const int start = bspline_weights_of_order<P>(u, s.w, s.dw);
     const double du_dx = (ax.reversed ? -1.0 : 1.0) / ax.h;
-    for (int j = 0; j < par_.order; ++j) {
+    // one remainder, then the next nodes in turn
+    const int period = ax.period();
+    int m = ((start % period) + period) % period;
+    for (int j = 0; j < P; ++j) {
       double sign;
-      s.node[j] = ax.map(start + j, sign);
+      s.node[j] = ax.map_in_period(m, sign);
       s.w[j] *= sign;
       s.dw[j] *= sign * du_dx;
+      m = m + 1 == period ? 0 : m + 1;
     }
   }
 
@@ -339,30 +347,32 @@ class MeshSolver final : public FieldSolver {
       acc = brick_acc_.data();
     }
     if (alone) std::fill(acc, acc + static_cast<std::size_t>(c1_ - c0_) * plane_, std::int64_t{0});
-    const int order = par_.order, z0 = brick_lo_[2], z1 = brick_hi_[2];
+    const int z0 = brick_lo_[2], z1 = brick_hi_[2];
     const double scale = scale_;
     auto slab = [&](int c0, int c1) {
-      AxisStencil sx, sy, sz;
-      for (std::size_t i : mine) {
-        const double q = p.charge[i];
-        if (q == 0) continue;
-        stencil(2, p.x[i].z, sz);
-        bool touches = false;
-        for (int c = 0; c < order; ++c) touches = touches || (sz.node[c] >= c0 && sz.node[c] < c1);
-        if (!touches) continue;
-        stencil(0, p.x[i].x, sx);
-        stencil(1, p.x[i].y, sy);
-        for (int c = 0; c < order; ++c) {
-          if (sz.node[c] < c0 || sz.node[c] >= c1) continue;
-          for (int b = 0; b < order; ++b) {
-            if (sy.node[b] < 0) continue;
-            const double qzy = q * sz.w[c] * sy.w[b] * scale;
-            std::int64_t *row = acc + brick_index(brick_lo_[0], sy.node[b], sz.node[c]) - brick_lo_[0];
-            for (int a = 0; a < order; ++a)
-              if (sx.node[a] >= 0) row[sx.node[a]] += std::llrint(qzy * sx.w[a]);
+      with_order(par_.order, [&]<int P>() {
+        AxisStencil sx, sy, sz;
+        for (std::size_t i : mine) {
+          const double q = p.charge[i];
+          if (q == 0) continue;
+          stencil_of_order<P>(2, p.x[i].z, sz);
+          bool touches = false;
+          for (int c = 0; c < P; ++c) touches = touches || (sz.node[c] >= c0 && sz.node[c] < c1);
+          if (!touches) continue;
+          stencil_of_order<P>(0, p.x[i].x, sx);
+          stencil_of_order<P>(1, p.x[i].y, sy);
+          for (int c = 0; c < P; ++c) {
+            if (sz.node[c] < c0 || sz.node[c] >= c1) continue;
+            for (int b = 0; b < P; ++b) {
+              if (sy.node[b] < 0) continue;
+              const double qzy = q * sz.w[c] * sy.w[b] * scale;
+              std::int64_t *row = acc + brick_index(brick_lo_[0], sy.node[b], sz.node[c]) - brick_lo_[0];
+              for (int a = 0; a < P; ++a)
+                if (sx.node[a] >= 0) row[sx.node[a]] += std::llrint(qzy * sx.w[a]);
+            }
           }
         }
-      }
+      });
     };
     const int nzb = z1 - z0;
     const int threads = worth_threads(static_cast<std::int64_t>(mine.size())) ? std::max(1, std::min(omp_get_max_threads(), nzb)) : 1;
@@ -565,22 +575,25 @@ class MeshSolver final : public FieldSolver {
 
   // E = -grad of the potential interpolated from the nodes with the same weights
   void gather(const Particles &p, const std::vector<std::size_t> &targets, std::vector<Vec3> &e) const {
-    const int order = par_.order;
+    with_order(par_.order, [&]<int P>() { gather_of_order<P>(p, targets, e); });
+  }
+  template <int P>
+  void gather_of_order(const Particles &p, const std::vector<std::size_t> &targets, std::vector<Vec3> &e) const {
     const double *phi = comm_ ? brick_phi_.data() : slab_;
     for_each_index(static_cast<std::int64_t>(targets.size()), [&](std::int64_t ii) {
       const std::size_t i = targets[static_cast<std::size_t>(ii)];
       AxisStencil sx, sy, sz;
-      stencil(0, p.x[i].x, sx);
-      stencil(1, p.x[i].y, sy);
-      stencil(2, p.x[i].z, sz);
+      stencil_of_order<P>(0, p.x[i].x, sx);
+      stencil_of_order<P>(1, p.x[i].y, sy);
+      stencil_of_order<P>(2, p.x[i].z, sz);
       double ex = 0, ey = 0, ez = 0;
-      for (int c = 0; c < order; ++c) {
+      for (int c = 0; c < P; ++c) {
         if (sz.node[c] < 0) continue;
-        for (int b = 0; b < order; ++b) {
+        for (int b = 0; b < P; ++b) {
           if (sy.node[b] < 0) continue;
           const double *row = phi + brick_index(brick_lo_[0], sy.node[b], sz.node[c]) - brick_lo_[0];
           double s = 0, sd = 0;  // the row's interpolated potential and its x derivative
-          for (int a = 0; a < order; ++a)
+          for (int a = 0; a < P; ++a)
             if (sx.node[a] >= 0) {
               s += row[sx.node[a]] * sx.w[a];
               sd += row[sx.node[a]] * sx.dw[a];

@@ -116,6 +116,7 @@ void NeighborList::build_keeping(const Particles &p, const Domain &domain, const
   }
   kept_first_[n] = static_cast<std::int64_t>(kept_.size());
   build_rows(p, domain, n, layout, nullptr);
+  std::vector<KeptHistory>().swap(kept_);  // (at 1e6 particles, over 100 MB between builds)
 }
 
 void NeighborList::build_rows(const Particles &p, const Domain &domain, std::size_t n_owned, const CellLayout &layout,
