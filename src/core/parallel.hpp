@@ -26,6 +26,18 @@ void for_each_index(std::int64_t n, Fn &&fn) {
   for (std::int64_t i = 0; i < n; ++i) fn(i);
 }
 
+// fn(i) for i in [0, n) where the work per index varies along the range (the
+// threads take chunks of `chunk` indices as they come free).
+template <typename Fn>
+void for_each_index_uneven(std::int64_t n, std::int64_t chunk, Fn &&fn) {
+  if (!worth_threads(n)) {
+    for (std::int64_t i = 0; i < n; ++i) fn(i);
+    return;
+  }
+#pragma omp parallel for schedule(dynamic, chunk)
+  for (std::int64_t i = 0; i < n; ++i) fn(i);
+}
+
 // fn(begin, end, thread) once per thread over contiguous ranges covering [0, n);
 // returns the number of threads used (per-thread results are indexed 0 .. that - 1).
 template <typename Fn>

@@ -379,10 +379,34 @@ class MeshSolver final : public FieldSolver {
     if (threads == 1) {
       slab(z0, z1);
     } else {
+      // Slabs of about equal work, the stencils' rows in them: a bed fills the lowest planes of a
+      // grid that reaches far above it. Each node's sum is of integers, so the cuts do not change it.
+      const Axis &az = axis_[2];
+      const int order = par_.order, period = az.period();
+      std::vector<std::int64_t> &below = plane_count_;  // the stencils' planes below plane z0 + c
+      below.assign(static_cast<std::size_t>(nzb) + 1, 0);
+      for (std::size_t i : mine) {
+        if (p.charge[i] == 0) continue;
+        const double u = (az.reversed ? az.lo + shift_[2] - p.x[i].z : p.x[i].z - az.lo - shift_[2]) / az.h;
+        const int start = static_cast<int>(std::floor(u - 0.5 * order)) + 1;  // as bspline_weights places it
+        int m = ((start % period) + period) % period;
+        for (int j = 0; j < order; ++j, m = m + 1 == period ? 0 : m + 1) {
+          double sign;
+          const int c = az.map_in_period(m, sign);
+          if (c >= z0 && c < z1) ++below[static_cast<std::size_t>(c - z0) + 1];
+        }
+      }
+      for (int c = 0; c < nzb; ++c) below[static_cast<std::size_t>(c) + 1] += below[static_cast<std::size_t>(c)];
+      auto cut = [&](int t, int nt) {
+        if (t == 0) return z0;
+        if (t == nt) return z1;
+        const std::int64_t target = below[static_cast<std::size_t>(nzb)] * t / nt;
+        return z0 + static_cast<int>(std::lower_bound(below.begin(), below.end(), target) - below.begin());
+      };
 #pragma omp parallel num_threads(threads)
       {
         const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-        slab(z0 + nzb * t / nt, z0 + nzb * (t + 1) / nt);
+        slab(cut(t, nt), cut(t + 1, nt));
       }
     }
     if (!alone) bricks_to_slabs();
@@ -580,7 +604,8 @@ class MeshSolver final : public FieldSolver {
   template <int P>
   void gather_of_order(const Particles &p, const std::vector<std::size_t> &targets, std::vector<Vec3> &e) const {
     const double *phi = comm_ ? brick_phi_.data() : slab_;
-    for_each_index(static_cast<std::int64_t>(targets.size()), [&](std::int64_t ii) {
+    // (a stencil skips the nodes on a conducting face: near one, a point costs less)
+    for_each_index_uneven(static_cast<std::int64_t>(targets.size()), 256, [&](std::int64_t ii) {
       const std::size_t i = targets[static_cast<std::size_t>(ii)];
       AxisStencil sx, sy, sz;
       stencil_of_order<P>(0, p.x[i].x, sx);
@@ -615,6 +640,7 @@ class MeshSolver final : public FieldSolver {
   std::vector<int> c_first_, b_first_;
   std::size_t plane_ = 0, block_ = 0;  // nodes of a plane (nx ny) and of a row block (nx nz)
   double *slab_ = nullptr;             // this rank's planes: alone, the whole grid
+  std::vector<std::int64_t> plane_count_;  // spread(): the stencils' planes per plane, to cut the threads' slabs
   std::vector<double> rows_;           // under MPI: this rank's row blocks
   std::vector<double> send_buf_, recv_buf_;  // under MPI: the transposes' messages
   std::vector<double> green_;          // for this rank's row blocks

@@ -324,7 +324,9 @@ void ShortRangeField::add(const Particles &p, const std::vector<ConductingPlane>
   bin(p);
   if (sq_.size() <= kLanes) return;
   const std::size_t count = targets ? targets->size() : p.size();
-  for_each_index(static_cast<std::int64_t>(count), [&](std::int64_t ii) {
+  // a point near a conducting plane sums its images' sources too: on a bed stored
+  // layer by layer, the first particles cost twice the last
+  for_each_index_uneven(static_cast<std::int64_t>(count), 256, [&](std::int64_t ii) {
     const std::size_t i = targets ? (*targets)[static_cast<std::size_t>(ii)] : static_cast<std::size_t>(ii);
     Vec3 field = sum_around(p.x[i]);
     // images across any subset of the conducting planes within r_c: with R that
