@@ -108,7 +108,12 @@ void NeighborList::build_keeping(const Particles &p, const Domain &domain, const
   // the histories worth keeping, row by row: each row's in its partners' id order
   const std::size_t n = p.size();
   kept_first_.resize(n + 1);
+  // sized once and kept: fresh pages cost a fault each, which on a virtual machine can
+  // take longer than the whole build
+  std::size_t keep = 0;
+  for (const ContactHistory &h : history_) keep += holds_history(h);
   kept_.clear();
+  if (kept_.capacity() < keep) kept_.reserve(keep + keep / 8);
   for (std::size_t i = 0; i < n; ++i) {
     kept_first_[i] = static_cast<std::int64_t>(kept_.size());
     for (auto k = static_cast<std::size_t>(first_[i]); k < static_cast<std::size_t>(first_[i + 1]); ++k)
@@ -116,7 +121,6 @@ void NeighborList::build_keeping(const Particles &p, const Domain &domain, const
   }
   kept_first_[n] = static_cast<std::int64_t>(kept_.size());
   build_rows(p, domain, n, layout, nullptr);
-  std::vector<KeptHistory>().swap(kept_);  // (at 1e6 particles, over 100 MB between builds)
 }
 
 void NeighborList::build_rows(const Particles &p, const Domain &domain, std::size_t n_owned, const CellLayout &layout,
