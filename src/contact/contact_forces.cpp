@@ -7,6 +7,7 @@
 #include "contact/laws/hertz_mindlin.hpp"
 #include "contact/pair_batch.hpp"
 #include "core/parallel.hpp"
+#include "core/vectors.hpp"
 
 namespace tribo {
 
@@ -99,8 +100,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   const std::int64_t n = static_cast<std::int64_t>(list.owned());
   // A pair whose partner is not served writes its share at every step (zero out of contact), and pass 2
   // reads only those: the stored shares need no zeroing, not even for a new list.
-  if (share_.size() != list.pair_count()) share_.resize(list.pair_count());
-  if (Charging && share_dq_.size() != list.pair_count()) share_dq_.resize(list.pair_count());
+  if (share_.size() != list.pair_count()) resize_with_room(share_, list.pair_count());
+  if (Charging && share_dq_.size() != list.pair_count()) resize_with_room(share_dq_, list.pair_count());
   if (sum_.size() != static_cast<std::size_t>(n)) sum_.assign(static_cast<std::size_t>(n), PartnerShare{});
   if (Charging && sum_dq_.size() != static_cast<std::size_t>(n)) sum_dq_.assign(static_cast<std::size_t>(n), 0.0);
   if constexpr (Charging) own_dq_.resize(static_cast<std::size_t>(n));

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "core/vectors.hpp"
 
 namespace tribo {
 
@@ -189,9 +190,9 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
   if (npairs > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     throw Error(fmt::format("one process's neighbour list would hold {} pairs, past 2^31: run on more MPI ranks",
                             npairs));
-  partner_.resize(npairs);
-  owner_.resize(npairs);
-  history_.resize(npairs);  // every entry is set below
+  resize_with_room(partner_, npairs);
+  resize_with_room(owner_, npairs);
+  resize_with_room(history_, npairs);  // every entry is set below
   for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int thread) {
     const std::vector<int> &found = found_[static_cast<std::size_t>(thread)];
     std::copy(found.begin(), found.end(), partner_.begin() + first_[static_cast<std::size_t>(begin)]);
@@ -226,7 +227,7 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
   by_partner_first_.assign(n + 1, 0);
   for (std::size_t k = 0; k < npairs; ++k) ++by_partner_first_[static_cast<std::size_t>(partner_[k]) + 1];
   for (std::size_t i = 0; i < n; ++i) by_partner_first_[i + 1] += by_partner_first_[i];
-  by_partner_.resize(npairs);
+  resize_with_room(by_partner_, npairs);
   std::vector<std::int64_t> &fill = count_;
   fill.assign(by_partner_first_.begin(), by_partner_first_.end());
   for (std::size_t k = 0; k < npairs; ++k) by_partner_[static_cast<std::size_t>(fill[static_cast<std::size_t>(partner_[k])]++)] = static_cast<int>(k);
@@ -238,7 +239,7 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
                        p.id[static_cast<std::size_t>(owner_[static_cast<std::size_t>(y)])];
               });
   });
-  by_partner_particle_.resize(npairs);
+  resize_with_room(by_partner_particle_, npairs);
   for (std::size_t s = 0; s < npairs; ++s) by_partner_particle_[s] = partner_[static_cast<std::size_t>(by_partner_[s])];
   lowest_source_.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
