@@ -335,6 +335,13 @@ class MeshSolver final : public FieldSolver {
     }
   }
 
+  // The stencil's nodes are node[0], node[0] + 1, ...: no wrap, fold or face among them (each
+  // step to the next node adds at most one, so a rise of P - 1 in P - 1 steps is all ones).
+  template <int P>
+  static bool contiguous(const AxisStencil &s) {
+    return s.node[0] >= 0 && s.node[P - 1] - s.node[0] == P - 1;
+  }
+
   // Spreading this rank's charges onto its brick, in integers. Threads own slabs
   // of the brick's z planes, so no two write a node at once.
   void spread(const Particles &p, const std::vector<std::size_t> &mine) {
@@ -361,14 +368,20 @@ class MeshSolver final : public FieldSolver {
           if (!touches) continue;
           stencil_of_order<P>(0, p.x[i].x, sx);
           stencil_of_order<P>(1, p.x[i].y, sy);
+          const bool run = contiguous<P>(sx);
           for (int c = 0; c < P; ++c) {
             if (sz.node[c] < c0 || sz.node[c] >= c1) continue;
             for (int b = 0; b < P; ++b) {
               if (sy.node[b] < 0) continue;
               const double qzy = q * sz.w[c] * sy.w[b] * scale;
               std::int64_t *row = acc + brick_index(brick_lo_[0], sy.node[b], sz.node[c]) - brick_lo_[0];
-              for (int a = 0; a < P; ++a)
-                if (sx.node[a] >= 0) row[sx.node[a]] += std::llrint(qzy * sx.w[a]);
+              if (run) {
+                std::int64_t *at = row + sx.node[0];
+                for (int a = 0; a < P; ++a) at[a] += std::llrint(qzy * sx.w[a]);
+              } else {
+                for (int a = 0; a < P; ++a)
+                  if (sx.node[a] >= 0) row[sx.node[a]] += std::llrint(qzy * sx.w[a]);
+              }
             }
           }
         }
@@ -611,6 +624,7 @@ class MeshSolver final : public FieldSolver {
       stencil_of_order<P>(0, p.x[i].x, sx);
       stencil_of_order<P>(1, p.x[i].y, sy);
       stencil_of_order<P>(2, p.x[i].z, sz);
+      const bool run = contiguous<P>(sx);
       double ex = 0, ey = 0, ez = 0;
       for (int c = 0; c < P; ++c) {
         if (sz.node[c] < 0) continue;
@@ -618,11 +632,19 @@ class MeshSolver final : public FieldSolver {
           if (sy.node[b] < 0) continue;
           const double *row = phi + brick_index(brick_lo_[0], sy.node[b], sz.node[c]) - brick_lo_[0];
           double s = 0, sd = 0;  // the row's interpolated potential and its x derivative
-          for (int a = 0; a < P; ++a)
-            if (sx.node[a] >= 0) {
-              s += row[sx.node[a]] * sx.w[a];
-              sd += row[sx.node[a]] * sx.dw[a];
+          if (run) {
+            const double *at = row + sx.node[0];
+            for (int a = 0; a < P; ++a) {
+              s += at[a] * sx.w[a];
+              sd += at[a] * sx.dw[a];
             }
+          } else {
+            for (int a = 0; a < P; ++a)
+              if (sx.node[a] >= 0) {
+                s += row[sx.node[a]] * sx.w[a];
+                sd += row[sx.node[a]] * sx.dw[a];
+              }
+          }
           ex -= sd * sy.w[b] * sz.w[c];
           ey -= s * sy.dw[b] * sz.w[c];
           ez -= s * sy.w[b] * sz.dw[c];
