@@ -496,8 +496,21 @@ void Simulation::compute_forces(bool kick, bool drift_next) {
   const bool with_field = solver_ != nullptr;
   // no field anywhere: q E is zero, and the charges need not be read (on a large bed, 8 B a particle)
   const bool field_on_charges = with_field || local || norm2(e) != 0;
+  // the runaway test of each charge, once it is final, while it is in the cache (with relaxation
+  // the charges change after this: charge_problem() looks at them itself)
+  const bool check_charges = kick && sc_.charging.enabled && !relaxing_;
+  runaway_.store(kNoRunaway, std::memory_order_relaxed);
   const ContactForces::BlockDone finish = [&](std::int64_t b, std::int64_t end, Vec3 *f, Vec3 *t) {
     const double *mass = p_.mass.data(), *charge = p_.charge.data();
+    if (check_charges)
+      for (std::int64_t ii = b; ii < end; ++ii)
+        if (runaway(static_cast<std::size_t>(ii))) {
+          // the lowest such particle of all blocks, whichever thread finds it
+          std::int64_t seen = runaway_.load(std::memory_order_relaxed);
+          while (ii < seen && !runaway_.compare_exchange_weak(seen, ii, std::memory_order_relaxed)) {
+          }
+          break;
+        }
     for (std::int64_t ii = b; ii < end; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       Vec3 fi = f[ii - b];
@@ -614,15 +627,21 @@ void Simulation::step(bool next_follows) {
   ahead_ = next_follows;
 }
 
-std::optional<Error> Simulation::charge_problem() const {
+bool Simulation::runaway(std::size_t i) const {
   // A grain whose own surface field passes 1 GV/m (300 times air breakdown) has a charge no
   // grain can hold: the exchange ran away.
   constexpr double kLimit = 1e9;
-  const std::int64_t n = static_cast<std::int64_t>(n_owned_);
+  return !(std::fabs(p_.charge[i]) * kCoulomb <= kLimit * p_.radius[i] * p_.radius[i]);
+}
+
+std::optional<Error> Simulation::charge_problem() const {
   std::int64_t bad = -1;
-  for (std::int64_t ii = 0; ii < n && bad < 0; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    if (!(std::fabs(p_.charge[i]) * kCoulomb <= kLimit * p_.radius[i] * p_.radius[i])) bad = ii;
+  if (!relaxing_) {  // found as the step's forces were finished
+    const std::int64_t first = runaway_.load(std::memory_order_relaxed);
+    if (first != kNoRunaway) bad = first;
+  } else {
+    for (std::int64_t ii = 0; ii < static_cast<std::int64_t>(n_owned_) && bad < 0; ++ii)
+      if (runaway(static_cast<std::size_t>(ii))) bad = ii;
   }
   if (bad < 0) return std::nullopt;
   const auto i = static_cast<std::size_t>(bad);

@@ -3,6 +3,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -133,6 +134,7 @@ class Simulation {
   std::optional<Error> particle_problem() const;
   void relax_charges();
   std::optional<Error> charge_problem() const;
+  bool runaway(std::size_t i) const;  // particle i's charge is past what a grain can hold
   std::optional<Error> contact_problem(const ContactStats &stats) const;
   void update_field(bool near_only = false);
   void collect_charges(std::vector<std::size_t> &owned, std::vector<std::size_t> &local);
@@ -163,6 +165,9 @@ class Simulation {
   bool container_moving_ = true;
   bool ahead_ = false;               // the next step's drift is done (see step())
   std::atomic<bool> moved_far_{false};  // and in it a particle moved far enough to need a new list
+  // the lowest owned particle whose charge ran away in the last step's forces (else kNoRunaway)
+  static constexpr std::int64_t kNoRunaway = std::numeric_limits<std::int64_t>::max();
+  std::atomic<std::int64_t> runaway_{kNoRunaway};
   double lost_below_ = 0, lost_above_ = 0;
   double lost_lo_[2] = {0, 0}, lost_hi_[2] = {0, 0};  // x and y
   bool relaxing_ = false;

@@ -67,5 +67,6 @@ TEST(Instability, RunawayChargeIsCaught) {
   p.add(1, 0, 1, {1.5e-3 + 1e-7, 0, 0}, {-0.5, 0, 0}, 1.5e-3, 1200, 0);
   const std::string e = error_of_run(sc, std::move(p), 2000);
   EXPECT_NE(e.find("runaway charge"), std::string::npos) << e;
+  EXPECT_NE(e.find("particle 0 holds"), std::string::npos) << "both run away at once: the lower one is named\n" << e;
   EXPECT_NE(e.find("Lower charging.speedup"), std::string::npos) << e;
 }
