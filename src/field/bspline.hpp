@@ -47,11 +47,14 @@ constexpr BsplinePolynomials<P> bspline_polynomials() {
 // Nodes start .. start + p - 1 of a point at lattice coordinate u, their weights w
 // and the weights' derivatives dw with respect to u: Horner's rule in f, node by
 // node (the nodes' sums are independent, so they run side by side).
+// The first of the p nodes a point at lattice coordinate u reaches.
+inline int bspline_first_node(int p, double u) { return static_cast<int>(std::floor(u - 0.5 * p)) + 1; }
+
 template <int P>
-inline int bspline_weights_of_order(double u, double *w, double *dw) {
+[[gnu::always_inline]] inline int bspline_weights_of_order(double u, double *w, double *dw) {  // (in each stencil's loop)
   static constexpr BsplinePolynomials<P> poly = bspline_polynomials<P>();
   const double g = u - 0.5 * P;
-  const double base = std::floor(g);
+  const double base = std::floor(g);  // (bspline_first_node is base + 1)
   const double f = g - base;
   for (int j = 0; j < P; ++j) w[j] = poly.c[P - 1][j];
   for (int d = P - 2; d >= 0; --d)

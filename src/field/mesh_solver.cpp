@@ -320,18 +320,30 @@ class MeshSolver final : public FieldSolver {
   template <int P>
   void stencil_of_order(int k, double x, AxisStencil &s) const {
     const Axis &ax = axis_[k];
-    const double u = (ax.reversed ? ax.lo + shift_[k] - x : x - ax.lo - shift_[k]) / ax.h;
-    const int start = bspline_weights_of_order<P>(u, s.w, s.dw);
+    const int start = bspline_weights_of_order<P>(lattice_coordinate(k, x), s.w, s.dw);
     const double du_dx = (ax.reversed ? -1.0 : 1.0) / ax.h;
-    // one remainder, then the next nodes in turn
-    const int period = ax.period();
-    int m = ((start % period) + period) % period;
-    for (int j = 0; j < P; ++j) {
-      double sign;
-      s.node[j] = ax.map_in_period(m, sign);
+    for_each_node(k, start, P, [&](int j, int node, double sign) {
+      s.node[j] = node;
       s.w[j] *= sign;
       s.dw[j] *= sign * du_dx;
-      m = m + 1 == period ? 0 : m + 1;
+    });
+  }
+  // x's coordinate along axis k on the lattice of nodes (node m at m)
+  double lattice_coordinate(int k, double x) const {
+    const Axis &ax = axis_[k];
+    return (ax.reversed ? ax.lo + shift_[k] - x : x - ax.lo - shift_[k]) / ax.h;
+  }
+  // fn(j, unknown, sign) for the `count` nodes from lattice index `start` on: one remainder,
+  // then the next nodes in turn
+  template <typename Fn>
+  void for_each_node(int k, int start, int count, Fn &&fn) const {
+    const Axis &ax = axis_[k];
+    const int period = ax.period();
+    int m = ((start % period) + period) % period;
+    for (int j = 0; j < count; ++j, m = m + 1 == period ? 0 : m + 1) {
+      double sign;
+      const int node = ax.map_in_period(m, sign);
+      fn(j, node, sign);
     }
   }
 
@@ -394,20 +406,14 @@ class MeshSolver final : public FieldSolver {
     } else {
       // Slabs of about equal work, the stencils' rows in them: a bed fills the lowest planes of a
       // grid that reaches far above it. Each node's sum is of integers, so the cuts do not change it.
-      const Axis &az = axis_[2];
-      const int order = par_.order, period = az.period();
       std::vector<std::int64_t> &below = plane_count_;  // the stencils' planes below plane z0 + c
       below.assign(static_cast<std::size_t>(nzb) + 1, 0);
       for (std::size_t i : mine) {
         if (p.charge[i] == 0) continue;
-        const double u = (az.reversed ? az.lo + shift_[2] - p.x[i].z : p.x[i].z - az.lo - shift_[2]) / az.h;
-        const int start = static_cast<int>(std::floor(u - 0.5 * order)) + 1;  // as bspline_weights places it
-        int m = ((start % period) + period) % period;
-        for (int j = 0; j < order; ++j, m = m + 1 == period ? 0 : m + 1) {
-          double sign;
-          const int c = az.map_in_period(m, sign);
+        const int start = bspline_first_node(par_.order, lattice_coordinate(2, p.x[i].z));
+        for_each_node(2, start, par_.order, [&](int, int c, double) {
           if (c >= z0 && c < z1) ++below[static_cast<std::size_t>(c - z0) + 1];
-        }
+        });
       }
       for (int c = 0; c < nzb; ++c) below[static_cast<std::size_t>(c) + 1] += below[static_cast<std::size_t>(c)];
       auto cut = [&](int t, int nt) {
