@@ -133,12 +133,21 @@ class MeshSolver final : public FieldSolver {
     }
     const double *all = comm_ ? full_.data() : slab_;
     g.potential = all;
-    if (g.n[0] == axis_[0].n && g.n[1] == axis_[1].n && g.n[2] == axis_[2].n) return true;
+    if (g.n[0] == axis_[0].n && g.n[1] == axis_[1].n && g.n[2] == axis_[2].n && uniform_ == 0) return true;
     cropped_.resize(static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2]);
     for (int c = 0; c < g.n[2]; ++c)
       for (int b = 0; b < g.n[1]; ++b)
         std::copy_n(all + (static_cast<std::size_t>(c) * axis_[1].n + b) * axis_[0].n, g.n[0],
                     cropped_.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(c) * g.n[1] + b) * g.n[0]));
+    if (uniform_ != 0) {  // the open uniform mode's potential, zero midway between the padded faces (z only)
+      const Axis &ax = axis_[2];
+      const double middle = ax.lo + shift_[2] + 0.5 * ax.length;
+      for (int c = 0; c < g.n[2]; ++c) {
+        const double dphi = -uniform_ * (g.origin[2] + c * g.spacing[2] - middle);
+        double *plane = cropped_.data() + static_cast<std::size_t>(c) * g.n[1] * g.n[0];
+        for (std::size_t m = 0; m < static_cast<std::size_t>(g.n[1]) * g.n[0]; ++m) plane[m] += dphi;
+      }
+    }
     g.potential = cropped_.data();
     return true;
   }
@@ -158,6 +167,7 @@ class MeshSolver final : public FieldSolver {
     e.assign(all.size(), Vec3{});
     long_range(all, mine, targets, e);
     correct_self_force(all, targets, e);
+    open_uniform_mode(all, mine, targets, e);
     far_ = e;
     short_.add(all, planes, e, &targets);
     return 0.0;
@@ -206,6 +216,30 @@ class MeshSolver final : public FieldSolver {
     inverse_->planes(slab_, c1_ - c0_);
     potential_to_brick();
     gather(p, targets, e);
+  }
+
+  // The uniform mode along an axis padded at both ends, between two other periodic axes: the
+  // charges form sheets, and between the padded grounded faces (a and b, L apart) a sheet's
+  // field splits by where it sits, (b - z) / L of it below; open faces split it in halves
+  // (Gauss). The two differ by a uniform field, sum q (c - z) / (eps0 A L) with c the middle
+  // and A the periodic cell, added at every target. The sum is of integers, exact in any
+  // order, so every rank and thread count gives the same bits. (The grid a snapshot writes
+  // gets the matching potential: see grid().)
+  void open_uniform_mode(const Particles &p, const std::vector<std::size_t> &mine, const std::vector<std::size_t> &targets,
+                         std::vector<Vec3> &e) {
+    uniform_ = 0;
+    const int k = par_.open_axis;
+    if (k < 0) return;
+    const Axis &ax = axis_[k];
+    const double middle = ax.lo + shift_[k] + 0.5 * ax.length;
+    const double units = scale_ / ax.length;  // |q (c - z)| <= qmax L / 2 inside the padded faces: 2^60 / count
+    std::int64_t sum = 0;
+    const double half = 0.5 * ax.length;  // (a charge past a padded face counts as on it)
+    for (std::size_t i : mine) sum += std::llround(p.charge[i] * std::clamp(middle - p.x[i][k], -half, half) * units);
+    if (comm_) sum = comm_->sum(sum);
+    const double area = axis_[(k + 1) % 3].length * axis_[(k + 2) % 3].length;
+    uniform_ = static_cast<double>(sum) / units / (kVacuumPermittivity * area * ax.length);
+    for (std::size_t i : targets) e[i][k] += uniform_;
   }
 
   // this rank's brick: the unknowns of its charges' and targets' stencils (all of the grid alone)
@@ -675,6 +709,7 @@ class MeshSolver final : public FieldSolver {
   mutable std::vector<double> cropped_;  // free space: the grid without its empty half, for output
   std::unique_ptr<LineTransforms> forward_, inverse_;
   double scale_ = 1;                   // integer units per coulomb while spreading
+  double uniform_ = 0;                 // open_uniform_mode(): the uniform field added along par_.open_axis
   int brick_lo_[3] = {0, 0, 0}, brick_hi_[3] = {0, 0, 0};
   std::vector<std::int64_t> brick_acc_;
   std::vector<double> brick_phi_;
@@ -780,6 +815,7 @@ MeshParameters grid_for(const Scenario &sc, double cutoff, Axis axes[3]) {
       ax.kind = AxisKind::DirichletBoth;
       lo -= par.padding;
       len += 2 * par.padding;
+      if (k == 2 && c.periodic[0] && c.periodic[1]) par.open_axis = 2;
       ax.n = smooth_at_least(std::max(4, static_cast<int>(std::ceil(len / par.spacing)))) - 1;
     }
     ax.lo = lo;

@@ -27,6 +27,10 @@ struct MeshParameters {
   int nodes[3] = {0, 0, 0};
   double padding = 0; // how far open faces are moved out (m)
   bool free_space = false;  // open faces in free space (no axis periodic or between two conducting faces)
+  // an axis padded at both ends (no conducting face) with the other two periodic, or -1: the
+  // grounded padded faces would split a net charge's uniform field by where it sits, so the
+  // uniform mode along it is put back to the open one
+  int open_axis = -1;
 };
 
 class Comm;

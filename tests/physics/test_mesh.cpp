@@ -129,6 +129,36 @@ TEST(Mesh, PeriodicSheetOfChargeAboveAGroundedFloor) {
   EXPECT_LT(std::fabs(e[101].z), 1e-3 * sigma / kEps0);
 }
 
+// The same sheet over an insulating floor, nothing conducting: the mesh grounds faces padded
+// above and below, and would split the sheet's field between them by where it sits (-1.09 and
+// +0.91 of sigma / (2 eps0) here); open faces split it in halves, whatever the padding.
+TEST(Mesh, PeriodicSheetOfChargeOverAnInsulatingFloor) {
+  const double q = 1e-12, a = 4e-3, z0 = 10e-3;
+  for (const char *padding : {"", "padding = 0.1\n"}) {
+    const std::string text =
+        "[simulation]\ngravity = 0.0\ndt = 2e-7\n"
+        "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
+        "[container]\nsize = [0.04, 0.04, 0.03]\nperiodic = [\"x\", \"y\"]\nmaterial = \"M\"\nelectrical = \"insulating\"\n"
+        "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 0.5e-3\n"
+        "[field]\nsolver = \"mesh\"\n" + std::string(padding);
+    const Scenario sc = parse_scenario(text, "t");
+    Particles p;
+    int id = 0;
+    for (int i = 0; i < 10; ++i)
+      for (int j = 0; j < 10; ++j) p.add(id++, 0, 0, {(i + 0.5) * a, (j + 0.5) * a, z0}, {}, 0.5e-3, 1200, q);
+    p.add(id++, 0, 0, {0.5 * a, 1.0 * a, 3e-3}, {}, 0.5e-3, 1200, 0.0);   // a probe below the sheet
+    p.add(id++, 0, 0, {0.5 * a, 1.0 * a, 25e-3}, {}, 0.5e-3, 1200, 0.0);  // and one above
+    Simulation sim(sc, std::move(p));
+    const double half = q / (a * a) / (2 * kEps0);
+    const auto &e = sim.particles().efield;
+    std::printf("sheet over an insulating floor%s: E / (sigma/2eps0) at the sheet %.2e, below %.5f, above %.5f\n",
+                padding[0] ? " (padding 0.1 m)" : "", e[0].z / half, e[100].z / half, e[101].z / half);
+    EXPECT_LT(std::fabs(e[0].z), 1e-3 * half) << padding;
+    EXPECT_NEAR(e[100].z / half, -1.0, 1e-3) << padding;
+    EXPECT_NEAR(e[101].z / half, 1.0, 1e-3) << padding;
+  }
+}
+
 TEST(Mesh, SameFieldOnAnyThreadCount) {
   // the slabs of the parallel spreading, the gather and the short range give the same bits on 1, 2 and 3 threads
   const Scenario sc = parse_scenario(charged_box("mesh", "", 3000, false), "t");
@@ -313,4 +343,26 @@ TEST(Mesh, TheDefaultCutOffFollowsTheChargesDensity) {
   EXPECT_LT(bed, spread);
   // the choice leaves the accuracy to field.accuracy: at the default cut-off the mesh agrees with the direct sum
   // (Mesh.AgreesWithTheDirectSum* run with it)
+}
+
+// field.accuracy holds below the default, between grounded plates where the direct sum's images
+// converge: the error of N reflections falls as 1 / N^2 (60 of them carry 1e-4 of the field
+// here, 200 about 1e-5), so the reference is the sum over 100 and 200 extrapolated,
+// (4 E_200 - E_100) / 3. The mesh's rms error is about 3 times the accuracy asked at the
+// default (1e-4, as calibrated) and at 1e-6.
+TEST(Mesh, ReachesTheAskedAccuracyBetweenGroundedPlates) {
+  const int n = 2000;
+  Simulation s100(parse_scenario(charged_box("direct", "image_order = 100\n", n, true), "t"));
+  Simulation s200(parse_scenario(charged_box("direct", "image_order = 200\n", n, true), "t"));
+  std::vector<Vec3> ref(s200.particles().size());
+  for (std::size_t i = 0; i < ref.size(); ++i)
+    ref[i] = (4.0 * s200.particles().efield[i] - s100.particles().efield[i]) * (1.0 / 3.0);
+  const double truncation = relative_rms(s200.particles().efield, ref);
+  std::printf("direct, 200 reflections against the extrapolated sum: %.3g\n", truncation);
+  for (double acc : {1e-4, 1e-6}) {
+    Simulation sm(parse_scenario(charged_box("mesh", fmt::format("accuracy = {}\n", acc), n, true), "t"));
+    const double err = relative_rms(sm.particles().efield, ref);
+    std::printf("mesh at accuracy %g: relative rms field error %.3g\n", acc, err);
+    EXPECT_LT(err, 4 * acc) << acc;
+  }
 }

@@ -2,8 +2,10 @@
 """Domain decomposition under mpirun: the same run on 1, 2 and 3 ranks.
 - With charging and the mesh field on, every output file is the same byte for
   byte on 1, 2 and 3 ranks, and on 2 ranks of 2 threads each; so is a periodic
-  bed, whose periodic directions are cut between the ranks, and a bed whose mesh
-  short-range part each rank sums from the charges near its region only.
+  bed, whose periodic directions are cut between the ranks, a bed whose mesh
+  short-range part each rank sums from the charges near its region only, and a
+  periodic bed over an insulating floor (the mesh's open uniform mode, summed
+  over every rank's charges).
 - Particles, walls and ground hold the charge they started with (series.csv).
 - A checkpoint written on 2 ranks resumes on 3 (and on 1) to the same files.
 - A collision whose particle crosses from one rank's region to the other's
@@ -104,6 +106,15 @@ with tempfile.TemporaryDirectory() as tmp:
     check(run(1, ["run", pa_pc, "--out", f1] + free) == 0 and run(3, ["run", pa_pc, "--out", f3] + free) == 0,
           "the mesh in free space runs on 1 and 3 ranks")
     same(f1, f3, "mesh in free space, 1 and 3 ranks")
+
+    # periodic in x and y over an insulating floor: the mesh's uniform mode along z is the open
+    # one, from a sum over every rank's charges
+    open_z = small + ["--set", "container.size=[0.03, 0.03, 0.04]", "--set", 'container.periodic=["x", "y"]',
+                      "--set", 'container.electrical="insulating"']
+    o1, o3 = os.path.join(tmp, "open1"), os.path.join(tmp, "open3")
+    check(run(1, ["run", pa_pc, "--out", o1] + open_z) == 0 and run(3, ["run", pa_pc, "--out", o3] + open_z) == 0,
+          "the mesh, periodic over an insulating floor, runs on 1 and 3 ranks")
+    same(o1, o3, "mesh periodic over an insulating floor, 1 and 3 ranks")
 
     # periodic in x and y, cut between the ranks
     periodic = ["--set", 'container.periodic=["x", "y"]', "--set", "container.size=[0.03, 0.03, 0.06]",
