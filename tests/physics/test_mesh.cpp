@@ -156,6 +156,23 @@ TEST(Mesh, PeriodicSheetOfChargeOverAnInsulatingFloor) {
     EXPECT_LT(std::fabs(e[0].z), 1e-3 * half) << padding;
     EXPECT_NEAR(e[100].z / half, -1.0, 1e-3) << padding;
     EXPECT_NEAR(e[101].z / half, 1.0, 1e-3) << padding;
+    // the grid a snapshot writes: its potential falls by the same field each way, away from the
+    // sheet (there the smooth part is all of it), from the plane-averaged nodes
+    GridView g;
+    ASSERT_TRUE(sim.field_grid(g));
+    ASSERT_FALSE(g.reversed[2]);
+    auto plane_mean = [&](double z) {
+      const int c = static_cast<int>(std::lround((z - g.origin.z) / g.spacing[2]));
+      const std::size_t nxy = static_cast<std::size_t>(g.n[0]) * g.n[1];
+      double sum = 0;
+      for (std::size_t m = 0; m < nxy; ++m) sum += g.potential[static_cast<std::size_t>(c) * nxy + m];
+      return sum / static_cast<double>(nxy);
+    };
+    const double h = g.spacing[2];
+    const double below = -(plane_mean(1e-3 + h) - plane_mean(1e-3)) / h, above = -(plane_mean(27e-3 + h) - plane_mean(27e-3)) / h;
+    std::printf("  the grid's potential: -dphi/dz / (sigma/2eps0) below %.5f, above %.5f\n", below / half, above / half);
+    EXPECT_NEAR(below / half, -1.0, 1e-3) << padding;
+    EXPECT_NEAR(above / half, 1.0, 1e-3) << padding;
   }
 }
 
