@@ -754,13 +754,18 @@ MeshParameters grid_for(const Scenario &sc, double cutoff, Axis axes[3]) {
   const BoxFaces faces = box_faces(sc);
   auto conducting = [&](int k, int side) { return faces.face[k][side] == FaceCondition::Grounded; };
   // open faces move out by a padding over which the field of the confined charges decays:
-  // between two conducting faces a gap g apart as exp(-pi r / g), and the image in the
-  // padded face of a charge at the box's edge is twice the padding away
+  // between two conducting faces a gap g apart as exp(-pi r / g), periodic in x and y (their
+  // uniform mode aside, which the padded face's own condition holds) as exp(-2 pi r / L) with
+  // L the longer period; the image in the padded face of a charge at the box's edge is twice
+  // the padding away
   double gap = 0;
   for (int k = 0; k < 3; ++k)
     if (!(k < 2 && c.periodic[k]) && conducting(k, 0) && conducting(k, 1)) gap = std::max(gap, c.size[k]);
   const double extent = std::max({c.size.x, c.size.y, c.size.z});
-  par.padding = sc.field_padding.value_or(gap > 0 ? gap * std::log(1 / acc) / (2 * std::numbers::pi) : extent);
+  double decay = 0;  // the slowest confined mode's decay length
+  if (gap > 0) decay = gap / std::numbers::pi;
+  else if (c.periodic[0] && c.periodic[1]) decay = std::max(c.size.x, c.size.y) / (2 * std::numbers::pi);
+  par.padding = sc.field_padding.value_or(decay > 0 ? decay * std::log(1 / acc) / 2 : extent);
 
   // Free space, where no axis is periodic or between two conducting faces: each open axis is
   // an FFT over twice the charges' reach, and an axis with one conducting face a DST-I over

@@ -158,8 +158,8 @@ const KeySpec kSchema[] = {
     {"field.padding", K::Quantity, "length", "", false, 0, 100, "",
      "How far the mesh moves open or insulating faces out, grounding them there. Unset, with no axis periodic "
      "and none between two conducting faces, the mesh solves those faces in free space instead; else the "
-     "default comes from field.accuracy (the decay length between the conducting faces), or is the box's "
-     "largest extent when none confine."},
+     "default comes from field.accuracy and the decay length of the confined field (between two conducting "
+     "faces, or the longer period when x and y are periodic), or is the box's largest extent when none confine."},
     {"field.grid_spacing", K::Quantity, "dimensionless", "1.0", false, 0.2, 3, "",
      "Multiplies the mesh spacing chosen from field.accuracy and field.order (about 0.6 / alpha at "
      "order 7 and accuracy 1e-4, alpha = sqrt(-ln accuracy) / cutoff)."},

@@ -176,6 +176,34 @@ TEST(Mesh, PeriodicSheetOfChargeOverAnInsulatingFloor) {
   }
 }
 
+// Periodic in x and y over a grounded floor, the mesh's top is moved out by a padding over which
+// the field's slowest mode, exp(-2 pi z / L), falls to the accuracy at its image (twice the padding
+// away). A charge at the box's open top and a probe a quarter period along x beside it (where
+// that mode's part of E_x is largest) see the field they see with ten times the padding, to the
+// accuracy; with half the padding they do not.
+TEST(Mesh, PaddingAboveAPeriodicBedHoldsTheAccuracy) {
+  auto field_x = [](const std::string &padding) {
+    const std::string text =
+        "[simulation]\ngravity = 0.0\ndt = 2e-7\n"
+        "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
+        "[container]\nsize = [0.04, 0.02, 0.03]\nperiodic = [\"x\", \"y\"]\nmaterial = \"M\"\nelectrical = \"grounded\"\n"
+        "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 0.5e-3\n"
+        "[field]\nsolver = \"mesh\"\n" + padding;
+    const Scenario sc = parse_scenario(text, "t");
+    Particles p;
+    p.add(0, 0, 0, {0.01, 0.01, 0.029}, {}, 0.5e-3, 1200, 1e-12);
+    p.add(1, 0, 0, {0.02, 0.01, 0.029}, {}, 0.5e-3, 1200, 0.0);
+    Simulation sim(sc, std::move(p));
+    return sim.particles().efield[1].x;
+  };
+  const double pad = 0.04 / (4 * M_PI) * std::log(1e4);  // what the default takes
+  const double far = field_x(fmt::format("padding = {}\n", 10 * pad));
+  const double err = std::fabs(field_x("") / far - 1), err_half = std::fabs(field_x(fmt::format("padding = {}\n", pad / 2)) / far - 1);
+  std::printf("padding %.4g m: E_x against ten times the padding off by %.3g; with half of it %.3g\n", pad, err, err_half);
+  EXPECT_LT(err, 2e-4);
+  EXPECT_GT(err_half, 2e-3);
+}
+
 TEST(Mesh, SameFieldOnAnyThreadCount) {
   // the slabs of the parallel spreading, the gather and the short range give the same bits on 1, 2 and 3 threads
   const Scenario sc = parse_scenario(charged_box("mesh", "", 3000, false), "t");
