@@ -1,12 +1,14 @@
 // Micro-benchmarks of the step's parts, with counters in ns per item:
 // the contact kernel (per contact), the neighbour build (per particle),
-// the integration (per particle), a whole step of a resting bed (per particle), and the
-// host's core-to-core round trip (per round trip), which sets much of what two threads gain.
+// the integration (per particle), a whole step of a resting bed (per particle), the host's
+// core-to-core round trip (per round trip), which sets much of what two threads gain, and the
+// mesh field of a charged bed (per particle), whole and its short-range part.
 #include <benchmark/benchmark.h>
 #include <pthread.h>
 #include <sched.h>
 
 #include <atomic>
+#include <numbers>
 #include <thread>
 
 #include <fmt/format.h>
@@ -14,6 +16,7 @@
 #include "contact/laws/hertz_mindlin.hpp"
 #include "contact/pair_batch.hpp"
 #include "contact/restitution.hpp"
+#include "field/mesh_solver.hpp"
 #include "field/short_range.hpp"
 #include "integrate/verlet.hpp"
 #include "run/simulation.hpp"
@@ -222,5 +225,32 @@ static void BM_ShortRangeField(benchmark::State &state) {
   ns_per_item(state, static_cast<double>(p.size()));
 }
 BENCHMARK(BM_ShortRangeField)->Arg(20000)->Unit(benchmark::kMillisecond);
+
+// One evaluation of the whole mesh field on the same charged bed, as a run makes it: periodic in
+// x and y, the grounded floor's images, an open top, the default accuracy and cut-off (spread,
+// transforms, gather, self-force correction and the short-range part): ns per particle.
+static void BM_MeshField(benchmark::State &state) {
+  Bed &b = bed(static_cast<int>(state.range(0)));
+  Particles p = b.sim->particles();
+  double volume = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.charge[i] = (i % 2 ? -5e-12 : 3e-12);
+    volume += 4.0 / 3.0 * std::numbers::pi * p.radius[i] * p.radius[i] * p.radius[i];
+  }
+  Scenario sc = b.sc;
+  sc.field_solver = FieldSolverKind::Mesh;
+  MeshParameters chosen;
+  const std::unique_ptr<FieldSolver> mesh = make_mesh_solver(sc, 1.5e-3, &chosen, nullptr, p.size(), volume);
+  const std::vector<ConductingPlane> floor{{b.sc.container.origin, Vec3{0, 0, 1}}};
+  std::vector<Vec3> e(p.size());
+  for (auto _ : state) {
+    mesh->compute(p, floor, e);
+    benchmark::DoNotOptimize(e.data());
+  }
+  state.SetLabel(fmt::format("cut-off {:.3g} m, {} x {} x {} nodes", chosen.cutoff, chosen.nodes[0], chosen.nodes[1],
+                             chosen.nodes[2]));
+  ns_per_item(state, static_cast<double>(p.size()));
+}
+BENCHMARK(BM_MeshField)->Arg(20000)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
