@@ -239,8 +239,11 @@ static void BM_MeshField(benchmark::State &state) {
   }
   Scenario sc = b.sc;
   sc.field_solver = FieldSolverKind::Mesh;
+  double top = 0;  // the grid reaches up to the highest grain, as in a run
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.x[i].z - sc.container.origin.z);
   MeshParameters chosen;
-  const std::unique_ptr<FieldSolver> mesh = make_mesh_solver(sc, 1.5e-3, &chosen, nullptr, p.size(), volume);
+  const std::unique_ptr<FieldSolver> mesh =
+      make_mesh_solver(sc, 1.5e-3, &chosen, nullptr, p.size(), volume, mesh_cover(top, sc.container.size.z));
   const std::vector<ConductingPlane> floor{{b.sc.container.origin, Vec3{0, 0, 1}}};
   std::vector<Vec3> e(p.size());
   for (auto _ : state) {

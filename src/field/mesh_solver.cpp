@@ -738,7 +738,7 @@ int smooth_at_least(int m) {
 namespace {
 
 // The grid of a cut-off: the splitting, the spacing and the axes that give field.accuracy.
-MeshParameters grid_for(const Scenario &sc, double cutoff, Axis axes[3]) {
+MeshParameters grid_for(const Scenario &sc, double cutoff, Axis axes[3], double cover = 0) {
   const auto &c = sc.container;
   MeshParameters par;
   const double acc = sc.field_accuracy;
@@ -807,6 +807,11 @@ MeshParameters grid_for(const Scenario &sc, double cutoff, Axis axes[3]) {
       ax.n = smooth_at_least(std::max(4, static_cast<int>(std::ceil(len / par.spacing)))) - 1;
     } else if (conducting(k, 0)) {
       ax.kind = AxisKind::DirichletLow;
+      if (k == 2) {  // up from the floor: to the cover where one is given (the particles' top), else the box's
+        par.top_follows = true;
+        par.cover = cover > 0 ? std::min(cover, len) : len;
+        len = par.cover;
+      }
       len += par.padding;
       ax.n = smooth_at_least(std::max(3, static_cast<int>(std::ceil(len / par.spacing))));
     } else if (conducting(k, 1)) {
@@ -876,12 +881,19 @@ double default_cutoff(const Scenario &sc, double max_radius, std::size_t count, 
   return best;
 }
 
+double mesh_cover(double top, double height) {
+  const double step = height / 16;
+  const int level = std::clamp(static_cast<int>(std::ceil(top / step)), 1, 16);
+  return level == 16 ? height : level * step;
+}
+
 std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_radius, MeshParameters *chosen,
-                                              const Comm *comm, std::size_t count, double particle_volume) {
+                                              const Comm *comm, std::size_t count, double particle_volume, double cover,
+                                              double cutoff) {
   const auto &c = sc.container;
   Axis axes[3];
-  const double cutoff = sc.field_cutoff > 0 ? sc.field_cutoff : default_cutoff(sc, max_radius, count, particle_volume);
-  MeshParameters par = grid_for(sc, cutoff, axes);
+  if (!(cutoff > 0)) cutoff = sc.field_cutoff > 0 ? sc.field_cutoff : default_cutoff(sc, max_radius, count, particle_volume);
+  MeshParameters par = grid_for(sc, cutoff, axes, cover);
   const double nodes = node_count(par);
   if (nodes > 2e8)
     throw Error(fmt::format("field.solver = \"mesh\" would need {:.3g} grid nodes; raise field.cutoff", nodes),

@@ -31,15 +31,24 @@ struct MeshParameters {
   // grounded padded faces would split a net charge's uniform field by where it sits, so the
   // uniform mode along it is put back to the open one
   int open_axis = -1;
+  // z runs up from a conducting floor to an open or insulating top moved out by the padding:
+  // the grid need only reach the highest particle (Simulation::follow_particles_top)
+  bool top_follows = false;
+  double cover = 0;  // the height above the floor the grid covers before the padding (m)
 };
 
 class Comm;
 // The container's mesh solver; field.cutoff 0 takes default_cutoff() for `count`
 // particles of total volume `particle_volume` (m^3, every rank's) and the largest
 // radius. With a Comm of several ranks the grid is shared between them (each its planes).
+// A cover > 0 stops the grid of a floor-to-open-top axis that far above the floor (then the
+// padding), where the box's height would; a cutoff > 0 is taken as it is.
 std::unique_ptr<FieldSolver> make_mesh_solver(const Scenario &sc, double max_radius, MeshParameters *chosen = nullptr,
                                               const Comm *comm = nullptr, std::size_t count = 0,
-                                              double particle_volume = 0);
+                                              double particle_volume = 0, double cover = 0, double cutoff = 0);
+// How high above the floor the grid of an axis up from a conducting floor reaches for particles up
+// to `top` above it, in a box `height` tall: the next sixteenth of the height (the whole height at most).
+double mesh_cover(double top, double height);
 // The cut-off, between 5 and 16 largest radii, that makes an evaluation cheapest by
 // a cost model of the short-range sum against the grid (mesh_solver.cpp): it depends
 // on the scenario and the particles' count and volume only, the same on every rank

@@ -432,11 +432,40 @@ void Simulation::collect_charges(std::vector<std::size_t> &owned, std::vector<st
   }
 }
 
+// The mesh over a conducting floor need only reach the highest particle (then its padding): the
+// grid's top follows it in steps of a sixteenth of the box's height (mesh_cover), chosen from the
+// particles at each whole refresh alone, so that a resumed run picks the same grids. Every grid
+// keeps the splitting chosen for the whole box, so the short-range part (and a refresh of it
+// alone) is the same on all of them. The grid before is kept, for a top that goes back and forth.
+void Simulation::follow_particles_top() {
+  double floor = sc_.container.origin.z;
+  for (const auto &pl : planes_)
+    if (pl.normal.z > 0.5) floor = pl.point.z;  // where the floor is now
+  double top = floor;  // every particle's: the field is taken at the uncharged ones too
+  for (std::size_t i = 0; i < n_owned_; ++i) top = std::max(top, p_.x[i].z);
+  const double cover = mesh_cover(comm_.max(top) - floor, sc_.container.size.z);
+  if (cover == mesh_->cover) return;
+  if (spare_mesh_ && spare_cover_ == cover) {
+    std::swap(solver_, spare_mesh_);
+    std::swap(*mesh_, spare_parameters_);
+    spare_cover_ = spare_parameters_.cover;
+    return;
+  }
+  MeshParameters par;
+  std::unique_ptr<FieldSolver> next = make_mesh_solver(sc_, 0, &par, &comm_, 0, 0, cover, mesh_->cutoff);
+  spare_mesh_ = std::move(solver_);
+  spare_parameters_ = *mesh_;
+  spare_cover_ = spare_parameters_.cover;
+  solver_ = std::move(next);
+  *mesh_ = par;
+}
+
 void Simulation::update_field(bool near_only) {
   // the conducting faces where they are now: the images move with the container
   planes_.clear();
   for (std::size_t w = 0; w < walls_.size(); ++w)
     if (walls_[w].imaged) planes_.push_back({wall_states_[w].point, walls_[w].normal});
+  if (!near_only && mesh_ && mesh_->top_follows) follow_particles_top();
   if (!comm_.parallel()) {  // the particles are in id order already
     if (near_only) {
       std::vector<std::size_t> every(p_.size());

@@ -137,6 +137,7 @@ class Simulation {
   bool runaway(std::size_t i) const;  // particle i's charge is past what a grain can hold
   std::optional<Error> contact_problem(const ContactStats &stats) const;
   void update_field(bool near_only = false);
+  void follow_particles_top();
   void collect_charges(std::vector<std::size_t> &owned, std::vector<std::size_t> &local);
 
   const Scenario &sc_;
@@ -176,7 +177,10 @@ class Simulation {
   ExternalField external_;
   std::vector<Vec3> external_at_;  // the external field at each centre, where it varies in space (not saved: derived)
   std::unique_ptr<FieldSolver> solver_;
-  std::optional<MeshParameters> mesh_;  // the mesh's cut-off and grid, when field.solver = "mesh"
+  std::optional<MeshParameters> mesh_;  // the mesh's cut-off and grid, when field.solver = "mesh" (the grid in use)
+  std::unique_ptr<FieldSolver> spare_mesh_;  // the mesh of the cover before (a bed's top goes back and forth)
+  double spare_cover_ = 0;
+  MeshParameters spare_parameters_;
   std::vector<ConductingPlane> planes_;
   double field_energy_ = 0;
 };

@@ -204,6 +204,41 @@ TEST(Mesh, PaddingAboveAPeriodicBedHoldsTheAccuracy) {
   EXPECT_GT(err_half, 2e-3);
 }
 
+// Over a grounded floor the mesh's grid reaches up to the highest particle (in steps of a
+// sixteenth of the box), then its padding, not to the top of the box: a bed in the lowest 12 mm
+// of a 10 cm box sees, on the grid up to 12.5 mm, the field of the grid over the whole box to
+// the accuracy, with fewer nodes.
+TEST(Mesh, GridTopFollowsTheHighestParticle) {
+  const std::string text =
+      "[simulation]\ngravity = 0.0\ndt = 2e-7\n"
+      "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
+      "[container]\nsize = [0.04, 0.02, 0.1]\nperiodic = [\"x\", \"y\"]\nmaterial = \"M\"\nelectrical = \"grounded\"\n"
+      "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 0.5e-3\n"
+      "[field]\nsolver = \"mesh\"\n";
+  const Scenario sc = parse_scenario(text, "t");
+  Particles p;
+  Rng rng(13);
+  int id = 0;
+  for (int a = 0; a < 13; ++a)
+    for (int b = 0; b < 6; ++b)
+      for (int c = 0; c < 4; ++c)
+        p.add(id++, 0, 0, {1.5e-3 + 3e-3 * a + 0.5e-3 * rng.uniform(), 1.5e-3 + 3e-3 * b + 0.5e-3 * rng.uniform(),
+                           1.5e-3 + 3e-3 * c + 0.5e-3 * rng.uniform()}, {}, 0.5e-3, 1200, 1e-12 * (rng.uniform() - 0.3));
+  const Particles copy = p;
+  Simulation sim(sc, std::move(p));
+  const MeshParameters followed = *sim.mesh_parameters();
+  MeshParameters whole;
+  const auto box = make_mesh_solver(sc, 0.5e-3, &whole, nullptr, 0, 0, 0.0, followed.cutoff);
+  std::vector<Vec3> e;
+  box->compute(copy, {{Vec3{}, Vec3{0, 0, 1}}}, e);
+  const double err = relative_rms(sim.particles().efield, e);
+  std::printf("grid up to %.4g m: %d nodes along z against %d for the whole box; relative rms %.3g\n", followed.cover,
+              followed.nodes[2], whole.nodes[2], err);
+  EXPECT_DOUBLE_EQ(followed.cover, 0.1 / 8);  // the highest particle is 12 mm up: two sixteenths of the box
+  EXPECT_LT(followed.nodes[2], whole.nodes[2] / 2);
+  EXPECT_LT(err, 1e-4);
+}
+
 TEST(Mesh, SameFieldOnAnyThreadCount) {
   // the slabs of the parallel spreading, the gather and the short range give the same bits on 1, 2 and 3 threads
   const Scenario sc = parse_scenario(charged_box("mesh", "", 3000, false), "t");

@@ -5,7 +5,8 @@
   bed, whose periodic directions are cut between the ranks, a bed whose mesh
   short-range part each rank sums from the charges near its region only, and a
   periodic bed over an insulating floor (the mesh's open uniform mode, summed
-  over every rank's charges).
+  over every rank's charges) and one over a grounded floor in a tall box (the
+  mesh's grid following the highest grain).
 - Particles, walls and ground hold the charge they started with (series.csv).
 - A checkpoint written on 2 ranks resumes on 3 (and on 1) to the same files.
 - A collision whose particle crosses from one rank's region to the other's
@@ -115,6 +116,14 @@ with tempfile.TemporaryDirectory() as tmp:
     check(run(1, ["run", pa_pc, "--out", o1] + open_z) == 0 and run(3, ["run", pa_pc, "--out", o3] + open_z) == 0,
           "the mesh, periodic over an insulating floor, runs on 1 and 3 ranks")
     same(o1, o3, "mesh periodic over an insulating floor, 1 and 3 ranks")
+
+    # periodic in x and y over a grounded floor, in a tall box: the mesh's grid follows the highest
+    # grain, which every rank agrees on
+    tall = small + ["--set", "container.size=[0.03, 0.03, 0.08]", "--set", 'container.periodic=["x", "y"]']
+    t1, t3 = os.path.join(tmp, "tall1"), os.path.join(tmp, "tall3")
+    check(run(1, ["run", pa_pc, "--out", t1] + tall) == 0 and run(3, ["run", pa_pc, "--out", t3] + tall) == 0,
+          "the mesh whose grid follows the grains runs on 1 and 3 ranks")
+    same(t1, t3, "mesh grid following the grains, 1 and 3 ranks")
 
     # periodic in x and y, cut between the ranks
     periodic = ["--set", 'container.periodic=["x", "y"]', "--set", "container.size=[0.03, 0.03, 0.06]",

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Checkpoints and restarts, with charging and the mesh field on:
 - a run stopped half way with a checkpoint and resumed (on another thread count)
-  writes the same files, byte for byte, as the run done in one go;
+  writes the same files, byte for byte, as the run done in one go, also in a tall
+  periodic box where the mesh's grid follows the highest grain;
 - so does a real process stopped by SIGTERM at an arbitrary step;
 - a damaged, truncated or foreign checkpoint is refused with a message, exit code 2."""
 import filecmp
@@ -66,6 +67,17 @@ with tempfile.TemporaryDirectory() as tmp:
     check(os.path.exists(os.path.join(killed, "checkpoint.bin")), "SIGTERM: a checkpoint is written")
     subprocess.run([exe, "resume", killed, "--quiet"], check=True)
     same(whole, killed, "SIGTERM mid-run + resume")
+
+    # periodic in x and y over a grounded floor, in a tall box: the mesh's grid follows the highest
+    # grain (and refreshes the short-range part alone in between); a resumed run picks the same grids
+    tall = small + ["--set", "container.size=[0.03, 0.03, 0.08]", "--set", 'container.periodic=["x", "y"]',
+                    "--set", "field.short_range_interval=3"]
+    t_whole, t_halves = os.path.join(tmp, "tall_whole"), os.path.join(tmp, "tall_halves")
+    subprocess.run([exe, "run", scenario, "--out", t_whole, "--quiet", "--threads", "2"] + tall, check=True)
+    r = subprocess.run([exe, "run", scenario, "--out", t_halves, "--quiet", "--threads", "2", "--checkpoint-at-step", "2700"] + tall)
+    check(r.returncode == 0, "tall periodic box: stopped at step 2700")
+    subprocess.run([exe, "resume", t_halves, "--quiet", "--threads", "1"], check=True)
+    same(t_whole, t_halves, "tall periodic box (the mesh's grid following the grains): run + checkpoint + resume")
 
     # damaged checkpoints are refused
     data = open(good, "rb").read()
