@@ -445,19 +445,10 @@ void Simulation::follow_particles_top() {
   for (std::size_t i = 0; i < n_owned_; ++i) top = std::max(top, p_.x[i].z);
   const double cover = mesh_cover(comm_.max(top) - floor, sc_.container.size.z);
   if (cover == mesh_->cover) return;
-  if (spare_mesh_ && spare_cover_ == cover) {
-    std::swap(solver_, spare_mesh_);
-    std::swap(*mesh_, spare_parameters_);
-    spare_cover_ = spare_parameters_.cover;
-    return;
-  }
-  MeshParameters par;
-  std::unique_ptr<FieldSolver> next = make_mesh_solver(sc_, 0, &par, &comm_, 0, 0, cover, mesh_->cutoff);
-  spare_mesh_ = std::move(solver_);
-  spare_parameters_ = *mesh_;
-  spare_cover_ = spare_parameters_.cover;
-  solver_ = std::move(next);
-  *mesh_ = par;
+  if (!spare_mesh_ || spare_parameters_.cover != cover)
+    spare_mesh_ = make_mesh_solver(sc_, 0, &spare_parameters_, &comm_, 0, 0, cover, mesh_->cutoff);
+  std::swap(solver_, spare_mesh_);
+  std::swap(*mesh_, spare_parameters_);
 }
 
 void Simulation::update_field(bool near_only) {

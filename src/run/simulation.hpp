@@ -179,7 +179,6 @@ class Simulation {
   std::unique_ptr<FieldSolver> solver_;
   std::optional<MeshParameters> mesh_;  // the mesh's cut-off and grid, when field.solver = "mesh" (the grid in use)
   std::unique_ptr<FieldSolver> spare_mesh_;  // the mesh of the cover before (a bed's top goes back and forth)
-  double spare_cover_ = 0;
   MeshParameters spare_parameters_;
   std::vector<ConductingPlane> planes_;
   double field_energy_ = 0;
