@@ -31,6 +31,27 @@ std::string charged_box(const std::string &solver, const std::string &extra, int
          "[field]\nsolver = \"" + solver + "\"\n" + extra;
 }
 
+// A box periodic in x and y, its grains placed by the test, the mesh field on.
+std::string periodic_mesh_box(const std::string &size, const std::string &container, const std::string &field = "") {
+  return "[simulation]\ngravity = 0.0\ndt = 2e-7\n"
+         "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
+         "[container]\nsize = " + size + "\nperiodic = [\"x\", \"y\"]\nmaterial = \"M\"\n" + container +
+         "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 0.5e-3\n"
+         "[field]\nsolver = \"mesh\"\n" + field;
+}
+
+// A square lattice of 10 x 10 equal charges q, a apart, at height z0 (particles 0 to 99), and
+// uncharged probes below and above it (100 at 3 mm, 101 at 25 mm).
+Particles charge_sheet_with_probes(double q, double a, double z0) {
+  Particles p;
+  int id = 0;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) p.add(id++, 0, 0, {(i + 0.5) * a, (j + 0.5) * a, z0}, {}, 0.5e-3, 1200, q);
+  p.add(id++, 0, 0, {0.5 * a, 1.0 * a, 3e-3}, {}, 0.5e-3, 1200, 0.0);
+  p.add(id++, 0, 0, {0.5 * a, 1.0 * a, 25e-3}, {}, 0.5e-3, 1200, 0.0);
+  return p;
+}
+
 double relative_rms(const std::vector<Vec3> &a, const std::vector<Vec3> &ref) {
   double num = 0, den = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -106,20 +127,8 @@ TEST(Mesh, PeriodicSheetOfChargeAboveAGroundedFloor) {
   // at the sheet the image sheet pulls with sigma / (2 eps0); below it the field is sigma / eps0
   // towards the floor, above it zero (Gauss's law with the image sheet)
   const double q = 1e-12, a = 4e-3, z0 = 10e-3;
-  const std::string text =
-      "[simulation]\ngravity = 0.0\ndt = 2e-7\n"
-      "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
-      "[container]\nsize = [0.04, 0.04, 0.03]\nperiodic = [\"x\", \"y\"]\nmaterial = \"M\"\n"
-      "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 0.5e-3\n"
-      "[field]\nsolver = \"mesh\"\n";
-  const Scenario sc = parse_scenario(text, "t");
-  Particles p;
-  int id = 0;
-  for (int i = 0; i < 10; ++i)
-    for (int j = 0; j < 10; ++j) p.add(id++, 0, 0, {(i + 0.5) * a, (j + 0.5) * a, z0}, {}, 0.5e-3, 1200, q);
-  p.add(id++, 0, 0, {0.5 * a, 1.0 * a, 3e-3}, {}, 0.5e-3, 1200, 0.0);   // a probe below the sheet
-  p.add(id++, 0, 0, {0.5 * a, 1.0 * a, 25e-3}, {}, 0.5e-3, 1200, 0.0);  // and one above
-  Simulation sim(sc, std::move(p));
+  const Scenario sc = parse_scenario(periodic_mesh_box("[0.04, 0.04, 0.03]", ""), "t");
+  Simulation sim(sc, charge_sheet_with_probes(q, a, z0));
   const double sigma = q / (a * a);
   const auto &e = sim.particles().efield;
   std::printf("periodic sheet: E at the sheet / (-sigma/2eps0) = %.5f, below / (-sigma/eps0) = %.5f, above = %.3g V/m\n",
@@ -135,20 +144,8 @@ TEST(Mesh, PeriodicSheetOfChargeAboveAGroundedFloor) {
 TEST(Mesh, PeriodicSheetOfChargeOverAnInsulatingFloor) {
   const double q = 1e-12, a = 4e-3, z0 = 10e-3;
   for (const char *padding : {"", "padding = 0.1\n"}) {
-    const std::string text =
-        "[simulation]\ngravity = 0.0\ndt = 2e-7\n"
-        "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
-        "[container]\nsize = [0.04, 0.04, 0.03]\nperiodic = [\"x\", \"y\"]\nmaterial = \"M\"\nelectrical = \"insulating\"\n"
-        "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 0.5e-3\n"
-        "[field]\nsolver = \"mesh\"\n" + std::string(padding);
-    const Scenario sc = parse_scenario(text, "t");
-    Particles p;
-    int id = 0;
-    for (int i = 0; i < 10; ++i)
-      for (int j = 0; j < 10; ++j) p.add(id++, 0, 0, {(i + 0.5) * a, (j + 0.5) * a, z0}, {}, 0.5e-3, 1200, q);
-    p.add(id++, 0, 0, {0.5 * a, 1.0 * a, 3e-3}, {}, 0.5e-3, 1200, 0.0);   // a probe below the sheet
-    p.add(id++, 0, 0, {0.5 * a, 1.0 * a, 25e-3}, {}, 0.5e-3, 1200, 0.0);  // and one above
-    Simulation sim(sc, std::move(p));
+    const Scenario sc = parse_scenario(periodic_mesh_box("[0.04, 0.04, 0.03]", "electrical = \"insulating\"\n", padding), "t");
+    Simulation sim(sc, charge_sheet_with_probes(q, a, z0));
     const double half = q / (a * a) / (2 * kEps0);
     const auto &e = sim.particles().efield;
     std::printf("sheet over an insulating floor%s: E / (sigma/2eps0) at the sheet %.2e, below %.5f, above %.5f\n",
@@ -183,13 +180,7 @@ TEST(Mesh, PeriodicSheetOfChargeOverAnInsulatingFloor) {
 // accuracy; with half the padding they do not.
 TEST(Mesh, PaddingAboveAPeriodicBedHoldsTheAccuracy) {
   auto field_x = [](const std::string &padding) {
-    const std::string text =
-        "[simulation]\ngravity = 0.0\ndt = 2e-7\n"
-        "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
-        "[container]\nsize = [0.04, 0.02, 0.03]\nperiodic = [\"x\", \"y\"]\nmaterial = \"M\"\nelectrical = \"grounded\"\n"
-        "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 0.5e-3\n"
-        "[field]\nsolver = \"mesh\"\n" + padding;
-    const Scenario sc = parse_scenario(text, "t");
+    const Scenario sc = parse_scenario(periodic_mesh_box("[0.04, 0.02, 0.03]", "electrical = \"grounded\"\n", padding), "t");
     Particles p;
     p.add(0, 0, 0, {0.01, 0.01, 0.029}, {}, 0.5e-3, 1200, 1e-12);
     p.add(1, 0, 0, {0.02, 0.01, 0.029}, {}, 0.5e-3, 1200, 0.0);
@@ -209,13 +200,7 @@ TEST(Mesh, PaddingAboveAPeriodicBedHoldsTheAccuracy) {
 // of a 10 cm box sees, on the grid up to 12.5 mm, the field of the grid over the whole box to
 // the accuracy, with fewer nodes.
 TEST(Mesh, GridTopFollowsTheHighestParticle) {
-  const std::string text =
-      "[simulation]\ngravity = 0.0\ndt = 2e-7\n"
-      "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
-      "[container]\nsize = [0.04, 0.02, 0.1]\nperiodic = [\"x\", \"y\"]\nmaterial = \"M\"\nelectrical = \"grounded\"\n"
-      "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 0.5e-3\n"
-      "[field]\nsolver = \"mesh\"\n";
-  const Scenario sc = parse_scenario(text, "t");
+  const Scenario sc = parse_scenario(periodic_mesh_box("[0.04, 0.02, 0.1]", "electrical = \"grounded\"\n"), "t");
   Particles p;
   Rng rng(13);
   int id = 0;
