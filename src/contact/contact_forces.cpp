@@ -188,8 +188,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
       }
       // A large bed streams from memory: the next block's partners (their sums, positions,
       // velocities, spins, radii and masses, a layer's worth of particles ahead) are fetched while
-      // this block runs, with the next block's own state that no partner brings in (the kick's
-      // inertia, the rebuild test's reference, the wall flags, the charges where q E is added).
+      // this block runs, with the next block's own state that no partner brings in (the rebuild
+      // test's reference, the wall flags, the charges where q E is added).
       // 0.91 of the time at N = 200000, 0.84 at 1e6, and 0.97 more for the masses and own state;
       // at 20000 the state sits in the cache and the loop would cost 2.5 %.
       if (prefetch) {
@@ -208,7 +208,6 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
             __builtin_prefetch(&p.work_function[j]);
           }
         }
-        prefetch_lines(p.inertia.data() + b1, p.inertia.data() + e1);
         prefetch_lines(p.x_listed.data() + b1, p.x_listed.data() + e1);
         prefetch_lines(touched_.data() + b1, touched_.data() + e1);
         if (charges_read) prefetch_lines(p.charge.data() + b1, p.charge.data() + e1);

@@ -11,12 +11,12 @@ constexpr std::int64_t kChunk = 64;  // particles per pass: the factors sit on t
 // operation is correctly rounded and none is contracted, so the bits are the same.
 __attribute__((target_clones("avx512f", "avx2", "default"))) void kick_chunk(
     double *__restrict x, double *__restrict v, double *__restrict w, const double *__restrict f,
-    const double *__restrict t, const double *__restrict mass, const double *__restrict inertia, std::int64_t n,
+    const double *__restrict t, const double *__restrict mass, const double *__restrict radius, std::int64_t n,
     double dt, bool end_kick, bool start) {
   const double h = 0.5 * dt;
   double kv[3 * kChunk], kw[3 * kChunk];  // h / m and h / I, once per coordinate
   for (std::int64_t i = 0; i < n; ++i) {
-    const double a = h / mass[i], c = h / inertia[i];
+    const double a = h / mass[i], c = h / Particles::sphere_inertia(mass[i], radius[i]);
     kv[3 * i] = a, kv[3 * i + 1] = a, kv[3 * i + 2] = a;
     kw[3 * i] = c, kw[3 * i + 1] = c, kw[3 * i + 2] = c;
   }
@@ -42,7 +42,7 @@ void kick_block(Particles &p, std::int64_t b, std::int64_t e, double dt, bool en
   if (!t) t = p.t.data() + b;
   for (std::int64_t c = b; c < e; c += kChunk) {
     const auto i = static_cast<std::size_t>(c);
-    kick_chunk(&p.x[i].x, &p.v[i].x, &p.w[i].x, &f[c - b].x, &t[c - b].x, &p.mass[i], &p.inertia[i],
+    kick_chunk(&p.x[i].x, &p.v[i].x, &p.w[i].x, &f[c - b].x, &t[c - b].x, &p.mass[i], &p.radius[i],
                std::min(kChunk, e - c), dt, end_kick, start);
   }
 }

@@ -8,7 +8,6 @@ void Particles::add(std::int64_t pid, int sp, int mat, Vec3 pos, Vec3 vel, doubl
   id[i] = pid; species[i] = sp; material[i] = mat; x[i] = pos; v[i] = vel;
   radius[i] = r;
   mass[i] = density * 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
-  inertia[i] = 0.4 * mass[i] * r * r;
   charge[i] = q;
 }
 

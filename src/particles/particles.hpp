@@ -17,7 +17,6 @@ struct Particles {
   std::vector<Vec3> x, v, w;   // position (m), velocity (m/s), angular velocity (rad/s)
   std::vector<double> radius;  // m
   std::vector<double> mass;    // kg
-  std::vector<double> inertia; // kg m^2 (2/5 m R^2)
   std::vector<double> charge;  // C
   std::vector<double> work_function;  // V (Phi / e), the material's plus this grain's spread
   std::vector<double> charge_sent_to_ground;  // C, by charge relaxation, cumulative
@@ -28,6 +27,10 @@ struct Particles {
   std::vector<Vec3> efield_far;  // its smooth (far) part at the last whole refresh, for a solver that splits (V/m)
 
   std::size_t size() const { return id.size(); }
+  // A solid sphere's moment of inertia (kg m^2), worked out where it is used rather than stored:
+  // 8 B a particle less for every step to bring in from memory.
+  static double sphere_inertia(double m, double r) { return 0.4 * m * r * r; }
+  double inertia(std::size_t i) const { return sphere_inertia(mass[i], radius[i]); }
   bool empty() const { return id.empty(); }
 
   // Calls fn(array) for every per-particle array.
@@ -48,7 +51,7 @@ struct Particles {
   template <typename Self, typename Fn>
   static void fields(Self &s, Fn &fn) {
     fn(s.id); fn(s.species); fn(s.material); fn(s.x); fn(s.v); fn(s.w);
-    fn(s.radius); fn(s.mass); fn(s.inertia); fn(s.charge); fn(s.work_function); fn(s.charge_sent_to_ground);
+    fn(s.radius); fn(s.mass); fn(s.charge); fn(s.work_function); fn(s.charge_sent_to_ground);
     fn(s.x_listed);
     fn(s.f); fn(s.t); fn(s.efield); fn(s.efield_far);
   }

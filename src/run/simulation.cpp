@@ -81,7 +81,7 @@ Simulation::Simulation(const Scenario &sc, ByteReader &r) : sc_(sc) {
   for (std::size_t i = 0; ok && i < p_.size(); ++i)
     ok = p_.species[i] >= 0 && static_cast<std::size_t>(p_.species[i]) < sc.species.size() && p_.material[i] >= 0 &&
          static_cast<std::size_t>(p_.material[i]) < sc.materials.size() && p_.radius[i] > 0 && p_.radius[i] <= 1 &&
-         p_.mass[i] > 0 && std::isfinite(p_.mass[i]) && p_.inertia[i] > 0 && std::isfinite(p_.inertia[i]) &&
+         p_.mass[i] > 0 && std::isfinite(p_.mass[i]) &&
          std::isfinite(p_.charge[i]) && std::isfinite(p_.work_function[i]) && std::isfinite(p_.charge_sent_to_ground[i]) &&
          std::isfinite(p_.x_listed[i].x + p_.x_listed[i].y + p_.x_listed[i].z) && (i == 0 || p_.id[i - 1] < p_.id[i]);
   ok = ok && std::isfinite(time_) && steps_ >= 0 && balanced_at_ >= 0 && balanced_at_ <= steps_ && std::isfinite(initial_charge_);
@@ -746,7 +746,7 @@ Observables Simulation::observe(const RunState &st) const {
   o.top_height = -1e300;
   for (std::size_t i = 0; i < p.size(); ++i) {
     o.ke_translational += 0.5 * p.mass[i] * norm2(p.v[i]);
-    o.ke_rotational += 0.5 * p.inertia[i] * norm2(p.w[i]);
+    o.ke_rotational += 0.5 * p.inertia(i) * norm2(p.w[i]);
     mass += p.mass[i];
     mz += p.mass[i] * p.x[i].z;
     o.top_height = std::max(o.top_height, p.x[i].z + p.radius[i]);

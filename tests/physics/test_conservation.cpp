@@ -36,7 +36,7 @@ Vec3 momentum(const Particles &p) {
 
 Vec3 angular_momentum(const Particles &p) {
   Vec3 s;
-  for (std::size_t i = 0; i < p.size(); ++i) s += p.mass[i] * cross(p.x[i], p.v[i]) + p.inertia[i] * p.w[i];
+  for (std::size_t i = 0; i < p.size(); ++i) s += p.mass[i] * cross(p.x[i], p.v[i]) + p.inertia(i) * p.w[i];
   return s;
 }
 
