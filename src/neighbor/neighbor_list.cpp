@@ -27,12 +27,28 @@ bool NeighborList::needs_rebuild(const Particles &p, std::size_t n_owned) const 
   int moved[256] = {};
   const int used = for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
     for (std::int64_t i = begin; i < end; ++i)
-      if (moved_too_far(p.x[static_cast<std::size_t>(i)], p.x_listed[static_cast<std::size_t>(i)])) {
+      if (moved_too_far(static_cast<std::size_t>(i), p.x[static_cast<std::size_t>(i)])) {
         moved[thread & 255] = 1;
         break;
       }
   });
   return std::any_of(moved, moved + std::min(used, 256), [](int m) { return m != 0; });
+}
+
+void NeighborList::set_reference(const Particles &p) {
+  resize_with_room(reference_, n_owned_);
+  double largest = 0;  // the largest coordinate, which bounds the rounding
+  for (std::size_t i = 0; i < n_owned_; ++i) {
+    const Vec3 &x = p.x_listed[i];
+    reference_[i] = ListedPoint{static_cast<float>(x.x), static_cast<float>(x.y), static_cast<float>(x.z)};
+    largest = std::max({largest, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
+  }
+  // rounding to nearest moves each coordinate by at most 2^-24 of it (a relative half ulp), so the
+  // point by at most sqrt(3) 2^-24 of the largest: a particle that moved skin/2 from x_listed is
+  // at least skin/2 less that from its reference
+  const double slack = std::sqrt(3.0) * std::ldexp(largest, -24);
+  const double limit = std::max(0.0, 0.5 * skin_ - slack);
+  moved_limit2_ = limit * limit;
 }
 
 void NeighborList::bin(const Particles &p, const Domain &domain, const CellLayout &layout) {
@@ -248,6 +264,7 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
       lowest = std::min(lowest, owner_[static_cast<std::size_t>(by_partner_[static_cast<std::size_t>(s)])]);
     lowest_source_[j] = lowest;
   }
+  set_reference(p);
   ++builds_;
 }
 

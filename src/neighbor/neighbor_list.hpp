@@ -44,8 +44,14 @@ class NeighborList {
   // True when one of the first n_owned particles moved more than skin/2 since
   // the last build (x against x_listed).
   bool needs_rebuild(const Particles &p, std::size_t n_owned) const;
-  // The same test on one particle (a non-finite position counts as moved, so that it is caught at the build).
-  bool moved_too_far(const Vec3 &x, const Vec3 &x_listed) const { return !(norm2(x - x_listed) <= 0.25 * skin_ * skin_); }
+  // The same test on owned particle i, now at x (a non-finite position counts as moved, so that it is
+  // caught at the build). It reads x_listed rounded to single precision, and allows for the rounding:
+  // 12 B a particle-step from memory instead of 24, and never a move past skin/2 missed.
+  bool moved_too_far(std::size_t i, const Vec3 &x) const {
+    const ListedPoint &r = reference_[i];
+    const Vec3 d{x.x - static_cast<double>(r.x), x.y - static_cast<double>(r.y), x.z - static_cast<double>(r.z)};
+    return !(norm2(d) <= moved_limit2_);
+  }
   // The list was built for this many particles (else it needs a rebuild whatever moved).
   bool fits(const Particles &p) const { return first_.size() == p.size() + 1; }
   // Rebuilds the list from the positions at the build (x_listed) of all local
@@ -75,6 +81,11 @@ class NeighborList {
     }
   }
 
+  // Asks for the cache lines of owned particles [b, e)'s references ahead of their test.
+  void prefetch_reference(std::int64_t b, std::int64_t e) const {
+    const char *end = reinterpret_cast<const char *>(reference_.data() + e);
+    for (const char *c = reinterpret_cast<const char *>(reference_.data() + b); c < end; c += 64) __builtin_prefetch(c);
+  }
   std::size_t pair_count() const { return partner_.size(); }
   std::size_t owned() const { return n_owned_; }
   std::int64_t builds() const { return builds_; }
@@ -99,6 +110,13 @@ class NeighborList {
                   const std::vector<PairContact> *contacts);
 
   double skin_ = 0;
+  // the owned particles' x_listed in single precision, and the square of the move that needs a rebuild
+  struct ListedPoint {
+    float x, y, z;
+  };
+  std::vector<ListedPoint> reference_;
+  double moved_limit2_ = 0;
+  void set_reference(const Particles &p);
   std::int64_t builds_ = 0;
   std::size_t n_owned_ = 0;
   // cells

@@ -553,7 +553,7 @@ void Simulation::compute_forces(bool kick, bool drift_next) {
     // the next step's rebuild test
     bool moved = false;
     for (std::int64_t ii = b; ii < end && !moved; ++ii)
-      moved = list_.moved_too_far(p_.x[static_cast<std::size_t>(ii)], p_.x_listed[static_cast<std::size_t>(ii)]);
+      moved = list_.moved_too_far(static_cast<std::size_t>(ii), p_.x[static_cast<std::size_t>(ii)]);
     if (moved) moved_far_.store(true, std::memory_order_relaxed);
   };
   moved_far_.store(false, std::memory_order_relaxed);
