@@ -113,6 +113,36 @@ TEST(NeighborList, HistorySurvivesARebuild) {
   }
 }
 
+// The rebuild test reads the listed positions in single precision. Far from the origin a float's
+// rounding is a fair part of the skin, so a particle that moved just past skin/2 must still be
+// caught there, in every direction, and one that moved a quarter of the skin near it must not.
+TEST(NeighborList, RebuildTestCatchesAMovePastHalfTheSkinWhateverTheRounding) {
+  Rng rng(11);
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = {2000, 2000, 2000};
+  const double skin = 0.3e-3;
+  Particles p;
+  for (int i = 0; i < 400; ++i)  // positions where a float's half ulp is 4e-6 to 8e-6 m
+    p.add(i, 0, 0, {100 + 90 * rng.uniform(), 100 + 90 * rng.uniform(), 100 + 90 * rng.uniform()}, {}, 1e-3, 1000, 0);
+  NeighborList list;
+  list.set_skin(skin);
+  list.rebuild(p, d);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Vec3 u{rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5};
+    u = u * (1 / norm(u));
+    EXPECT_TRUE(list.moved_too_far(i, p.x_listed[i] + (0.5 * skin * (1 + 1e-9)) * u)) << i;
+    EXPECT_FALSE(list.moved_too_far(i, p.x_listed[i])) << i;
+  }
+  Particles q;  // near the origin the rounding is far below the skin
+  for (int i = 0; i < 400; ++i) q.add(i, 0, 0, {rng.uniform(), rng.uniform(), rng.uniform()}, {}, 1e-3, 1000, 0);
+  list.rebuild(q, d);
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    EXPECT_FALSE(list.moved_too_far(i, q.x_listed[i] + Vec3{0.25 * skin, 0, 0})) << i;
+    EXPECT_TRUE(list.moved_too_far(i, q.x_listed[i] + Vec3{0, 0.5001 * skin, 0})) << i;
+  }
+}
+
 // One process carries the histories over from the list itself (build_keeping); under MPI they
 // come by id (build). Both must give the same list with the same histories, whatever the ids.
 TEST(NeighborList, KeepingItsOwnHistoriesMatchesCarryingThemById) {
