@@ -71,6 +71,7 @@ namespace {
 // only (a pair near contact is a coin toss for the branch predictor). 256: 4 % faster
 // than 64 at N = 20000, on 1 and 2 threads.
 constexpr std::int64_t kBlock = 256;
+static_assert(kBlock <= 256, "a block's pairs find their owner from its low byte (OwnerInBlock)");
 
 // Owned particles from which the pass prefetches the partners of the next block
 // (about 700 B a particle-step: past 50000 the state no longer fits a 32 MB cache).
@@ -116,7 +117,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   // raw arrays: the loops below store doubles, and would otherwise reload every vector's start
   const Vec3 *x = p.x.data();
   const double *radius = p.radius.data();
-  const int *owner = list.owner_.data(), *partner = list.partner_.data();
+  const std::uint8_t *owner_low = list.owner_low_.data();
+  const int *partner = list.partner_.data();
   ContactHistory *history = list.history_.data();
   PartnerShare *share = share_.data(), *sum = sum_.data();
   double *share_dq = Charging ? share_dq_.data() : nullptr, *sum_dq = Charging ? sum_dq_.data() : nullptr;
@@ -179,6 +181,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
       const std::int64_t b1 = std::min(end, b0 + kBlock);
       const std::int64_t k0 = list.first_[static_cast<std::size_t>(b0)], k1 = list.first_[static_cast<std::size_t>(b1)];
+      const OwnerInBlock owner_of(b0);
       if (touching.size() < static_cast<std::size_t>(k1 - k0)) touching.resize(static_cast<std::size_t>(k1 - k0));
       std::int64_t *pending = touching.data();
       for (std::int64_t m = 0; m < b1 - b0; ++m) {
@@ -216,7 +219,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
       std::int64_t m = 0;
       for (std::int64_t kk = k0; kk < k1; ++kk) {
         const std::size_t k = static_cast<std::size_t>(kk);
-        const std::size_t i = static_cast<std::size_t>(owner[k]), j = static_cast<std::size_t>(partner[k]);
+        const std::size_t i = owner_of(owner_low[k]), j = static_cast<std::size_t>(partner[k]);
         const Vec3 d = image(x[i] - x[j]);
         const double r2 = norm2(d), rsum = radius[i] + radius[j];
         const bool touches = r2 < rsum * rsum;
@@ -253,7 +256,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         batch.n = static_cast<int>(std::min<std::int64_t>(PairBatch::kSize, m - c0));
         for (int q = 0; q < batch.n; ++q) {
           const std::size_t k = static_cast<std::size_t>(pending[c0 + q]);
-          const std::size_t i = static_cast<std::size_t>(owner[k]), j = static_cast<std::size_t>(partner[k]);
+          const std::size_t i = owner_of(owner_low[k]), j = static_cast<std::size_t>(partner[k]);
           const Vec3 d = image(x[i] - x[j]);
           const Vec3 v = p.v[i] - p.v[j], &wi = p.w[i], &wj = p.w[j], &xi = history[k].xi;
           batch.dx[q] = d.x, batch.dy[q] = d.y, batch.dz[q] = d.z;
@@ -282,7 +285,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         double batch_worst = 0;
         for (int q = 0; q < batch.n; ++q) {
           const std::size_t k = static_cast<std::size_t>(pending[c0 + q]);
-          const std::size_t i = static_cast<std::size_t>(owner[k]), j = static_cast<std::size_t>(partner[k]);
+          const std::size_t i = owner_of(owner_low[k]), j = static_cast<std::size_t>(partner[k]);
           const std::int64_t local = static_cast<std::int64_t>(i) - b0;
           ContactHistory &h = history[k];
           h.xi = Vec3{batch.xix[q], batch.xiy[q], batch.xiz[q]};
@@ -310,7 +313,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         }
         if (batch_worst >= my_worst)  // (rarely, once a step is under way)
           for (int q = 0; q < batch.n; ++q)
-            keep_worst(batch.overlap_ratio[q], owner[static_cast<std::size_t>(pending[c0 + q])], my_worst, my_i);
+            keep_worst(batch.overlap_ratio[q], static_cast<std::int64_t>(owner_of(owner_low[static_cast<std::size_t>(pending[c0 + q])])),
+                       my_worst, my_i);
       }
       // 3. each particle's walls
       for (std::int64_t ii = b0; ii < b1; ++ii) {

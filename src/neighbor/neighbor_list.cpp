@@ -208,6 +208,7 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
                             npairs));
   resize_with_room(partner_, npairs);
   resize_with_room(owner_, npairs);
+  resize_with_room(owner_low_, npairs);
   resize_with_room(history_, npairs);  // every entry is set below
   for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int thread) {
     const std::vector<int> &found = found_[static_cast<std::size_t>(thread)];
@@ -216,6 +217,7 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
       const std::size_t ui = static_cast<std::size_t>(i);
       const std::int64_t k0 = first_[ui], k1 = first_[ui + 1];
       std::fill(owner_.begin() + k0, owner_.begin() + k1, static_cast<int>(i));
+      std::fill(owner_low_.begin() + k0, owner_low_.begin() + k1, static_cast<std::uint8_t>(i & 255));
       std::fill(history_.begin() + k0, history_.begin() + k1, ContactHistory{});
       // the histories of this row's pairs: the rows they come from are sorted by the partner's id too
       if (contacts) {

@@ -36,6 +36,19 @@ struct CellLayout {
   Vec3 centre;
 };
 
+// The owner of a pair in the rows of particles [b0, b0 + 256) at most, from its low byte: the
+// contact pass streams a byte a pair instead of an int.
+class OwnerInBlock {
+ public:
+  explicit OwnerInBlock(std::int64_t b0)
+      : base_(static_cast<std::size_t>(b0) & ~std::size_t{255}), cut_(static_cast<std::size_t>(b0) & 255) {}
+  // a low byte below b0's belongs to the next 256
+  std::size_t operator()(std::uint8_t low) const { return base_ + low + (low < cut_ ? 256 : 0); }
+
+ private:
+  std::size_t base_, cut_;
+};
+
 class NeighborList {
  public:
   void set_skin(double skin) { skin_ = skin; }
@@ -94,6 +107,8 @@ class NeighborList {
   // compressed rows: pairs of i are first_[i] .. first_[i+1], partner j in partner_[k]
   std::vector<std::int64_t> first_;
   std::vector<int> owner_;                // i of pair k
+  // i of pair k modulo 256: in a run of at most 256 particles that gives i, from a byte (see OwnerInBlock)
+  std::vector<std::uint8_t> owner_low_;
   std::vector<int> partner_;              // j of pair k
   std::vector<ContactHistory> history_;   // per pair k
   // transposed: pairs where particle j is the partner are
