@@ -11,7 +11,8 @@
 
 namespace tribo {
 
-inline constexpr std::uint32_t kCheckpointFormat = 1;
+// 2: the moments of inertia are no longer stored (they are 0.4 m R^2)
+inline constexpr std::uint32_t kCheckpointFormat = 2;
 
 // The payload is streamed into the file as it is written (`payload()`), and
 // its size and checksum go into the head at finish(). Like AtomicFile, nothing
