@@ -312,9 +312,10 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           batch_worst = std::max(batch_worst, batch.overlap_ratio[q]);
         }
         if (batch_worst >= my_worst)  // (rarely, once a step is under way)
-          for (int q = 0; q < batch.n; ++q)
-            keep_worst(batch.overlap_ratio[q], static_cast<std::int64_t>(owner_of(owner_low[static_cast<std::size_t>(pending[c0 + q])])),
-                       my_worst, my_i);
+          for (int q = 0; q < batch.n; ++q) {
+            const std::size_t i = owner_of(owner_low[static_cast<std::size_t>(pending[c0 + q])]);
+            keep_worst(batch.overlap_ratio[q], static_cast<std::int64_t>(i), my_worst, my_i);
+          }
       }
       // 3. each particle's walls
       for (std::int64_t ii = b0; ii < b1; ++ii) {

@@ -44,8 +44,8 @@ void NeighborList::set_reference(const Particles &p) {
     largest = std::max({largest, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
   }
   // rounding to nearest moves each coordinate by at most 2^-24 of it (a relative half ulp), so the
-  // point by at most sqrt(3) 2^-24 of the largest: a particle that moved skin/2 from x_listed is
-  // at least skin/2 less that from its reference
+  // point by at most slack = sqrt(3) 2^-24 times the largest: a particle that moved skin/2 from
+  // x_listed is at least skin/2 - slack from its reference, which is what the test asks
   const double slack = std::sqrt(3.0) * std::ldexp(largest, -24);
   const double limit = std::max(0.0, 0.5 * skin_ - slack);
   moved_limit2_ = limit * limit;
