@@ -2,10 +2,12 @@
 # Cost per particle-step and peak memory from N = 2000 to 1e6, one thread: the vibrated bed of
 # bench/bed (10 layers of 3 mm spheres, periodic x,y), its first STEPS steps (the bed at rest on
 # the floor, the densest phase; STEPS_1E6 at 1e6, where a step takes 0.1 s). The 2000 and 20000
-# beds are settled (or reused from RUNDIR), the 200000 and 1e6 ones tiled from the 20000 one
-# (2 x 5 and 10 x 5 tiles, ids tile after tile). ROUNDS rounds run every N in turn; the figure of
-# each N is its fastest round (a shared host's slow phases only add), and the ratio is the largest
-# over the smallest, with the same ratio within each round beside it. Peak RSS by /usr/bin/time.
+# beds are settled (or reused from RUNDIR), the 200000 and 1e6 ones tiled from the 20000 one by
+# bench/bed/tile.py (2 x 5 tiles, ids tile after tile; 10 x 5, runs of 63 grains taking turns
+# across 5 tiles, the order of the bed the bars were measured on). ROUNDS rounds run every N in
+# turn; the figure of each N is its fastest round (a shared host's slow phases only add), and the
+# ratio is the largest over the smallest, with the same ratio within each round beside it. Peak
+# RSS by /usr/bin/time.
 #
 # usage: bench/size_sweep.sh [N ...]   (default 2000 20000 200000 1000000)
 # env:   ROUNDS=3 STEPS=1000 STEPS_1E6=300 RUNDIR=runs/size_sweep TRIBODEM=build/tribodem
@@ -41,28 +43,12 @@ settled() {  # N: the settled bed's CSV, settled here when missing
     echo "$bed"
 }
 
-tiled() {  # N TX TY: the 20000 bed tiled TX x TY times into bed_N.csv
+tiled() {  # N TX TY [CHUNK GROUP]: the 20000 bed tiled TX x TY times into bed_N.csv (bench/bed/tile.py)
     local out=$rundir/bed_$1.csv
+    shift
     if [[ ! -s $out ]]; then
-        echo "== tiling the 20000 bed $2 x $3 times" >&2
-        "$py" - "$(settled 20000)" "$out" "$2" "$3" <<'PY'
-import sys
-src, dst, tx_n, ty_n = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
-lines = [l for l in open(src) if not l.startswith("#")]
-head, rows = lines[0], [l.rstrip("\n").split(",") for l in lines[1:]]
-n, k = len(rows), 0
-with open(dst, "w") as f:
-    f.write(head)
-    for ty in range(ty_n):
-        for tx in range(tx_n):
-            for r in rows:
-                out = list(r)
-                out[0] = str(int(r[0]) + k * n)
-                out[1] = repr(float(r[1]) + 0.2 * tx)
-                out[2] = repr(float(r[2]) + 0.08 * ty)
-                f.write(",".join(out) + "\n")
-            k += 1
-PY
+        echo "== tiling the 20000 bed $1 x $2 times" >&2
+        "$py" bench/bed/tile.py "$(settled 20000)" "$out" "$@"
     fi
     echo "$out"
 }
@@ -73,7 +59,7 @@ for n in "${sizes[@]}"; do
     case $n in
         2000 | 20000) bed[$n]=$(settled "$n") ;;
         200000) bed[$n]=$(tiled 200000 2 5) ;;
-        1000000) bed[$n]=$(tiled 1000000 10 5) ;;
+        1000000) bed[$n]=$(tiled 1000000 10 5 63 5) ;;  # the order of the bed the bars were measured on
     esac
 done
 

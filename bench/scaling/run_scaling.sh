@@ -40,25 +40,7 @@ if [[ ! -s $bed20k ]]; then
         --set "species.0.count=20000" --set "container.size=[0.2,0.08,0.15]"
 fi
 bed200k=$rundir/bed_200000.csv
-"$py" - "$bed20k" "$bed200k" <<'PY'
-import sys
-src, dst = sys.argv[1:3]
-lines = [l for l in open(src) if not l.startswith("#")]
-head, rows = lines[0], [l.rstrip("\n").split(",") for l in lines[1:]]
-n = len(rows)
-with open(dst, "w") as f:
-    f.write(head)
-    k = 0
-    for ty in range(5):
-        for tx in range(2):
-            for r in rows:
-                out = list(r)
-                out[0] = str(int(r[0]) + k * n)
-                out[1] = repr(float(r[1]) + 0.2 * tx)
-                out[2] = repr(float(r[2]) + 0.08 * ty)
-                f.write(",".join(out) + "\n")
-            k += 1
-PY
+"$py" bench/bed/tile.py "$bed20k" "$bed200k" 2 5
 
 record() {  # case n ranks threads rep run.json
     "$py" - "$@" >>"$results" <<'PY'

@@ -211,7 +211,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
             __builtin_prefetch(&p.work_function[j]);
           }
         }
-        list.prefetch_reference(b1, e1);
+        prefetch_lines(list.reference() + b1, list.reference() + e1);
         prefetch_lines(touched_.data() + b1, touched_.data() + e1);
         if (charges_read) prefetch_lines(p.charge.data() + b1, p.charge.data() + e1);
       }

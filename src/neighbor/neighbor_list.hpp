@@ -94,11 +94,11 @@ class NeighborList {
     }
   }
 
-  // Asks for the cache lines of owned particles [b, e)'s references ahead of their test.
-  void prefetch_reference(std::int64_t b, std::int64_t e) const {
-    const char *end = reinterpret_cast<const char *>(reference_.data() + e);
-    for (const char *c = reinterpret_cast<const char *>(reference_.data() + b); c < end; c += 64) __builtin_prefetch(c);
-  }
+  // the owned particles' x_listed in single precision, as moved_too_far() reads them
+  struct ListedPoint {
+    float x, y, z;
+  };
+  const ListedPoint *reference() const { return reference_.data(); }
   std::size_t pair_count() const { return partner_.size(); }
   std::size_t owned() const { return n_owned_; }
   std::int64_t builds() const { return builds_; }
@@ -126,9 +126,6 @@ class NeighborList {
 
   double skin_ = 0;
   // the owned particles' x_listed in single precision, and the square of the move that needs a rebuild
-  struct ListedPoint {
-    float x, y, z;
-  };
   std::vector<ListedPoint> reference_;
   double moved_limit2_ = 0;
   void set_reference(const Particles &p);
