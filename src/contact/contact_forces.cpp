@@ -154,7 +154,11 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   if (pace_waiting_.rate.size() != static_cast<std::size_t>(threads)) pace_waiting_.reset(threads);
   if (pace_.pinned.size() == static_cast<std::size_t>(threads) + 1) pace_.cut = pace_.pinned;
   const int used = for_each_weighted_range(n, work, [&](std::int64_t begin, std::int64_t end, int thread) {
-    CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];
+    // This thread's counts and runs are copied out while it works: the threads' arrays and vector
+    // headers are small and may share a cache line, which would then pass between the cores at
+    // every contact that starts or ends
+    CollisionCounts counts = per_thread_[static_cast<std::size_t>(thread)];
+    std::vector<BlockRange> deferred = std::move(deferred_[static_cast<std::size_t>(thread)]);
     std::vector<std::int64_t> &touching = touching_[static_cast<std::size_t>(thread)];
     double my_worst = 0;
     std::int64_t my_i = -1, my_behind = -1;
@@ -162,7 +166,6 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     Vec3 f_acc[kBlock], t_acc[kBlock];
     double dq_acc[kBlock];
     PairBatch &batch = batches_[static_cast<std::size_t>(thread)];
-    std::vector<BlockRange> &deferred = deferred_[static_cast<std::size_t>(thread)];
     // A particle is served here (its shares summed as they come, its forces final at its block's end)
     // when this thread computes every pair it is in: a pair sits in its lower member's row, so only a
     // source below `begin` (another thread's) can be missing. The others wait for pass 2.
@@ -431,6 +434,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
       }
     }
     scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_i, my_behind, my_behind_wall};
+    per_thread_[static_cast<std::size_t>(thread)] = std::move(counts);
+    deferred_[static_cast<std::size_t>(thread)] = std::move(deferred);
   }, waited, pace_.cut.data(), pace_.seconds.data());
   if (used > 1) pace_.update(used);
   if (used > 1 && fuse && waiting_ > 0) pace_waiting_.update(used);

@@ -37,12 +37,18 @@ bool NeighborList::needs_rebuild(const Particles &p, std::size_t n_owned) const 
 
 void NeighborList::set_reference(const Particles &p) {
   resize_with_room(reference_, n_owned_);
-  double largest = 0;  // the largest coordinate, which bounds the rounding
-  for (std::size_t i = 0; i < n_owned_; ++i) {
-    const Vec3 &x = p.x_listed[i];
-    reference_[i] = ListedPoint{static_cast<float>(x.x), static_cast<float>(x.y), static_cast<float>(x.z)};
-    largest = std::max({largest, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
-  }
+  // per thread: the largest coordinate, which bounds the rounding
+  std::vector<double> largest_of(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
+  const int used = for_each_range(static_cast<std::int64_t>(n_owned_), [&](std::int64_t begin, std::int64_t end, int t) {
+    double largest = 0;
+    for (auto i = static_cast<std::size_t>(begin); i < static_cast<std::size_t>(end); ++i) {
+      const Vec3 &x = p.x_listed[i];
+      reference_[i] = ListedPoint{static_cast<float>(x.x), static_cast<float>(x.y), static_cast<float>(x.z)};
+      largest = std::max({largest, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
+    }
+    largest_of[static_cast<std::size_t>(t)] = largest;
+  });
+  const double largest = *std::max_element(largest_of.begin(), largest_of.begin() + used);
   // rounding to nearest moves each coordinate by at most 2^-24 of it (a relative half ulp), so the
   // point by at most slack = sqrt(3) 2^-24 times the largest: a particle that moved skin/2 from
   // x_listed is at least skin/2 - slack from its reference, which is what the test asks
@@ -109,9 +115,13 @@ void NeighborList::bin(const Particles &p, const Domain &domain, const CellLayou
     ++cell_start_[static_cast<std::size_t>(cell_of_[i]) + 1];
   }
   for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-  cell_members_.resize(n);
+  resize_with_room(binned_, n);
   std::vector<std::int64_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) cell_members_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of_[i])]++)] = static_cast<int>(i);
+  for (std::size_t i = 0; i < n; ++i)
+    binned_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of_[i])]++)] =
+        BinnedPoint{p.x_listed[i], p.radius[i], p.id[i], static_cast<int>(i)};
+  cells_repeat_ = false;
+  for (int k = 0; k < 3; ++k) cells_repeat_ = cells_repeat_ || (layout.wrap[k] && nc_[k] < 3);
 }
 
 void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n_owned,
@@ -124,19 +134,31 @@ void NeighborList::build_keeping(const Particles &p, const Domain &domain, const
     throw Error("bug: a list keeps its own histories only for the particles it was built for, all owned");
   // the histories worth keeping, row by row: each row's in its partners' id order
   const std::size_t n = p.size();
+  const std::int64_t sn = static_cast<std::int64_t>(n);
+  // counted row by row, then copied (each row to its place, so the threads need not agree)
   kept_first_.resize(n + 1);
-  // sized once and kept: fresh pages cost a fault each, which on a virtual machine can
+  kept_first_[0] = 0;
+  for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int) {
+    for (std::int64_t i = begin; i < end; ++i) {
+      std::int64_t keep = 0;
+      for (std::int64_t k = first_[static_cast<std::size_t>(i)]; k < first_[static_cast<std::size_t>(i) + 1]; ++k)
+        keep += holds_history(history_[static_cast<std::size_t>(k)]);
+      kept_first_[static_cast<std::size_t>(i) + 1] = keep;
+    }
+  });
+  for (std::size_t i = 0; i < n; ++i) kept_first_[i + 1] += kept_first_[i];
+  // sized with room and kept: fresh pages cost a fault each, which on a virtual machine can
   // take longer than the whole build
-  std::size_t keep = 0;
-  for (const ContactHistory &h : history_) keep += holds_history(h);
-  kept_.clear();
-  if (kept_.capacity() < keep) kept_.reserve(keep + keep / 8);
-  for (std::size_t i = 0; i < n; ++i) {
-    kept_first_[i] = static_cast<std::int64_t>(kept_.size());
-    for (auto k = static_cast<std::size_t>(first_[i]); k < static_cast<std::size_t>(first_[i + 1]); ++k)
-      if (holds_history(history_[k])) kept_.push_back({partner_[k], history_[k]});
-  }
-  kept_first_[n] = static_cast<std::int64_t>(kept_.size());
+  resize_with_room(kept_, static_cast<std::size_t>(kept_first_[n]));
+  for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int) {
+    for (std::int64_t i = begin; i < end; ++i) {
+      KeptHistory *out = kept_.data() + kept_first_[static_cast<std::size_t>(i)];
+      for (std::int64_t k = first_[static_cast<std::size_t>(i)]; k < first_[static_cast<std::size_t>(i) + 1]; ++k) {
+        const ContactHistory &h = history_[static_cast<std::size_t>(k)];
+        if (holds_history(h)) *out++ = KeptHistory{partner_[static_cast<std::size_t>(k)], h};
+      }
+    }
+  });
   build_rows(p, domain, n, layout, nullptr);
 }
 
@@ -148,38 +170,59 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
 
   const int nx = nc_[0], ny = nc_[1], nz = nc_[2];
   const double skin = skin_;
-  // Visits, in a fixed order, the distinct cells around particle i's cell and
-  // calls fn(j) for each candidate j with a higher id within the cut-off, one of
-  // the two owned here.
-  auto for_each_near = [&](std::size_t i, auto &&fn) {
+  // Appends to `found` each candidate j with a higher id within the cut-off of particle i, one
+  // of the two owned here, from the distinct cells around i's cell (in any order: each row is
+  // sorted by id after). Without a branch per candidate: half of them fail the id test, at random.
+  const bool repeat = cells_repeat_;
+  auto find_near = [&](std::size_t i, std::vector<int> &found) {
     const int c = cell_of_[i];
     const int cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
     const std::int64_t id_i = p.id[i];
     const bool owned_i = i < n_owned;
+    const Vec3 xi = p.x_listed[i];
+    const double ri = p.radius[i];
+    // the cells, as runs of consecutive ones (the three along x of a row, unless x wraps)
+    std::int64_t run_b[27], run_e[27];
     int seen[27];
-    int nseen = 0;
+    int nseen = 0, nrun = 0, last = -2;
+    std::int64_t candidates = 0;
+    auto wrap = [](int v, int n, bool w) { return w ? (v < 0 ? v + n : (v >= n ? v - n : v)) : v; };
     for (int dz = -1; dz <= 1; ++dz) {
-      int z = cz + dz;
-      if (layout.wrap[2]) z = (z + nz) % nz; else if (z < 0 || z >= nz) continue;
+      const int z = wrap(cz + dz, nz, layout.wrap[2]);
+      if (z < 0 || z >= nz) continue;
       for (int dy = -1; dy <= 1; ++dy) {
-        int y = cy + dy;
-        if (layout.wrap[1]) y = (y + ny) % ny; else if (y < 0 || y >= ny) continue;
+        const int y = wrap(cy + dy, ny, layout.wrap[1]);
+        if (y < 0 || y >= ny) continue;
         for (int dx = -1; dx <= 1; ++dx) {
-          int x = cx + dx;
-          if (layout.wrap[0]) x = (x + nx) % nx; else if (x < 0 || x >= nx) continue;
+          const int x = wrap(cx + dx, nx, layout.wrap[0]);
+          if (x < 0 || x >= nx) continue;
           const int cell = (z * ny + y) * nx + x;
-          if (std::find(seen, seen + nseen, cell) != seen + nseen) continue;
-          seen[nseen++] = cell;
-          for (std::int64_t m = cell_start_[static_cast<std::size_t>(cell)]; m < cell_start_[static_cast<std::size_t>(cell) + 1]; ++m) {
-            const auto j = static_cast<std::size_t>(cell_members_[static_cast<std::size_t>(m)]);
-            if (p.id[j] <= id_i || (!owned_i && j >= n_owned)) continue;
-            const Vec3 d = domain.minimum_image(p.x_listed[i] - p.x_listed[j]);
-            const double cut = p.radius[i] + p.radius[j] + skin;
-            if (norm2(d) < cut * cut) fn(static_cast<int>(j));
+          if (repeat) {
+            if (std::find(seen, seen + nseen, cell) != seen + nseen) continue;
+            seen[nseen++] = cell;
           }
+          const std::int64_t b = cell_start_[static_cast<std::size_t>(cell)], e = cell_start_[static_cast<std::size_t>(cell) + 1];
+          if (cell == last + 1 && nrun > 0) run_e[nrun - 1] = e;
+          else run_b[nrun] = b, run_e[nrun++] = e;
+          last = cell;
+          candidates += e - b;
         }
       }
     }
+    const std::size_t row = found.size();
+    found.resize(row + static_cast<std::size_t>(candidates));
+    int *out = found.data() + row;
+    std::size_t kept = 0;
+    for (int r = 0; r < nrun; ++r)
+      for (std::int64_t m = run_b[r]; m < run_e[r]; ++m) {
+        const BinnedPoint &q = binned_[static_cast<std::size_t>(m)];
+        const Vec3 d = domain.minimum_image(xi - q.x);
+        const double cut = ri + q.radius + skin;
+        const bool in = (q.id > id_i) & (owned_i | (static_cast<std::size_t>(q.index) < n_owned)) & (norm2(d) < cut * cut);
+        out[kept] = q.index;
+        kept += in;
+      }
+    found.resize(row + kept);
   };
 
   // One sweep finds each row's partners, into its thread's buffer (a thread's rows are
@@ -190,14 +233,17 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
   auto by_id = [&](int a, int b) { return p.id[static_cast<std::size_t>(a)] < p.id[static_cast<std::size_t>(b)]; };
   found_.resize(std::max(found_.size(), static_cast<std::size_t>(omp_get_max_threads())));
   for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int thread) {
-    std::vector<int> &found = found_[static_cast<std::size_t>(thread)];
+    // grown through a copy of its header on this thread's stack: the headers of all threads'
+    // buffers share a cache line, which two threads writing at every row would pass to and fro
+    std::vector<int> found = std::move(found_[static_cast<std::size_t>(thread)]);
     found.clear();
     for (std::int64_t i = begin; i < end; ++i) {
       const std::size_t row = found.size();
-      for_each_near(static_cast<std::size_t>(i), [&](int j) { found.push_back(j); });
+      find_near(static_cast<std::size_t>(i), found);
       std::sort(found.begin() + static_cast<std::ptrdiff_t>(row), found.end(), by_id);
       count_[static_cast<std::size_t>(i) + 1] = static_cast<std::int64_t>(found.size() - row);
     }
+    found_[static_cast<std::size_t>(thread)] = std::move(found);
   });
   first_.resize(n + 1);
   first_[0] = 0;
@@ -258,14 +304,17 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
               });
   });
   resize_with_room(by_partner_particle_, npairs);
-  for (std::size_t s = 0; s < npairs; ++s) by_partner_particle_[s] = partner_[static_cast<std::size_t>(by_partner_[s])];
   lowest_source_.resize(n);
-  for (std::size_t j = 0; j < n; ++j) {
+  for_each_index(sn, [&](std::int64_t sj) {
+    const auto j = static_cast<std::size_t>(sj);
     int lowest = static_cast<int>(j);
-    for (auto s = by_partner_first_[j]; s < by_partner_first_[j + 1]; ++s)
-      lowest = std::min(lowest, owner_[static_cast<std::size_t>(by_partner_[static_cast<std::size_t>(s)])]);
+    for (auto s = by_partner_first_[j]; s < by_partner_first_[j + 1]; ++s) {
+      const auto k = static_cast<std::size_t>(by_partner_[static_cast<std::size_t>(s)]);
+      by_partner_particle_[static_cast<std::size_t>(s)] = partner_[k];
+      lowest = std::min(lowest, owner_[k]);
+    }
     lowest_source_[j] = lowest;
-  }
+  });
   set_reference(p);
   ++builds_;
 }

@@ -137,7 +137,15 @@ class NeighborList {
   int nc_[3] = {1, 1, 1};
   std::vector<int> cell_of_;
   std::vector<std::int64_t> cell_start_;
-  std::vector<int> cell_members_;
+  // the particles in cell order, as the sweep reads them: one stream, not a gather by index
+  struct BinnedPoint {
+    Vec3 x;  // x_listed
+    double radius;
+    std::int64_t id;
+    int index;
+  };
+  std::vector<BinnedPoint> binned_;
+  bool cells_repeat_ = false;  // a wrapped axis of under 3 cells: a cell can neighbour another twice
   std::vector<std::int64_t> count_;  // scratch reused between builds
   std::vector<std::vector<int>> found_;  // per thread: the partners of its rows, as a build finds them
   // build_keeping(): the histories of the list it replaces, row by row

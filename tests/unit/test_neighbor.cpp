@@ -59,6 +59,24 @@ TEST_P(NeighborListTest, FindsExactlyThePairsWithinTheCutOff) {
   EXPECT_EQ(total, list.pair_count());
 }
 
+// A periodic axis of one or two cells: the cells around a particle's wrap onto the
+// same ones, which the sweep must visit once each.
+TEST(NeighborList, FindsEachPairOnceWhereAPeriodicAxisHoldsUnderThreeCells) {
+  Rng rng(5);
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = {0.005, 0.008, 0.02};  // cells of 3.3 mm at most: 1 along x, 2 along y
+  d.periodic[0] = d.periodic[1] = true;
+  Particles p = random_particles(120, rng, d);
+  NeighborList list;
+  list.set_skin(0.3e-3);
+  list.rebuild(p, d);
+  std::set<std::pair<int, int>> found;
+  for (std::size_t k = 0; k < list.pair_count(); ++k)
+    EXPECT_TRUE(found.insert({list.owner_[k], list.partner_[k]}).second) << "pair listed twice";
+  EXPECT_EQ(found, brute_force(p, d, 0.3e-3));
+}
+
 // The sums over a particle's partners run in id order whatever the storage order:
 // what makes the results the same on any rank count.
 TEST(NeighborList, RowsRunInIdOrderWhateverTheStorageOrder) {
