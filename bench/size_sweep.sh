@@ -1,10 +1,8 @@
 #!/usr/bin/env bash
 # Cost per particle-step and peak memory from N = 2000 to 1e6, one thread: the vibrated bed of
 # bench/bed (10 layers of 3 mm spheres, periodic x,y), its first STEPS steps (the bed at rest on
-# the floor, the densest phase; STEPS_1E6 at 1e6, where a step takes 0.1 s). The 2000 and 20000
-# beds are settled (or reused from RUNDIR), the 200000 and 1e6 ones tiled from the 20000 one by
-# bench/bed/tile.py (2 x 5 tiles, ids tile after tile; 10 x 5, runs of 63 grains taking turns
-# across 5 tiles, the order of the bed the bars were measured on). ROUNDS rounds run every N in
+# the floor, the densest phase; STEPS_1E6 at 1e6, where a step takes 0.1 s), on the beds of
+# bench/bed/beds.sh (settled, or reused from RUNDIR, or tiled). ROUNDS rounds run every N in
 # turn; the figure of each N is its fastest round (a shared host's slow phases only add), and the
 # ratio is the largest over the smallest, with the same ratio within each round beside it. Peak
 # RSS by /usr/bin/time.
@@ -22,46 +20,9 @@ sizes=("$@")
 [[ -x /usr/bin/time ]] || { echo "size_sweep.sh: needs /usr/bin/time (apt-get install time)" >&2; exit 1; }
 mkdir -p "$rundir"
 
-box_for() {
-    case $1 in
-        2000) echo "[0.04,0.04,0.15]" ;;
-        20000) echo "[0.2,0.08,0.15]" ;;
-        200000) echo "[0.4,0.4,0.15]" ;;
-        1000000) echo "[2.0,0.4,0.15]" ;;
-        *) echo "size_sweep.sh: no box for N=$1 (2000, 20000, 200000 or 1000000)" >&2; return 1 ;;
-    esac
-}
-
-settled() {  # N: the settled bed's CSV, settled here when missing
-    local bed=$rundir/bed_$1/particles/000000.csv
-    if [[ ! -s $bed ]]; then
-        echo "== settling the $1 bed" >&2
-        rm -rf "$rundir/bed_$1"
-        "$tribodem" run bench/bed/scenario.toml --out "$rundir/bed_$1" --quiet \
-            --set "species.0.count=$1" --set "container.size=$(box_for "$1")" >&2
-    fi
-    echo "$bed"
-}
-
-tiled() {  # N TX TY [CHUNK GROUP]: the 20000 bed tiled TX x TY times into bed_N.csv (bench/bed/tile.py)
-    local out=$rundir/bed_$1.csv
-    shift
-    if [[ ! -s $out ]]; then
-        echo "== tiling the 20000 bed $1 x $2 times" >&2
-        "$py" bench/bed/tile.py "$(settled 20000)" "$out" "$@"
-    fi
-    echo "$out"
-}
-
+source bench/bed/beds.sh
 declare -A bed
-for n in "${sizes[@]}"; do
-    box_for "$n" > /dev/null
-    case $n in
-        2000 | 20000) bed[$n]=$(settled "$n") ;;
-        200000) bed[$n]=$(tiled 200000 2 5) ;;
-        1000000) bed[$n]=$(tiled 1000000 10 5 63 5) ;;  # the order of the bed the bars were measured on
-    esac
-done
+for n in "${sizes[@]}"; do bed[$n]=$(bed_for "$n"); done
 
 results=$rundir/results.csv
 echo "round,n,steps,ns_per_particle_step,peak_rss_kib" > "$results"

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Two threads against one on the vibrated bed of bench/bed (the beds of bench/bed/beds.sh): for
+# each N, PAIRS alternating pairs of runs, one thread then two, of the first STEPS steps (the bed at
+# rest on the floor). Prints each pair's ns per particle-step and speed-up (one thread's time over
+# two threads'), and the median with the range. A pair's two runs follow each other within
+# seconds, so the host's slow and fast phases, which last minutes, mostly fall on both.
+#
+# usage: bench/threads.sh [N ...]   (default 20000 200000)
+# env:   PAIRS=6 STEPS (default 3000 up to N = 20000, 400 above) THREADS=2 RUNDIR=runs/size_sweep
+#        TRIBODEM=build/tribodem
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+py=/usr/bin/python3
+tribodem=${TRIBODEM:-build/tribodem}
+pairs=${PAIRS:-6}
+threads=${THREADS:-2}
+rundir=${RUNDIR:-runs/size_sweep}
+sizes=("$@")
+[[ ${#sizes[@]} -gt 0 ]] || sizes=(20000 200000)
+mkdir -p "$rundir"
+
+source bench/bed/beds.sh
+declare -A bed
+for n in "${sizes[@]}"; do bed[$n]=$(bed_for "$n"); done
+
+one_run() {  # N THREADS: ns per particle-step of one run
+    local out=$rundir/threads_run steps=${STEPS:-}
+    [[ -n $steps ]] || { if (($1 <= 20000)); then steps=3000; else steps=400; fi; }
+    rm -rf "$out"
+    "$tribodem" run bench/bed/vibrate.toml --out "$out" --quiet --threads "$2" \
+        --set "placement.from_csv=${bed[$1]}" --set "container.size=$(box_for "$1")" \
+        --set "simulation.steps=$steps" --set output.checkpoint_every=0
+    "$py" -c "import json, sys; print(json.load(open(sys.argv[1]))['ns_per_particle_step'])" "$out/run.json"
+}
+
+results=$rundir/threads.csv
+echo "n,pair,ns_one,ns_many,speedup" > "$results"
+for n in "${sizes[@]}"; do
+    for ((r = 1; r <= pairs; r++)); do
+        one=$(one_run "$n" 1)
+        many=$(one_run "$n" "$threads")
+        speedup=$("$py" -c "import sys; print('%.4f' % (float(sys.argv[1]) / float(sys.argv[2])))" "$one" "$many")
+        echo "$n,$r,$one,$many,$speedup" >> "$results"
+        echo "N=$n pair $r: 1 thread $one ns, $threads threads $many ns: $speedup" >&2
+    done
+done
+
+"$py" - "$results" "$threads" <<'PY'
+import csv, statistics, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+print("# %s threads against one: ns per particle-step and speed-up, alternating pairs" % sys.argv[2])
+for n in sorted({int(r["n"]) for r in rows}):
+    mine = [r for r in rows if int(r["n"]) == n]
+    s = [float(r["speedup"]) for r in mine]
+    one = [float(r["ns_one"]) for r in mine]
+    many = [float(r["ns_many"]) for r in mine]
+    print("%8d  one %.1f-%.1f ns, %s %.1f-%.1f ns: speed-up %.2f (%.2f-%.2f over %d pairs)" % (
+        n, min(one), max(one), sys.argv[2], min(many), max(many), statistics.median(s), min(s), max(s), len(s)))
+PY
