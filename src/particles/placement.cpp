@@ -1,8 +1,11 @@
 #include "particles/placement.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -107,6 +110,21 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
                             draws.size(), layers, top - c.origin.z, c.size.z),
                 sc.place_of("container.size"), "container.size");
 
+  // Numbered slice by slice across the longer horizontal axis (layer by layer within a slice, then
+  // along the other axis), though filled layer by layer: the threads take runs of ids, which then
+  // meet over a small vertical plane instead of a whole layer. (Two threads at N = 20000: 0.93 of
+  // the time of ids layer by layer, one thread the same.)
+  const int slow = c.size[0] >= c.size[1] ? 0 : 1;
+  std::vector<std::pair<std::array<std::size_t, 3>, std::size_t>> order(draws.size());
+  for (std::size_t k = 0; k < draws.size(); ++k) {
+    const std::size_t in_layer = k % per_layer, site[2] = {in_layer % static_cast<std::size_t>(nsite[0]),
+                                                           in_layer / static_cast<std::size_t>(nsite[0])};
+    order[k] = {{site[slow], k / per_layer, site[1 - slow]}, k};
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<std::int64_t> id(draws.size());
+  for (std::size_t r = 0; r < order.size(); ++r) id[order[r].second] = static_cast<std::int64_t>(r);
+
   Particles p;
   for (std::size_t k = 0; k < draws.size(); ++k) {
     const std::size_t layer = k / per_layer, in_layer = k % per_layer;
@@ -122,7 +140,7 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
     const Vec3 vel{rng.uniform(-v0, v0), rng.uniform(-v0, v0), rng.uniform(-v0, v0)};
     const auto &sp = sc.species[static_cast<std::size_t>(draws[k].species)];
     const double q = sp.initial_charge + (sp.initial_charge_std > 0 ? sp.initial_charge_std * rng.normal() : 0.0);
-    p.add(static_cast<std::int64_t>(k), draws[k].species, sp.material, pos, vel, r,
+    p.add(id[k], draws[k].species, sp.material, pos, vel, r,
           sc.materials[static_cast<std::size_t>(sp.material)].density, q);
   }
   return p;
