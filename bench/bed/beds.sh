@@ -1,8 +1,8 @@
 # Sourced by the benchmarks (bench/size_sweep.sh, bench/threads.sh): the vibrated beds of bench/bed
 # (10 layers of 3 mm spheres, periodic x,y) at N = 2000 to 1e6, kept in $rundir. The 2000 and 20000
 # beds are settled there (or reused), the 200000 and 1e6 ones tiled from the 20000 one by
-# bench/bed/tile.py (2 x 5 tiles, ids tile after tile; 10 x 5, runs of 63 grains taking turns
-# across 5 tiles, the order of the bed the bars were measured on). Needs $rundir, $tribodem, $py.
+# bench/bed/tile.py (2 x 5 and 10 x 5 tiles, numbered slice by slice as the placement numbers a
+# bed). Needs $rundir, $tribodem, $py.
 # (Called in command substitutions, where `set -e` does not hold: each step returns its failure.)
 
 box_for() {  # N: the container of the N bed
@@ -43,6 +43,6 @@ bed_for() {  # N: the CSV of the N bed, made when missing
     case $1 in
         2000 | 20000) settled "$1" ;;
         200000) tiled 200000 2 5 ;;
-        1000000) tiled 1000000 10 5 63 5 ;;  # the order of the bed the bars were measured on
+        1000000) tiled 1000000 10 5 ;;
     esac
 }

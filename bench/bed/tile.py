@@ -1,11 +1,14 @@
 #!/usr/bin/python3
 """Tiles a settled bed of the 20000 box (0.2 x 0.08 m, periodic in x and y) TX x TY times into a
-larger bed, its ids numbered in file order: row of tiles after row (y), and along a row tile after
-tile (x), each tile's particles in their order. With CHUNK and GROUP, a row's tiles go in groups of GROUP, and within a
-group runs of CHUNK particles take turns across its tiles (the 1e6 bed of the size measurements:
-63 and 5, so that a group's ids run along its 1 m like one bed's rows rather than tile by tile).
+larger bed. Its ids are numbered as the placement numbers a bed of that box: slice by slice (3 mm)
+across the longer horizontal axis, layer by layer (3 mm) within a slice, then along the other axis.
+With CHUNK and GROUP, they are numbered in file order instead: row of tiles after row (y), a row's
+tiles in groups of GROUP, and within a group runs of CHUNK particles taking turns across its tiles
+(tile after tile with GROUP 1 and CHUNK the tile's size; 63 and 5 made the 1e6 bed of the size
+measurements before the placement numbered grains by slices).
 
 usage: bench/bed/tile.py SRC.csv DST.csv TX TY [CHUNK GROUP]"""
+import math
 import sys
 
 if len(sys.argv) not in (5, 7):
@@ -17,17 +20,22 @@ n = len(rows)
 chunk, group = (int(sys.argv[5]), int(sys.argv[6])) if len(sys.argv) == 7 else (n, 1)
 if tx_n % group:
     sys.exit("tile.py: GROUP must divide TX")
-next_id = 0
+tiled = []
+for ty in range(ty_n):
+    for g0 in range(0, tx_n, group):
+        for c0 in range(0, n, chunk):
+            for tx in range(g0, g0 + group):
+                for r in rows[c0:c0 + chunk]:
+                    out = list(r)
+                    out[1] = repr(float(r[1]) + 0.2 * tx)
+                    out[2] = repr(float(r[2]) + 0.08 * ty)
+                    tiled.append(out)
+if len(sys.argv) == 5:
+    slow, fast = (1, 2) if 0.2 * tx_n >= 0.08 * ty_n else (2, 1)
+    cell = lambda v: math.floor(float(v) / 0.003)
+    tiled.sort(key=lambda r: (cell(r[slow]), cell(r[3]), float(r[fast])))
 with open(dst, "w") as f:
     f.write(head)
-    for ty in range(ty_n):
-        for g0 in range(0, tx_n, group):
-            for c0 in range(0, n, chunk):
-                for tx in range(g0, g0 + group):
-                    for r in rows[c0:c0 + chunk]:
-                        out = list(r)
-                        out[0] = str(next_id)
-                        next_id += 1
-                        out[1] = repr(float(r[1]) + 0.2 * tx)
-                        out[2] = repr(float(r[2]) + 0.08 * ty)
-                        f.write(",".join(out) + "\n")
+    for k, out in enumerate(tiled):
+        out[0] = str(k)
+        f.write(",".join(out) + "\n")
