@@ -154,10 +154,9 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   if (pace_waiting_.rate.size() != static_cast<std::size_t>(threads)) pace_waiting_.reset(threads);
   if (pace_.pinned.size() == static_cast<std::size_t>(threads) + 1) pace_.cut = pace_.pinned;
   const int used = for_each_weighted_range(n, work, [&](std::int64_t begin, std::int64_t end, int thread) {
-    // This thread's counts and runs are copied out while it works: the threads' arrays and vector
-    // headers are small and may share a cache line, which would then pass between the cores at
-    // every contact that starts or ends
-    CollisionCounts counts = per_thread_[static_cast<std::size_t>(thread)];
+    CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];  // (padded: see resize)
+    // this thread's runs, moved out while it works: the threads' vector headers share a cache line,
+    // which each push_back would pass between the cores
     std::vector<BlockRange> deferred = std::move(deferred_[static_cast<std::size_t>(thread)]);
     std::vector<std::int64_t> &touching = touching_[static_cast<std::size_t>(thread)];
     double my_worst = 0;
@@ -434,7 +433,6 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
       }
     }
     scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_i, my_behind, my_behind_wall};
-    per_thread_[static_cast<std::size_t>(thread)] = std::move(counts);
     deferred_[static_cast<std::size_t>(thread)] = std::move(deferred);
   }, waited, pace_.cut.data(), pace_.seconds.data());
   if (used > 1) pace_.update(used);

@@ -114,12 +114,16 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
   // along the other axis), though filled layer by layer: the threads take runs of ids, which then
   // meet over a small vertical plane instead of a whole layer. (Two threads at N = 20000: 0.93 of
   // the time of ids layer by layer, one thread the same.)
+  // draw k's site: along x, along y, and its layer
+  auto site_of = [&](std::size_t k) {
+    const std::size_t in_layer = k % per_layer, nx = static_cast<std::size_t>(nsite[0]);
+    return std::array<std::size_t, 3>{in_layer % nx, in_layer / nx, k / per_layer};
+  };
   const int slow = c.size[0] >= c.size[1] ? 0 : 1;
   std::vector<std::pair<std::array<std::size_t, 3>, std::size_t>> order(draws.size());
   for (std::size_t k = 0; k < draws.size(); ++k) {
-    const std::size_t in_layer = k % per_layer, site[2] = {in_layer % static_cast<std::size_t>(nsite[0]),
-                                                           in_layer / static_cast<std::size_t>(nsite[0])};
-    order[k] = {{site[slow], k / per_layer, site[1 - slow]}, k};
+    const auto site = site_of(k);
+    order[k] = {{site[static_cast<std::size_t>(slow)], site[2], site[static_cast<std::size_t>(1 - slow)]}, k};
   }
   std::sort(order.begin(), order.end());
   std::vector<std::int64_t> id(draws.size());
@@ -127,12 +131,11 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
 
   Particles p;
   for (std::size_t k = 0; k < draws.size(); ++k) {
-    const std::size_t layer = k / per_layer, in_layer = k % per_layer;
+    const auto site = site_of(k);
     const double r = draws[k].radius;
     const double room = std::max(0.0, 0.5 * std::min(step[0], pitch) - r) * 0.9;
-    Vec3 pos{start[0] + static_cast<double>(in_layer % static_cast<std::size_t>(nsite[0])) * step[0],
-             start[1] + static_cast<double>(in_layer / static_cast<std::size_t>(nsite[0])) * step[1],
-             c.origin.z + 0.5 * pitch + static_cast<double>(layer) * pitch};
+    Vec3 pos{start[0] + static_cast<double>(site[0]) * step[0], start[1] + static_cast<double>(site[1]) * step[1],
+             c.origin.z + 0.5 * pitch + static_cast<double>(site[2]) * pitch};
     pos.x += rng.uniform(-room, room);
     pos.y += rng.uniform(-room, room);
     pos.z += rng.uniform(-room, room);
