@@ -113,7 +113,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   const Vec3 *e_local = charging_.external_at ? charging_.external_at->data() : nullptr;
   const bool particle_field = charging_.particle_field;
   const std::size_t nw = walls.size();
-  const MinimumImage image(domain);
+  const MinimumImage domain_image(domain);
   // raw arrays: the loops below store doubles, and would otherwise reload every vector's start
   const Vec3 *x = p.x.data();
   const double *radius = p.radius.data();
@@ -155,6 +155,11 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   if (pace_.pinned.size() == static_cast<std::size_t>(threads) + 1) pace_.cut = pace_.pinned;
   const int used = for_each_weighted_range(n, work, [&](std::int64_t begin, std::int64_t end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];  // (padded: see resize)
+    // copies of what the loops read at every pair: the originals, reached through the capture,
+    // could as far as the compiler knows be changed by any double or integer the loops store,
+    // and would be loaded again after each (28 instructions a particle-step for the image alone)
+    const MinimumImage image = domain_image;
+    const bool fused = fuse;
     // this thread's runs, moved out while it works: the threads' vector headers share a cache line,
     // which each push_back would pass between the cores
     std::vector<BlockRange> deferred = std::move(deferred_[static_cast<std::size_t>(thread)]);
@@ -169,15 +174,16 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     // when this thread computes every pair it is in: a pair sits in its lower member's row, so only a
     // source below `begin` (another thread's) can be missing. The others wait for pass 2.
     const int *lowest_source = list.lowest_source_.data();
-    auto served = [&](std::size_t j) {  // j > the owner of a pair in this range, so j >= begin
-      // (the first range has no source below it: no need to read)
-      return fuse && static_cast<std::int64_t>(j) < end && (begin == 0 || lowest_source[j] >= begin);
+    // (one range for all: every particle is; the first range has no source below it: no need to read)
+    const bool all_served = fused && begin == 0 && end == n;
+    auto served = [=](std::size_t j) {  // j > the owner of a pair in this range, so j >= begin
+      return all_served || (fused && static_cast<std::int64_t>(j) < end && (begin == 0 || lowest_source[j] >= begin));
     };
     const PairMaterial *uniform = table.n == 1 ? &table.pairs[0] : nullptr;
     const BatchCharging charge_setup{law, e_uniform, e_local != nullptr, particle_field};
     batch.uniform = uniform;
     batch.area_model = law.area;
-    const bool prefetch = fuse && n >= kPrefetchFrom;  // (unfused, under MPI, the sums are not used)
+    const bool prefetch = fused && n >= kPrefetchFrom;  // (unfused, under MPI, the sums are not used)
     // (the end of the step adds q E where there is a field: see Simulation::compute_forces)
     const bool charges_read = Charging || particle_field || e_local || norm2(e_uniform) != 0;
     for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
@@ -422,7 +428,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         }
       }
       // 4. the runs of served particles are final now, while they are in the cache; the others wait
-      if (!fuse) continue;
+      if (!fused) continue;
       for (std::int64_t r0 = b0; r0 < b1;) {
         const bool final = served(static_cast<std::size_t>(r0));
         std::int64_t r1 = r0 + 1;
