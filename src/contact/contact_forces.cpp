@@ -71,7 +71,7 @@ namespace {
 // only (a pair near contact is a coin toss for the branch predictor). 256: 4 % faster
 // than 64 at N = 20000, on 1 and 2 threads.
 constexpr std::int64_t kBlock = 256;
-static_assert(kBlock <= 256, "a block's pairs find their owner from its low byte (OwnerInBlock)");
+static_assert(256 % kBlock == 0, "a block's pairs find their owner from its low byte (OwnerInBlock)");
 
 // Owned particles from which the pass prefetches the partners of the next block
 // (about 700 B a particle-step: past 50000 the state no longer fits a 32 MB cache).
@@ -174,11 +174,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     // when this thread computes every pair it is in: a pair sits in its lower member's row, so only a
     // source below `begin` (another thread's) can be missing. The others wait for pass 2.
     const int *lowest_source = list.lowest_source_.data();
-    // (one range for all: every particle is; the first range has no source below it: no need to read)
-    const bool all_served = fused && begin == 0 && end == n;
-    auto served = [=](std::size_t j) {  // j > the owner of a pair in this range, so j >= begin
-      return all_served || (fused && static_cast<std::int64_t>(j) < end && (begin == 0 || lowest_source[j] >= begin));
-    };
+    const int *row_lowest = list.row_lowest_source_.data(), *row_highest = list.row_highest_partner_.data();
     const PairMaterial *uniform = table.n == 1 ? &table.pairs[0] : nullptr;
     const BatchCharging charge_setup{law, e_uniform, e_local != nullptr, particle_field};
     batch.uniform = uniform;
@@ -186,10 +182,25 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     const bool prefetch = fused && n >= kPrefetchFrom;  // (unfused, under MPI, the sums are not used)
     // (the end of the step adds q E where there is a field: see Simulation::compute_forces)
     const bool charges_read = Charging || particle_field || e_local || norm2(e_uniform) != 0;
-    for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) {
-      const std::int64_t b1 = std::min(end, b0 + kBlock);
+    // blocks end on multiples of kBlock (the first may be shorter), so that each lies within one
+    // aligned 256: a pair's owner is its block's base plus its low byte (OwnerInBlock)
+    for (std::int64_t b0 = begin, b1; b0 < end; b0 = b1) {
+      b1 = std::min(end, (b0 / kBlock + 1) * kBlock);
       const std::int64_t k0 = list.first_[static_cast<std::size_t>(b0)], k1 = list.first_[static_cast<std::size_t>(b1)];
       const OwnerInBlock owner_of(b0);
+      // Most blocks serve all their particles and all their partners (none has a source below this range,
+      // none lies past its end): they skip the test per pair
+      int lowest = static_cast<int>(b0), highest = static_cast<int>(b0);
+      for (std::int64_t i = b0; i < b1; ++i) {
+        lowest = std::min(lowest, row_lowest[i]);
+        highest = std::max(highest, row_highest[i]);
+      }
+      const bool block_served = fused && lowest >= begin && highest < end;
+      auto served = [=](std::size_t j) {  // j > the owner of a pair in this range, so j >= begin
+        // (the first range has no source below it: no need to read)
+        return block_served ||
+               (fused && static_cast<std::int64_t>(j) < end && (begin == 0 || lowest_source[j] >= begin));
+      };
       if (touching.size() < static_cast<std::size_t>(k1 - k0)) touching.resize(static_cast<std::size_t>(k1 - k0));
       std::int64_t *pending = touching.data();
       for (std::int64_t m = 0; m < b1 - b0; ++m) {
@@ -429,6 +440,10 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
       }
       // 4. the runs of served particles are final now, while they are in the cache; the others wait
       if (!fused) continue;
+      if (block_served) {
+        if (done_) (*done_)(b0, b1, f_acc, t_acc);
+        continue;
+      }
       for (std::int64_t r0 = b0; r0 < b1;) {
         const bool final = served(static_cast<std::size_t>(r0));
         std::int64_t r1 = r0 + 1;

@@ -315,6 +315,19 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
     }
     lowest_source_[j] = lowest;
   });
+  row_lowest_source_.resize(n);
+  row_highest_partner_.resize(n);
+  for_each_index(sn, [&](std::int64_t si) {
+    const auto i = static_cast<std::size_t>(si);
+    int lowest = lowest_source_[i], highest = static_cast<int>(i);
+    for (auto k = first_[i]; k < first_[i + 1]; ++k) {
+      const int j = partner_[static_cast<std::size_t>(k)];
+      lowest = std::min(lowest, lowest_source_[static_cast<std::size_t>(j)]);
+      highest = std::max(highest, j);
+    }
+    row_lowest_source_[i] = lowest;
+    row_highest_partner_[i] = highest;
+  });
   set_reference(p);
   ++builds_;
 }

@@ -36,17 +36,15 @@ struct CellLayout {
   Vec3 centre;
 };
 
-// The owner of a pair in the rows of particles [b0, b0 + 256) at most, from its low byte: the
-// contact pass streams a byte a pair instead of an int.
+// The owner of a pair in the rows of particles [b0, b1), a run within one aligned 256 (b0 and b1 - 1
+// differ only in their low byte), from its low byte: the contact pass streams a byte a pair instead of an int.
 class OwnerInBlock {
  public:
-  explicit OwnerInBlock(std::int64_t b0)
-      : base_(static_cast<std::size_t>(b0) & ~std::size_t{255}), cut_(static_cast<std::size_t>(b0) & 255) {}
-  // a low byte below b0's belongs to the next 256
-  std::size_t operator()(std::uint8_t low) const { return base_ + low + (low < cut_ ? 256 : 0); }
+  explicit OwnerInBlock(std::int64_t b0) : base_(static_cast<std::size_t>(b0) & ~std::size_t{255}) {}
+  std::size_t operator()(std::uint8_t low) const { return base_ + low; }
 
  private:
-  std::size_t base_, cut_;
+  std::size_t base_;
 };
 
 class NeighborList {
@@ -107,7 +105,7 @@ class NeighborList {
   // compressed rows: pairs of i are first_[i] .. first_[i+1], partner j in partner_[k]
   std::vector<std::int64_t> first_;
   std::vector<int> owner_;                // i of pair k
-  // i of pair k modulo 256: in a run of at most 256 particles that gives i, from a byte (see OwnerInBlock)
+  // i of pair k modulo 256: within an aligned run of 256 particles that gives i, from a byte (see OwnerInBlock)
   std::vector<std::uint8_t> owner_low_;
   std::vector<int> partner_;              // j of pair k
   std::vector<ContactHistory> history_;   // per pair k
@@ -117,6 +115,9 @@ class NeighborList {
   std::vector<int> by_partner_;  // pair indices (a list holds under 2^31 pairs: checked at the build)
   std::vector<int> by_partner_particle_;  // the particle whose transposed row holds place s (the pair's partner)
   std::vector<int> lowest_source_;        // per particle j: the lowest owner of a pair in its transposed row (else j)
+  // per row i: the lowest source of i and of its partners, and its highest partner (else i), so that a
+  // run of rows can tell at once whether one thread computes every pair of every particle it touches
+  std::vector<int> row_lowest_source_, row_highest_partner_;
 
  private:
   void bin(const Particles &p, const Domain &domain, const CellLayout &layout);
