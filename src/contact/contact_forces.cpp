@@ -201,8 +201,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         return block_served ||
                (fused && static_cast<std::int64_t>(j) < end && (begin == 0 || lowest_source[j] >= begin));
       };
-      if (touching.size() < static_cast<std::size_t>(k1 - k0)) touching.resize(static_cast<std::size_t>(k1 - k0));
-      std::int64_t *pending = touching.data();
+      if (touching.size() < 2 * static_cast<std::size_t>(k1 - k0)) touching.resize(2 * static_cast<std::size_t>(k1 - k0));
+      std::int64_t *pending = touching.data(), *ended = pending + (k1 - k0);
       for (std::int64_t m = 0; m < b1 - b0; ++m) {
         f_acc[m] = Vec3{};
         t_acc[m] = Vec3{};
@@ -234,8 +234,9 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         prefetch_lines(touched_.data() + b1, touched_.data() + e1);
         if (charges_read) prefetch_lines(p.charge.data() + b1, p.charge.data() + e1);
       }
-      // 1. which of the block's pairs touch; the others give their partners nothing
-      std::int64_t m = 0;
+      // 1. which of the block's pairs touch, and which stopped touching this step: both listed here,
+      // without a branch, and the ended ones seen to after (the sweep stays short, in registers)
+      std::int64_t m = 0, n_ended = 0;
       for (std::int64_t kk = k0; kk < k1; ++kk) {
         const std::size_t k = static_cast<std::size_t>(kk);
         const std::size_t i = owner_of(owner_low[k]), j = static_cast<std::size_t>(partner[k]);
@@ -244,30 +245,35 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         const bool touches = r2 < rsum * rsum;
         pending[m] = kk;
         m += touches;
-        // (always, under MPI: the exchange fills some of them; the pass below overwrites the touching)
+        ended[n_ended] = kk;
+        n_ended += (history[k].area > 0) > touches;  // had an area and does not touch
+        // the others give their partners nothing (always, under MPI: the exchange fills some of
+        // them; the pass below overwrites the touching)
         if (!served(j)) {
           share[k] = PartnerShare{};
           if constexpr (Charging) share_dq[k] = 0;
         }
+      }
+      for (std::int64_t e = 0; e < n_ended; ++e) {  // in list order, as the sums take them
+        const std::size_t k = static_cast<std::size_t>(ended[e]);
+        const std::size_t i = owner_of(owner_low[k]), j = static_cast<std::size_t>(partner[k]);
         ContactHistory &h = history[k];
-        // one branch, almost never taken: ended = had an area and does not touch
-        if ((h.area > 0) > touches) {  // the contact ended this step
-          const int type = counts.pair_type(p.species[i], p.species[j]);
-          ++counts.ended[static_cast<std::size_t>(type)];
-          counts.peak_area_sum[static_cast<std::size_t>(type)] += area_units(h.area_peak);
-          if constexpr (Charging) {
-            if (law.rule == TransferRule::Reversible) {  // the area shrinks to zero: give back
-              const Vec3 nrm = d * (1.0 / std::sqrt(r2));
-              const double e_n = dot(e_uniform, nrm) + kCoulomb * (p.charge[j] / (radius[j] * radius[j]) -
-                                                                   p.charge[i] / (radius[i] * radius[i]));
-              const double dq_pair = law.exchanged(-h.area, p.work_function[i], p.work_function[j], e_n);
-              dq_acc[static_cast<std::int64_t>(i) - b0] += dq_pair;
-              if (served(j)) sum_dq[j] += -dq_pair;
-              else share_dq[k] = -dq_pair;
-            }
+        const int type = counts.pair_type(p.species[i], p.species[j]);
+        ++counts.ended[static_cast<std::size_t>(type)];
+        counts.peak_area_sum[static_cast<std::size_t>(type)] += area_units(h.area_peak);
+        if constexpr (Charging) {
+          if (law.rule == TransferRule::Reversible) {  // the area shrinks to zero: give back
+            const Vec3 d = image(x[i] - x[j]);
+            const Vec3 nrm = d * (1.0 / std::sqrt(norm2(d)));
+            const double e_n = dot(e_uniform, nrm) + kCoulomb * (p.charge[j] / (radius[j] * radius[j]) -
+                                                                 p.charge[i] / (radius[i] * radius[i]));
+            const double dq_pair = law.exchanged(-h.area, p.work_function[i], p.work_function[j], e_n);
+            dq_acc[static_cast<std::int64_t>(i) - b0] += dq_pair;
+            if (served(j)) sum_dq[j] += -dq_pair;
+            else share_dq[k] = -dq_pair;
           }
-          h = ContactHistory{};  // (a pair never in contact keeps its zero history untouched)
         }
+        h = ContactHistory{};  // (a pair never in contact keeps its zero history untouched)
       }
       // 2. the contacts, in list order (each particle's sum runs over its partners in id order), in
       // batches: gathered, the law on all of them at once, then applied
