@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
+#include <utility>
 
 
 #include "contact/laws/hertz_mindlin.hpp"
 #include "contact/pair_batch.hpp"
+#include "contact/range_steal.hpp"
 #include "core/parallel.hpp"
 #include "core/vectors.hpp"
 
@@ -153,7 +156,10 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   if (pace_.rate.size() != static_cast<std::size_t>(threads)) pace_.reset(threads);
   if (pace_waiting_.rate.size() != static_cast<std::size_t>(threads)) pace_waiting_.reset(threads);
   if (pace_.pinned.size() == static_cast<std::size_t>(threads) + 1) pace_.cut = pace_.pinned;
-  const int used = for_each_weighted_range(n, work, [&](std::int64_t begin, std::int64_t end, int thread) {
+  RangeSteal &steal = *steal_;
+  steal.reset(threads);
+  const int test_take_over = test_take_over_every_;
+  const int used = for_each_weighted_range(n, work, [&](std::int64_t own_begin, std::int64_t own_end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];  // (padded: see resize)
     // copies of what the loops read at every pair: the originals, reached through the capture,
     // could as far as the compiler knows be changed by any double or integer the loops store,
@@ -182,19 +188,64 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     const bool prefetch = fused && n >= kPrefetchFrom;  // (unfused, under MPI, the sums are not used)
     // (the end of the step adds q E where there is a field: see Simulation::compute_forces)
     const bool charges_read = Charging || particle_field || e_local || norm2(e_uniform) != 0;
-    // blocks end on multiples of kBlock (the first may be shorter), so that each lies within one
-    // aligned 256: a pair's owner is its block's base plus its low byte (OwnerInBlock)
-    for (std::int64_t b0 = begin, b1; b0 < end; b0 = b1) {
-      b1 = std::min(end, (b0 / kBlock + 1) * kBlock);
+    // the blocks of this thread's range, then of those it takes over from slower threads (see
+    // RangeSteal). They end on multiples of kBlock (a range's first may be shorter), so that each lies
+    // within one aligned 256: a pair's owner is its block's base plus its low byte (OwnerInBlock).
+    const int threads_here = omp_get_num_threads();
+    int range = steal.add(own_begin, own_end);
+    std::int64_t work_done = 0;  // (counted work: for the pace, on more than one thread)
+    // each block's rows' lowest source and highest partner, found as it is claimed, and its highest
+    // partner below the range's end (a row of the first slice reaches the last across the period)
+    int lowest = 0, highest = 0;
+    auto highest_of = [&](std::int64_t b0, std::int64_t b1, std::int64_t range_end) {
+      int lo = static_cast<int>(b0), hi = static_cast<int>(b0);
+      if (threads_here == 1 && !test_take_over) {  // (no other thread to take anything over)
+        for (std::int64_t i = b0; i < b1; ++i) {
+          lo = std::min(lo, row_lowest[i]);
+          hi = std::max(hi, row_highest[i]);
+        }
+        lowest = lo, highest = hi;
+        return hi;
+      }
+      int below = static_cast<int>(b0);
+      for (std::int64_t i = b0; i < b1; ++i) {
+        lo = std::min(lo, row_lowest[i]);
+        hi = std::max(hi, row_highest[i]);
+        if (row_highest[i] < range_end) {
+          below = std::max(below, row_highest[i]);
+          continue;
+        }
+        for (std::int64_t k = list.first_[static_cast<std::size_t>(i)]; k < list.first_[static_cast<std::size_t>(i) + 1]; ++k)
+          if (partner[k] < range_end) below = std::max(below, partner[k]);
+      }
+      lowest = lo, highest = hi;
+      return below;
+    };
+    // (the tests' take-over on one thread: the range it left, to go back to)
+    int left_range = -1;
+    std::int64_t claims = 0;
+    for (RangeSteal::Block blk;;) {
+      if (!steal.claim(range, kBlock, highest_of, blk)) {
+        if (left_range >= 0) {
+          range = std::exchange(left_range, -1);
+          continue;
+        }
+        while ((range = steal.steal(threads_here, kBlock)) == -2) std::this_thread::yield();
+        if (range < 0) break;
+        continue;
+      }
+      if (test_take_over && threads_here == 1 && left_range < 0 && ++claims % test_take_over == 0) {
+        const int taken = steal.steal(1, kBlock, true);
+        if (taken >= 0) left_range = std::exchange(range, taken);
+      }
+      // the range as it stood at the claim: what lies past `end` is another's now or may become so,
+      // but none of this block's partners reach there (RangeSteal)
+      const std::int64_t b0 = blk.b0, b1 = blk.b1, begin = blk.begin, end = blk.end;
+      if (threads_here > 1) work_done += balance[b1] - balance[b0];
       const std::int64_t k0 = list.first_[static_cast<std::size_t>(b0)], k1 = list.first_[static_cast<std::size_t>(b1)];
       const OwnerInBlock owner_of(b0);
       // Most blocks serve all their particles and all their partners (none has a source below this range,
       // none lies past its end): they skip the test per pair
-      int lowest = static_cast<int>(b0), highest = static_cast<int>(b0);
-      for (std::int64_t i = b0; i < b1; ++i) {
-        lowest = std::min(lowest, row_lowest[i]);
-        highest = std::max(highest, row_highest[i]);
-      }
       const bool block_served = fused && lowest >= begin && highest < end;
       auto served = [=](std::size_t j) {  // j > the owner of a pair in this range, so j >= begin
         // (the first range has no source below it: no need to read)
@@ -383,7 +434,10 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
             slot.force = Vec3{};
             continue;
           }
-          if (dist < 0 && my_behind < 0 && walls[w].container_face) { my_behind = ii; my_behind_wall = static_cast<int>(w); }
+          if (dist < 0 && (my_behind < 0 || ii < my_behind) && walls[w].container_face) {  // (the lowest: ranges
+            my_behind = ii;                                                                 // taken over come last)
+            my_behind_wall = static_cast<int>(w);
+          }
           const double delta = ri - dist;
           ContactGeometry g;
           g.delta = delta;
@@ -461,18 +515,18 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     }
     scratch_[static_cast<std::size_t>(thread)] = {my_worst, my_i, my_behind, my_behind_wall};
     deferred_[static_cast<std::size_t>(thread)] = std::move(deferred);
+    if (threads_here > 1) pace_.done[static_cast<std::size_t>(thread)] = static_cast<double>(work_done) / static_cast<double>(balance[n]);
   }, waited, pace_.cut.data(), pace_.seconds.data());
   if (used > 1) pace_.update(used);
   if (used > 1 && fuse && waiting_ > 0) pace_waiting_.update(used);
-  // merged in thread order (the threads' ranges are in index order): the largest
-  // overlap and the lowest particle that has it, the first particle behind a wall
+  // merged: the largest overlap and the lowest particle that has it, the lowest particle behind a wall
   double worst = 0;
   std::int64_t worst_i = -1, behind = -1;
   int behind_wall = -1;
   for (int th = 0; th < used; ++th) {
     const Scratch &sc = scratch_[static_cast<std::size_t>(th)];
     if (sc.worst_index >= 0) keep_worst(sc.worst, sc.worst_index, worst, worst_i);
-    if (sc.behind >= 0 && behind < 0) { behind = sc.behind; behind_wall = sc.behind_wall; }
+    if (sc.behind >= 0 && (behind < 0 || sc.behind < behind)) { behind = sc.behind; behind_wall = sc.behind_wall; }
   }
   stats.max_overlap_ratio = worst;
   stats.worst_particle = worst_i;
@@ -483,6 +537,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
 void ContactForces::Pace::reset(int threads) {
   rate.assign(static_cast<std::size_t>(threads), 1.0);
   seconds.assign(static_cast<std::size_t>(threads), 0.0);
+  done.assign(static_cast<std::size_t>(threads), -1.0);
   cut.resize(static_cast<std::size_t>(threads) + 1);
   for (int t = 0; t <= threads; ++t) cut[static_cast<std::size_t>(t)] = static_cast<double>(t) / threads;
 }
@@ -495,7 +550,7 @@ void ContactForces::Pace::update(int threads) {
   double total = 0;
   for (int t = 0; t < threads; ++t) {
     const auto k = static_cast<std::size_t>(t);
-    const double share = cut[k + 1] - cut[k];
+    const double share = done[k] >= 0 ? done[k] : cut[k + 1] - cut[k];
     if (seconds[k] > 0 && share > 0) rate[k] = 0.95 * rate[k] + 0.05 * share / seconds[k] / scale;
     total += rate[k];
   }
@@ -516,7 +571,7 @@ double ContactForces::Pace::reference(int threads) const {
   double s = 0;
   for (int t = 0; t < threads; ++t) {
     const auto k = static_cast<std::size_t>(t);
-    s += seconds[k] > 0 ? (cut[k + 1] - cut[k]) / seconds[k] : 0.0;
+    s += seconds[k] > 0 ? (done[k] >= 0 ? done[k] : cut[k + 1] - cut[k]) / seconds[k] : 0.0;
   }
   return s > 0 ? s / threads : 1.0;
 }

@@ -15,6 +15,7 @@
 #include <cstdint>
 
 #include <functional>
+#include <memory>
 
 #include <omp.h>
 #include <vector>
@@ -23,6 +24,7 @@
 #include "contact/laws/contact_geometry.hpp"
 #include "contact/pair_batch.hpp"
 #include "contact/pair_material.hpp"
+#include "contact/range_steal.hpp"
 #include "neighbor/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/particles.hpp"
@@ -83,9 +85,15 @@ class ContactForces {
   void configure(ContactModel model, const PairTable *pairs, ChargingSetup charging, int n_species);
   void resize_walls(std::size_t n_particles, std::size_t n_walls);
   void set_charging(bool on) { charging_.enabled = on && charging_allowed_; }
-  // Fixes the threads' shares of the work (cumulative, threads + 1 of them from 0 to 1) instead of
-  // following their pace: no result may depend on them (the tests check it).
+  // Fixes the threads' first shares of the work (cumulative, threads + 1 of them from 0 to 1) instead
+  // of following their pace: no result may depend on them (the tests check it). A thread that is
+  // done still takes over the rest of a slower one's range (RangeSteal).
   void pin_split(std::vector<double> cut) { pace_.pinned = std::move(cut); }
+  std::int64_t ranges_taken_over() const { return steal_->steals(); }  // over all passes so far
+  // For the tests, on one thread: after every `blocks` blocks it claims, the thread takes over the rest
+  // of its range from the lowest particle another thread could take, does it, and goes back to the
+  // block it left, as a thread that is done would take it (but at once and in a set order). 0: never.
+  void take_over_in_tests(int blocks) { test_take_over_every_ = blocks; }
   // Under MPI: sends the shares of the pairs computed here whose partner is a
   // ghost, and fills those computed by the ghosts' ranks (indexed like the list).
   void set_pair_exchange(PartnerShareExchange fn) { exchange_shares_ = std::move(fn); }
@@ -169,6 +177,7 @@ class ContactForces {
   // the threads' shares of the counted work, from their measured pace (no result depends on them)
   struct Pace {
     std::vector<double> rate, seconds, cut;
+    std::vector<double> done;    // the share each thread did (with the ranges it took over), or -1: its cut's
     std::vector<double> pinned;  // when not empty, the cut
     void reset(int threads);
     void update(int threads);
@@ -188,6 +197,8 @@ class ContactForces {
   std::vector<Scratch> scratch_;
   std::vector<std::vector<std::int64_t>> touching_;  // per thread: a block's pairs in contact
   std::vector<PairBatch> batches_;                   // per thread
+  std::unique_ptr<RangeSteal> steal_ = std::make_unique<RangeSteal>();  // the ranges of pass 1
+  int test_take_over_every_ = 0;
 };
 
 }  // namespace tribo

@@ -62,14 +62,19 @@ initial_speed = "0.1 m/s"
 
 // `fused`: each step but the last promises the next (its drift done in the step before)
 // `cut`: the threads' shares of the work pinned (else they follow the threads' pace)
+// `taken`: how many ranges a thread that was done took over from a slower one
+// `take_over`: on one thread, the tests' take-over every this many blocks (0: none)
 std::vector<double> state_after(int threads, int steps, bool fused = false, std::int64_t *builds = nullptr,
-                                std::vector<double> cut = {}, const std::string &text = kBed) {
+                                std::vector<double> cut = {}, const std::string &text = kBed,
+                                std::int64_t *taken = nullptr, int take_over = 0) {
   omp_set_num_threads(threads);
   const Scenario sc = parse_scenario(text, "bed");
   Simulation sim(sc);
   if (!cut.empty()) sim.contacts().pin_split(cut);
+  sim.contacts().take_over_in_tests(take_over);
   for (int s = 0; s < steps; ++s) sim.step(fused && s + 1 < steps);
   if (builds) *builds = sim.neighbors().builds();
+  if (taken) *taken = sim.contacts().ranges_taken_over();
   std::vector<double> out;
   const auto &p = sim.particles();
   for (std::size_t i = 0; i < p.size(); ++i)
@@ -79,6 +84,16 @@ std::vector<double> state_after(int threads, int steps, bool fused = false, std:
       out.push_back(v->z);
     }
   return out;
+}
+
+// 2000 grains thrown at 1 m/s into a wider box
+std::string thrown_bed() {
+  std::string text = kBed;
+  for (const auto &[from, to] : {std::pair<std::string, std::string>{"count = 250", "count = 1000"},
+                                 {"size = [\"24 mm\", \"24 mm\", \"60 mm\"]", "size = [\"48 mm\", \"48 mm\", \"60 mm\"]"},
+                                 {"initial_speed = \"0.1 m/s\"", "initial_speed = \"1 m/s\""}})
+    for (auto at = text.find(from); at != std::string::npos; at = text.find(from)) text.replace(at, from.size(), to);
+  return text;
 }
 
 }  // namespace
@@ -109,11 +124,7 @@ TEST(Determinism, WhereTheThreadsRangesFallChangesNoBit) {
 // particles span several of the pass's blocks of 256: the bits of one thread, on two and three
 // threads, the ranges pinned or following the threads' pace.
 TEST(Determinism, PairsBetweenTheThreadsRangesGiveTheBitsOfOneThread) {
-  std::string text = kBed;
-  for (const auto &[from, to] : {std::pair<std::string, std::string>{"count = 250", "count = 1000"},
-                                 {"size = [\"24 mm\", \"24 mm\", \"60 mm\"]", "size = [\"48 mm\", \"48 mm\", \"60 mm\"]"},
-                                 {"initial_speed = \"0.1 m/s\"", "initial_speed = \"1 m/s\""}})
-    for (auto at = text.find(from); at != std::string::npos; at = text.find(from)) text.replace(at, from.size(), to);
+  const std::string text = thrown_bed();
   const auto one = state_after(1, 600, true, nullptr, {}, text);
   for (const std::vector<double> &cut : {std::vector<double>{}, std::vector<double>{0, 0.3, 1},
                                          std::vector<double>{0, 0.4, 0.7, 1}}) {
@@ -123,6 +134,41 @@ TEST(Determinism, PairsBetweenTheThreadsRangesGiveTheBitsOfOneThread) {
     EXPECT_EQ(std::memcmp(one.data(), many.data(), one.size() * sizeof(double)), 0) << threads;
   }
   omp_set_num_threads(2);
+}
+
+// A thread that is done takes over the upper part of a slower thread's range, past every partner
+// the slower one has summed so far. Pinned at a tenth of the work, the first of two threads is soon
+// done and takes over, again and again: the bits of one thread still. (On three threads, more than
+// this machine's cores, when a thread is done depends on the system: only the bits are checked.)
+TEST(Determinism, RangesTakenOverFromASlowerThreadGiveTheBitsOfOneThread) {
+  const std::string text = thrown_bed();
+  const auto one = state_after(1, 600, true, nullptr, {}, text);
+  for (const std::vector<double> &cut : {std::vector<double>{0, 0.1, 1}, std::vector<double>{0, 0.1, 0.5, 1}}) {
+    std::int64_t taken = 0;
+    const int threads = static_cast<int>(cut.size()) - 1;
+    const auto many = state_after(threads, 600, true, nullptr, cut, text, &taken);
+    if (threads == 2) {
+      EXPECT_GT(taken, 10);
+    }
+    ASSERT_EQ(one.size(), many.size());
+    EXPECT_EQ(std::memcmp(one.data(), many.data(), one.size() * sizeof(double)), 0) << threads;
+  }
+  omp_set_num_threads(2);
+}
+
+// The same in a set order, on one thread: after every block or every few, the rest of the range is
+// taken over from the lowest particle another thread could take it, done, and the range resumed.
+// A take-over that reached below a partner the range had summed for would give other bits.
+TEST(Determinism, ARangeTakenOverFromItsLowestAllowedParticleGivesTheSameBits) {
+  const std::string text = thrown_bed();
+  const auto plain = state_after(1, 600, true, nullptr, {}, text);
+  for (const int every : {1, 3}) {
+    std::int64_t taken = 0;
+    const auto split = state_after(1, 600, true, nullptr, {}, text, &taken, every);
+    EXPECT_GE(taken, 600) << every;  // one a step at least
+    ASSERT_EQ(plain.size(), split.size());
+    EXPECT_EQ(std::memcmp(plain.data(), split.data(), plain.size() * sizeof(double)), 0) << every;
+  }
 }
 
 TEST(Determinism, ADriftDoneInTheStepBeforeGivesTheSameBits) {

@@ -1,0 +1,69 @@
+// The pair pass's ranges: what a thread that is done may take over from a slower one.
+#include <gtest/gtest.h>
+
+#include "contact/range_steal.hpp"
+
+using namespace tribo;
+
+namespace {
+constexpr std::int64_t kWidth = 256;
+}
+
+// Blocks end on multiples of the width; the range's end stops them.
+TEST(RangeSteal, TheOwnerClaimsItsBlocksInOrderUpToItsEnd) {
+  RangeSteal s;
+  s.reset(1);
+  const int r = s.add(100, 700);
+  RangeSteal::Block b{};
+  std::vector<std::pair<std::int64_t, std::int64_t>> seen;
+  while (s.claim(r, kWidth, [](std::int64_t b0, std::int64_t, std::int64_t) { return b0; }, b)) {
+    seen.emplace_back(b.b0, b.b1);
+    EXPECT_EQ(b.begin, 100);
+    EXPECT_EQ(b.end, 700);
+  }
+  const std::vector<std::pair<std::int64_t, std::int64_t>> expected{{100, 256}, {256, 512}, {512, 700}};
+  EXPECT_EQ(seen, expected);
+}
+
+// Nothing is taken below a partner of a row already claimed: the owner sums into those.
+TEST(RangeSteal, NothingIsTakenThatAClaimedRowReaches) {
+  for (const int reach : {3000, 600}) {
+    RangeSteal s;
+    s.reset(2);
+    const int r = s.add(0, 4096);
+    s.add(4096, 4096);  // the other thread's, done
+    RangeSteal::Block b{};
+    ASSERT_TRUE(s.claim(r, kWidth, [&](std::int64_t, std::int64_t, std::int64_t) { return reach; }, b));
+    const int taken = s.steal(2, kWidth);
+    if (reach == 3000) {
+      // 1095 left past the reserve, fewer than the 2745 of its rows' reach: not worth it
+      EXPECT_EQ(taken, -1);
+      continue;
+    }
+    // 3495 left past 601: half of it, up to a multiple of the width
+    ASSERT_GE(taken, 0);
+    ASSERT_TRUE(s.claim(taken, kWidth, [](std::int64_t b0, std::int64_t, std::int64_t) { return b0; }, b));
+    EXPECT_EQ(b.b0, 2560);
+    EXPECT_EQ(b.begin, 2560);
+    EXPECT_EQ(b.end, 4096);
+    EXPECT_GT(b.b0, reach);
+    // the owner's blocks now stop where the taken range starts, and see the lower end
+    std::int64_t last = 0;
+    while (s.claim(r, kWidth, [](std::int64_t b0, std::int64_t, std::int64_t) { return b0; }, b)) {
+      EXPECT_EQ(b.end, 2560);
+      last = b.b1;
+    }
+    EXPECT_EQ(last, 2560);
+    EXPECT_EQ(s.steals(), 1);
+  }
+}
+
+// A thread that is done before another has added its range is told to ask again.
+TEST(RangeSteal, ATakeWaitsUntilEveryThreadHasAddedItsRange) {
+  RangeSteal s;
+  s.reset(2);
+  s.add(0, 1000);
+  EXPECT_EQ(s.steal(2, kWidth), -2);
+  s.add(1000, 9000);
+  EXPECT_GE(s.steal(2, kWidth), 0);
+}
