@@ -76,9 +76,12 @@ namespace {
 constexpr std::int64_t kBlock = 256;
 static_assert(256 % kBlock == 0, "a block's pairs find their owner from its low byte (OwnerInBlock)");
 
-// Owned particles from which the pass prefetches the partners of the next block
-// (about 700 B a particle-step: past 50000 the state no longer fits a 32 MB cache).
-constexpr std::int64_t kPrefetchFrom = 50000;
+// Owned particles from which the pass prefetches the partners of the next block (about 700 B a
+// particle-step: at 10000, 7 MB, past any core's own cache). On a host whose 32 MB last-level
+// cache is shared with other guests the state at N = 20000 came from memory: prefetched, 0.84 of
+// the time on one thread (0.78-0.94) and 0.89 on two, where a quieter host had lost 2.5 %; at
+// N = 2000 it gained nothing (1.016).
+constexpr std::int64_t kPrefetchFrom = 10000;
 
 // Asks for the cache lines of [first, last) ahead of their use.
 template <typename T>
@@ -264,7 +267,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
       // this block runs, with the next block's own state that no partner brings in (the rebuild
       // test's reference, the wall flags, the charges where q E is added).
       // 0.91 of the time at N = 200000, 0.84 at 1e6, and 0.97 more for the masses and own state;
-      // at 20000 the state sits in the cache and the loop would cost 2.5 %.
+      // at 20000 it depends on the host (kPrefetchFrom).
       if (prefetch) {
         const std::int64_t e1 = std::min(end, b1 + kBlock);
         const std::int64_t q1 = list.first_[static_cast<std::size_t>(e1)];
