@@ -137,19 +137,16 @@ TEST(Determinism, PairsBetweenTheThreadsRangesGiveTheBitsOfOneThread) {
 }
 
 // A thread that is done takes over the upper part of a slower thread's range, past every partner
-// the slower one has summed so far. Pinned at a tenth of the work, the first of two threads is soon
-// done and takes over, again and again: the bits of one thread still. (On three threads, more than
-// this machine's cores, when a thread is done depends on the system: only the bits are checked.)
+// the slower one has summed so far. Pinned at a tenth of the work, the first thread is soon done and
+// takes over, again and again: the bits of one thread still. (How often depends on the system: with
+// other tests on the cores, the threads may take turns on one and none is taken over. The next
+// test takes over in a set order, on one thread, and counts.)
 TEST(Determinism, RangesTakenOverFromASlowerThreadGiveTheBitsOfOneThread) {
   const std::string text = thrown_bed();
   const auto one = state_after(1, 600, true, nullptr, {}, text);
   for (const std::vector<double> &cut : {std::vector<double>{0, 0.1, 1}, std::vector<double>{0, 0.1, 0.5, 1}}) {
-    std::int64_t taken = 0;
     const int threads = static_cast<int>(cut.size()) - 1;
-    const auto many = state_after(threads, 600, true, nullptr, cut, text, &taken);
-    if (threads == 2) {
-      EXPECT_GT(taken, 10);
-    }
+    const auto many = state_after(threads, 600, true, nullptr, cut, text);
     ASSERT_EQ(one.size(), many.size());
     EXPECT_EQ(std::memcmp(one.data(), many.data(), one.size() * sizeof(double)), 0) << threads;
   }
