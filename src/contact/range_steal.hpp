@@ -1,6 +1,6 @@
 // The threads' ranges of the pair pass, and how a thread that is done with its own takes over the
 // far end of another's. On a shared host one thread is late at random (the host stalls it for a
-// while): at N = 20000 on two threads the other waited 6 % of the step for it. Taking work over
+// while): at N = 20000 on two threads the other waited 4-5 % of its time for it. Taking work over
 // keeps both busy, and changes no result: where a range ends never does (see contact_forces.hpp).
 //
 // A range's owner claims its blocks one by one, in order, and with each raises the range's
