@@ -92,6 +92,15 @@ __attribute__((always_inline)) inline void batch_charges(PairBatch &b, const Bat
   }
 }
 
+// Clang 14 (Debian 12's, the fuzzers' compiler) keeps one body of a function with target_clones,
+// compiled for the first target, under its plain name: its builds died of an illegal instruction
+// on a processor without AVX-512. They take the default target alone.
+#if defined(__clang__)
+#define TRIBO_WIDER_VECTORS
+#else
+#define TRIBO_WIDER_VECTORS __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+
 template <TransferRule Rule>
 __attribute__((always_inline)) inline void batch_charges(PairBatch &b, const BatchCharging &c) {
   if (c.local_field) c.particle_field ? batch_charges<Rule, true, true>(b, c) : batch_charges<Rule, true, false>(b, c);
@@ -100,7 +109,7 @@ __attribute__((always_inline)) inline void batch_charges(PairBatch &b, const Bat
 
 }  // namespace
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) void pair_charges(PairBatch &b, const BatchCharging &c) {
+TRIBO_WIDER_VECTORS void pair_charges(PairBatch &b, const BatchCharging &c) {
   switch (c.law.rule) {
     case TransferRule::Growing: batch_charges<TransferRule::Growing>(b, c); break;
     case TransferRule::NewArea: batch_charges<TransferRule::NewArea>(b, c); break;
@@ -111,11 +120,11 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void pair_charges(P
 // Compiled also for wider vectors, taken where the processor has them. The
 // results are the same bits: the build contracts no multiply-adds
 // (-ffp-contract=off), and every operation here is correctly rounded.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void pair_forces_hertz_mindlin(PairBatch &b, double dt) {
+TRIBO_WIDER_VECTORS void pair_forces_hertz_mindlin(PairBatch &b, double dt) {
   batch_law<HertzMindlin>(b, dt);
 }
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) void pair_forces_linear(PairBatch &b, double dt) {
+TRIBO_WIDER_VECTORS void pair_forces_linear(PairBatch &b, double dt) {
   batch_law<LinearSpringDashpot>(b, dt);
 }
 
