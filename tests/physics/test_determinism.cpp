@@ -122,33 +122,22 @@ TEST(Determinism, WhereTheThreadsRangesFallChangesNoBit) {
 // The pairs between two threads' ranges: their partners wait for pass 2, which adds what each
 // pair left them. 2000 grains thrown at 1 m/s, so that many such pairs touch and the waiting
 // particles span several of the pass's blocks of 256: the bits of one thread, on two and three
-// threads, the ranges pinned or following the threads' pace.
+// threads, the ranges pinned or following the threads' pace. Pinned at a tenth of the work, the
+// first thread is soon done and takes over the upper part of a slower thread's range, past every
+// partner the slower one has summed so far, again and again. (How often depends on the system:
+// with other tests on the cores, the threads may take turns on one and none is taken over. The
+// next test takes over in a set order, on one thread, and counts.)
 TEST(Determinism, PairsBetweenTheThreadsRangesGiveTheBitsOfOneThread) {
   const std::string text = thrown_bed();
   const auto one = state_after(1, 600, true, nullptr, {}, text);
-  for (const std::vector<double> &cut : {std::vector<double>{}, std::vector<double>{0, 0.3, 1},
-                                         std::vector<double>{0, 0.4, 0.7, 1}}) {
+  for (const std::vector<double> &cut :
+       {std::vector<double>{}, std::vector<double>{0, 0.3, 1}, std::vector<double>{0, 0.4, 0.7, 1},
+        std::vector<double>{0, 0.1, 1}, std::vector<double>{0, 0.1, 0.5, 1}}) {
     const int threads = cut.empty() ? 2 : static_cast<int>(cut.size()) - 1;
     const auto many = state_after(threads, 600, true, nullptr, cut, text);
     ASSERT_EQ(one.size(), many.size());
-    EXPECT_EQ(std::memcmp(one.data(), many.data(), one.size() * sizeof(double)), 0) << threads;
-  }
-  omp_set_num_threads(2);
-}
-
-// A thread that is done takes over the upper part of a slower thread's range, past every partner
-// the slower one has summed so far. Pinned at a tenth of the work, the first thread is soon done and
-// takes over, again and again: the bits of one thread still. (How often depends on the system: with
-// other tests on the cores, the threads may take turns on one and none is taken over. The next
-// test takes over in a set order, on one thread, and counts.)
-TEST(Determinism, RangesTakenOverFromASlowerThreadGiveTheBitsOfOneThread) {
-  const std::string text = thrown_bed();
-  const auto one = state_after(1, 600, true, nullptr, {}, text);
-  for (const std::vector<double> &cut : {std::vector<double>{0, 0.1, 1}, std::vector<double>{0, 0.1, 0.5, 1}}) {
-    const int threads = static_cast<int>(cut.size()) - 1;
-    const auto many = state_after(threads, 600, true, nullptr, cut, text);
-    ASSERT_EQ(one.size(), many.size());
-    EXPECT_EQ(std::memcmp(one.data(), many.data(), one.size() * sizeof(double)), 0) << threads;
+    EXPECT_EQ(std::memcmp(one.data(), many.data(), one.size() * sizeof(double)), 0)
+        << threads << " threads, first cut " << (cut.empty() ? -1.0 : cut[1]);
   }
   omp_set_num_threads(2);
 }
