@@ -12,7 +12,7 @@
 namespace tribo {
 
 // 2: the moments of inertia are no longer stored (they are 0.4 m R^2)
-inline constexpr std::uint32_t kCheckpointFormat = 2;
+inline constexpr std::uint32_t kCheckpointFormat = 3;  // 3: particles carry their label
 
 // The payload is streamed into the file as it is written (`payload()`), and
 // its size and checksum go into the head at finish(). Like AtomicFile, nothing

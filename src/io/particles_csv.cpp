@@ -16,7 +16,7 @@ std::string particles_csv(const Particles &p, const Scenario &sc) {
   out.reserve(out.size() + p.size() * 200);
   for (std::size_t i = 0; i < p.size(); ++i) {
     fmt::format_to(std::back_inserter(out), "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{:.17g}\n",
-                   p.id[i], p.x[i].x, p.x[i].y, p.x[i].z, p.v[i].x, p.v[i].y, p.v[i].z, p.w[i].x, p.w[i].y,
+                   p.label[i], p.x[i].x, p.x[i].y, p.x[i].z, p.v[i].x, p.v[i].y, p.v[i].z, p.w[i].x, p.w[i].y,
                    p.w[i].z, p.radius[i], sc.species[static_cast<std::size_t>(p.species[i])].name, p.charge[i]);
   }
   return out;

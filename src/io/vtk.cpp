@@ -72,7 +72,7 @@ std::string particles_vtp(const Particles &p) {
   data_array(out, "Float64", "angular_velocity", 3, flatten(p.w));
   data_array(out, "Int32", "species", 1, p.species);
   data_array(out, "Float64", "charge", 1, p.charge);
-  data_array(out, "Int64", "id", 1, p.id);
+  data_array(out, "Int64", "id", 1, p.label);  // (the file's own id for a bed read from one)
   out += "      </PointData>\n      <Points>\n";
   data_array(out, "Float64", "Points", 3, flatten(p.x));
   out += "      </Points>\n      <Verts>\n";

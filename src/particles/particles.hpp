@@ -11,7 +11,8 @@ namespace tribo {
 
 struct Particles {
   // state
-  std::vector<std::int64_t> id;
+  std::vector<std::int64_t> id;     // the order of storage and of every sum (particles/numbering.hpp)
+  std::vector<std::int64_t> label;  // the id the outputs show: a bed file's own, else the same as id
   std::vector<int> species;
   std::vector<int> material;
   std::vector<Vec3> x, v, w;   // position (m), velocity (m/s), angular velocity (rad/s)
@@ -50,7 +51,7 @@ struct Particles {
   // The one list of per-particle arrays: growth, checkpoints and outputs walk it.
   template <typename Self, typename Fn>
   static void fields(Self &s, Fn &fn) {
-    fn(s.id); fn(s.species); fn(s.material); fn(s.x); fn(s.v); fn(s.w);
+    fn(s.id); fn(s.label); fn(s.species); fn(s.material); fn(s.x); fn(s.v); fn(s.w);
     fn(s.radius); fn(s.mass); fn(s.charge); fn(s.work_function); fn(s.charge_sent_to_ground);
     fn(s.x_listed);
     fn(s.f); fn(s.t); fn(s.efield); fn(s.efield_far);

@@ -14,6 +14,7 @@
 #include "integrate/verlet.hpp"
 #include "field/mesh_solver.hpp"
 #include "io/particles_csv.hpp"
+#include "particles/numbering.hpp"
 #include "particles/placement.hpp"
 
 namespace tribo {
@@ -62,7 +63,12 @@ std::pair<std::size_t, std::size_t> block_of(const Comm &comm, std::size_t n) {
 
 Simulation::Simulation(const Scenario &sc) : sc_(sc) {
   Rng rng(sc.seed);
-  p_ = sc.from_csv.empty() ? place_particles(sc, rng) : read_particles_csv(sc, sc.from_csv);
+  if (sc.from_csv.empty()) {
+    p_ = place_particles(sc, rng);
+  } else {
+    p_ = read_particles_csv(sc, sc.from_csv);
+    number_by_slices(p_, sc.container);
+  }
   init(true, {}, {});
 }
 
@@ -221,7 +227,7 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   sort_by_id(p_);
   n_owned_ = p_.size();
   for (std::size_t i = 1; i < p_.size(); ++i)
-    if (p_.id[i] == p_.id[i - 1]) throw Error(fmt::format("particle id {} is given twice", p_.id[i]));
+    if (p_.id[i] == p_.id[i - 1]) throw Error(fmt::format("particle id {} is given twice", p_.label[i]));
   pairs_ = make_pair_table(sc_);
   walls_ = make_walls(sc_);
   wall_states_.resize(walls_.size());
@@ -568,7 +574,7 @@ std::optional<Error> Simulation::contact_problem(const ContactStats &stats) cons
     return Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} at ({:.4g}, {:.4g}, {:.4g}) m overlaps by "
                              "{:.1f} % of its radius (limit simulation.max_overlap = {:.1f} %). The step dt = {:.3g} s "
                              "is too large for the impact speeds here, or the modulus too soft: halve simulation.dt",
-                             time_, steps_, p_.id[i], p_.x[i].x, p_.x[i].y, p_.x[i].z, 100 * stats.max_overlap_ratio,
+                             time_, steps_, p_.label[i], p_.x[i].x, p_.x[i].y, p_.x[i].z, 100 * stats.max_overlap_ratio,
                              100 * sc_.max_overlap, dt_),
                  sc_.place_of("simulation.dt"), "simulation.dt");
   }
@@ -576,7 +582,7 @@ std::optional<Error> Simulation::contact_problem(const ContactStats &stats) cons
     const auto i = static_cast<std::size_t>(stats.through_wall_particle);
     return Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} passed through wall '{}' (centre at "
                              "({:.4g}, {:.4g}, {:.4g}) m, behind the wall). Halve simulation.dt",
-                             time_, steps_, p_.id[i], walls_[static_cast<std::size_t>(stats.through_wall)].name, p_.x[i].x,
+                             time_, steps_, p_.label[i], walls_[static_cast<std::size_t>(stats.through_wall)].name, p_.x[i].x,
                              p_.x[i].y, p_.x[i].z),
                  sc_.place_of("simulation.dt"), "simulation.dt");
   }
@@ -589,7 +595,7 @@ std::optional<Error> Simulation::particle_problem() const {
     if (!std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z + p_.w[i].x + p_.w[i].y + p_.w[i].z))
       return Error(fmt::format("unstable at t = {:.6g} s (step {}): particle {} has a non-finite position or velocity; "
                                "halve simulation.dt",
-                               time_, steps_, p_.id[i]),
+                               time_, steps_, p_.label[i]),
                    sc_.place_of("simulation.dt"), "simulation.dt");
     bool outside = !(x.z >= lost_below_ && x.z <= lost_above_);
     for (int k = 0; k < 2; ++k)  // sideways, where no period brings it back
@@ -597,7 +603,7 @@ std::optional<Error> Simulation::particle_problem() const {
     if (outside)
       return Error(fmt::format("particle {} left the container at t = {:.6g} s (step {}): now at ({:.4g}, {:.4g}, {:.4g}) m. "
                                "If it was thrown out, close the top or lower the vibration; else halve simulation.dt",
-                               p_.id[i], time_, steps_, x.x, x.y, x.z),
+                               p_.label[i], time_, steps_, x.x, x.y, x.z),
                    sc_.place_of("simulation.dt"), "simulation.dt");
   }
   return std::nullopt;
@@ -668,7 +674,7 @@ std::optional<Error> Simulation::charge_problem() const {
   return Error(fmt::format("runaway charge at t = {:.6g} s (step {}): particle {} holds {:.3g} C, a surface field of "
                            "{:.3g} V/m, past 1e9 V/m. Lower charging.speedup (now {:g}) or the uniform field, or "
                            "raise charging.cutoff_distance",
-                           time_, steps_, p_.id[i], p_.charge[i],
+                           time_, steps_, p_.label[i], p_.charge[i],
                            std::fabs(p_.charge[i]) * kCoulomb / (p_.radius[i] * p_.radius[i]), sc_.charging.speedup),
                sc_.place_of("charging.speedup"), "charging.speedup");
 }

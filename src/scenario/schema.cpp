@@ -127,7 +127,9 @@ const KeySpec kSchema[] = {
      "Where particles are placed: the container, filled from the floor up."},
     {"placement.from_csv", K::String, "", "", false, 0, 0, "",
      "Load particles from a CSV (id,x,y,z,vx,vy,vz,radius,species,charge; wx,wy,wz optional) "
-     "instead of placing them; the species column is an index or a name."},
+     "instead of placing them; the species column is an index or a name. The ids may come in any order "
+     "and stay the particles' ids in every output; inside, the particles are numbered slice by slice like "
+     "placed ones (what the threads share and how far neighbours lie in memory depend on it)."},
     {"placement.settle", K::Quantity, "time", "0.0", false, 0, 1e4, "",
      "Time to let the bed settle, container at rest, before time zero."},
     {"placement.initial_speed", K::Quantity, "velocity", "0.0", false, 0, 1e3, "",

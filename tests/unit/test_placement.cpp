@@ -8,18 +8,17 @@
 #include <vector>
 
 #include "core/rng.hpp"
+#include "particles/numbering.hpp"
 #include "particles/placement.hpp"
 #include "scenario/scenario.hpp"
 
 using namespace tribo;
 
-// The placement fills its lattice layer by layer but numbers the grains slice by slice across
-// the longer horizontal axis, layer by layer within a slice (so that the threads' runs of ids
-// meet over a small vertical plane): along the ids the slice never goes back, nor the layer
-// within a slice.
-TEST(Placement, NumbersGrainsSliceBySliceAcrossTheLongerAxis) {
-  for (const std::string size : {R"(["64 mm", "26 mm", "40 mm"])", R"(["26 mm", "64 mm", "40 mm"])"}) {
-    const std::string text = R"([simulation]
+namespace {
+
+// 700 grains of 1.5 mm in a box periodic in x and y, `size` its three sides
+Scenario slab(const std::string &size) {
+  const std::string text = R"([simulation]
 duration = 0.0
 dt = "1 us"
 
@@ -41,7 +40,18 @@ material = "grain"
 count = 700
 radius = "1.5 mm"
 )";
-    const Scenario sc = parse_scenario(text, "s.toml");
+  return parse_scenario(text, "s.toml");
+}
+
+}  // namespace
+
+// The placement fills its lattice layer by layer but numbers the grains slice by slice across
+// the longer horizontal axis, layer by layer within a slice (so that the threads' runs of ids
+// meet over a small vertical plane): along the ids the slice never goes back, nor the layer
+// within a slice.
+TEST(Placement, NumbersGrainsSliceBySliceAcrossTheLongerAxis) {
+  for (const std::string size : {R"(["64 mm", "26 mm", "40 mm"])", R"(["26 mm", "64 mm", "40 mm"])"}) {
+    const Scenario sc = slab(size);
     Rng rng(3);
     const Particles p = place_particles(sc, rng);
     ASSERT_EQ(p.size(), 700u);
@@ -62,5 +72,50 @@ radius = "1.5 mm"
       last = now;
     }
     EXPECT_EQ(slices, 20) << size;  // every slice of the longer axis holds grains
+  }
+}
+
+// A bed read from a file is numbered as the placement numbers the grains it lays out, whatever
+// the file's order and ids: a placed bed, listed backwards and in a shuffled order under other
+// ids, gets the placement's numbers back, each grain its own, and keeps the file's ids as labels.
+TEST(Placement, ABedReadFromAFileIsNumberedAsAPlacedOne) {
+  for (const std::string size : {R"(["64 mm", "26 mm", "40 mm"])", R"(["26 mm", "64 mm", "40 mm"])"}) {
+    const Scenario sc = slab(size);
+    Rng rng(5);
+    Particles placed = place_particles(sc, rng);
+    {  // stored in id order, as a run stores them
+      std::vector<std::size_t> by_id(placed.size());
+      std::iota(by_id.begin(), by_id.end(), 0);
+      std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) { return placed.id[a] < placed.id[b]; });
+      placed.for_each_field([&](auto &a) {
+        auto copy = a;
+        for (std::size_t k = 0; k < by_id.size(); ++k) a[k] = copy[by_id[k]];
+      });
+    }
+    for (std::size_t i = 0; i < placed.size(); ++i) placed.label[i] = 1000 + 7 * placed.id[i];
+    for (const bool shuffle : {false, true}) {
+      std::vector<std::size_t> order(placed.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::reverse(order.begin(), order.end());
+      if (shuffle)
+        for (std::size_t k = order.size(); k > 1; --k) std::swap(order[k - 1], order[rng.below(k)]);
+      Particles file = placed;
+      file.for_each_field([&](auto &a) {
+        auto copy = a;
+        for (std::size_t k = 0; k < order.size(); ++k) a[k] = copy[order[k]];
+      });
+      for (std::size_t k = 0; k < file.size(); ++k) file.id[k] = file.label[k];  // as the reader sets them
+      number_by_slices(file, sc.container);
+      ASSERT_EQ(file.size(), placed.size());
+      for (std::size_t k = 0; k < file.size(); ++k) {
+        EXPECT_EQ(file.id[k], static_cast<std::int64_t>(k));  // stored in their order
+        const auto at = static_cast<std::size_t>((file.label[k] - 1000) / 7);  // the placed grain
+        ASSERT_LT(at, placed.size());
+        ASSERT_EQ(placed.id[at], static_cast<std::int64_t>(at));
+        EXPECT_EQ(placed.id[at], file.id[k]) << "label " << file.label[k] << " in " << size;
+        EXPECT_EQ(placed.x[at].x, file.x[k].x);
+        EXPECT_EQ(placed.x[at].z, file.x[k].z);
+      }
+    }
   }
 }
