@@ -203,7 +203,8 @@ BENCHMARK(BM_CoreToCoreRoundTrip)->Unit(benchmark::kMicrosecond);
 // The mesh field's short-range (erfc) part on the resting bed, every grain charged,
 // at a cut-off of 8 radii (the default was that until the cost model; it now takes 7.5 on this
 // bed) and accuracy 1e-4, the bed on a grounded floor
-// (its images): ns per particle for one evaluation.
+// (its images): ns per particle for one evaluation. The second argument: 0 the fastest code the
+// processor runs (AVX-512, else AVX2), 2 one lane at a time (ShortRangeField::Sum).
 static void BM_ShortRangeField(benchmark::State &state) {
   Bed &b = bed(static_cast<int>(state.range(0)));
   Particles p = b.sim->particles();
@@ -216,6 +217,7 @@ static void BM_ShortRangeField(benchmark::State &state) {
     axes.length[k] = b.sc.container.size[k];
   }
   ShortRangeField field(rc, std::sqrt(std::log(1e4)) / rc, axes);
+  field.use_sum(static_cast<ShortRangeField::Sum>(state.range(1)));
   const std::vector<ConductingPlane> floor{{b.sc.container.origin, Vec3{0, 0, 1}}};
   std::vector<Vec3> e(p.size());
   for (auto _ : state) {
@@ -224,7 +226,7 @@ static void BM_ShortRangeField(benchmark::State &state) {
   }
   ns_per_item(state, static_cast<double>(p.size()));
 }
-BENCHMARK(BM_ShortRangeField)->Arg(20000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ShortRangeField)->Args({20000, 0})->Args({20000, 2})->Unit(benchmark::kMillisecond);
 
 // One evaluation of the whole mesh field on the same charged bed, as a run makes it: periodic in
 // x and y, the grounded floor's images, an open top, the default accuracy and cut-off (spread,

@@ -20,6 +20,7 @@ struct Sources {
   int nc[3];
   double inv_rc2;       // t = r^2 / r_c^2
   const double *coef;   // the kernel's polynomials (ErfcKernelFit::coef)
+  const double *coef_by_segment;  // the same, segment after segment (kBySegment apart), for AVX2
   int degree;
   const int *reach_x;   // the stencil: per (dz, dy) offset, how many cells either side along x (-1: none)
   double (*kernel)(double, const void *);  // K(r^2) itself, for the rare charges closer than the fit's start
@@ -27,6 +28,7 @@ struct Sources {
 };
 
 constexpr int kLanes = 8;
+constexpr int kBySegment = (ErfcKernelFit::kMaxDegree + 4) / 4 * 4;  // (whole vectors of four)
 // Cells of r_c / 3: the cells that can hold a charge within r_c of a point are
 // about 8.5 r_c^3, against 15.6 r_c^3 for the 5 x 5 x 5 cells of r_c / 2.
 constexpr int kPerCutoff = 3;
@@ -181,23 +183,125 @@ __attribute__((target("avx512f"))) Vec3 sum_cells_avx512(const Sources &src, con
 #pragma GCC diagnostic pop
 #endif
 
+// The same sum with AVX2 (no AVX-512): kLanes candidates as two vectors of four, the lanes and
+// running sums as the one-lane code has them; the exponent and mantissa of t taken from its bits,
+// and each lane's coefficients read from its segment's row and transposed (a third less time than
+// gathering them, or picking them with permutes, at N = 20000). Each operation is again the one
+// sum_cells_lanes does.
+template <int D>
+__attribute__((target("avx2,fma"))) Vec3 sum_cells_avx2(const Sources &src, const Vec3 &p, const int c[3]) {
+  static_assert(kLanes == 8);
+  __m256d ax[2], ay[2], az[2];
+  for (int h = 0; h < 2; ++h) ax[h] = ay[h] = az[h] = _mm256_setzero_pd();
+  Vec3 near{};
+  const __m256d px = _mm256_set1_pd(p.x), py = _mm256_set1_pd(p.y), pz = _mm256_set1_pd(p.z);
+  const __m256d inv_rc2 = _mm256_set1_pd(src.inv_rc2), zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  const __m256d lowest = _mm256_set1_pd(ErfcKernelFit::kLowest), two = _mm256_set1_pd(2.0),
+                four = _mm256_set1_pd(4.0), minus_two = _mm256_set1_pd(-2.0), twelve = _mm256_set1_pd(12.0),
+                sixteen = _mm256_set1_pd(16.0), shift = _mm256_set1_pd(0x1p52), bias = _mm256_set1_pd(1023.0);
+  const __m256i mantissa = _mm256_set1_epi64x(0x000fffffffffffffLL), one_bits = _mm256_set1_epi64x(0x3ff0000000000000LL),
+                shift_bits = _mm256_castpd_si256(shift), fifteen = _mm256_set1_epi64x(15);
+  const __m256d lane[2] = {_mm256_set_pd(3, 2, 1, 0), _mm256_set_pd(7, 6, 5, 4)};
+  Row rows[kSpan * kSpan];
+  const int n = stencil_rows(src, c, rows);
+  for (int r = 0; r < n; ++r) {
+    const std::int64_t b = rows[r].b, e = rows[r].e;
+    int close = 0;
+    for (std::int64_t m = b; m < e; m += kLanes) {
+      const __m256d left = _mm256_set1_pd(static_cast<double>(e - m));
+      for (int h = 0; h < 2; ++h) {
+        const std::int64_t at = m + 4 * h;
+        const __m256d dx = _mm256_sub_pd(px, _mm256_loadu_pd(src.x + at));
+        const __m256d dy = _mm256_sub_pd(py, _mm256_loadu_pd(src.y + at));
+        const __m256d dz = _mm256_sub_pd(pz, _mm256_loadu_pd(src.z + at));
+        const __m256d r2 = _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dy, dy, _mm256_mul_pd(dx, dx)));
+        const __m256d t = _mm256_mul_pd(r2, inv_rc2);
+        const __m256d valid = _mm256_cmp_pd(lane[h], left, _CMP_LT_OQ);
+        const __m256d above = _mm256_cmp_pd(t, lowest, _CMP_GE_OQ);
+        const __m256d in = _mm256_and_pd(_mm256_and_pd(valid, above), _mm256_cmp_pd(t, one, _CMP_LT_OQ));
+        close |= _mm256_movemask_pd(_mm256_andnot_pd(above, _mm256_and_pd(valid, _mm256_cmp_pd(r2, zero, _CMP_GT_OQ))));
+        if (_mm256_movemask_pd(in) == 0) continue;  // (half the candidates lie past r_c)
+        // t = mant 2^o with mant in [1, 2): o from the exponent's bits (2^52 + E less 2^52, exactly)
+        const __m256i bits = _mm256_castpd_si256(t);
+        const __m256d mant = _mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(bits, mantissa), one_bits));
+        const __m256d o = _mm256_sub_pd(
+            _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64(bits, 52), shift_bits)), shift), bias);
+        const __m256d fine = _mm256_cmp_pd(o, minus_two, _CMP_GE_OQ);
+        const __m256d w = _mm256_mul_pd(_mm256_sub_pd(mant, one), _mm256_blendv_pd(two, four, fine));
+        const __m256d s = _mm256_floor_pd(w);
+        const __m256d y = _mm256_sub_pd(_mm256_mul_pd(two, _mm256_sub_pd(w, s)), one);
+        const __m256d base = _mm256_blendv_pd(_mm256_add_pd(_mm256_mul_pd(two, o), twelve),
+                                              _mm256_add_pd(_mm256_mul_pd(four, o), sixteen), fine);
+        // the segment in the low bits of 2^52 + segment (lanes not summed read segment 0 to 15 as well)
+        const __m256i seg = _mm256_and_si256(_mm256_castpd_si256(_mm256_add_pd(_mm256_add_pd(base, s), shift)), fifteen);
+        // each lane's segment's coefficients, four at a time, turned into one vector per coefficient
+        alignas(32) std::int64_t lane_seg[4];
+        _mm256_store_si256(reinterpret_cast<__m256i *>(lane_seg), seg);
+        const double *c0 = src.coef_by_segment + lane_seg[0] * kBySegment, *c1 = src.coef_by_segment + lane_seg[1] * kBySegment,
+                     *c2 = src.coef_by_segment + lane_seg[2] * kBySegment, *c3 = src.coef_by_segment + lane_seg[3] * kBySegment;
+        __m256d coefficient[(D + 4) / 4 * 4];
+        for (int q = 0; q < (D + 4) / 4; ++q) {
+          const __m256d l0 = _mm256_loadu_pd(c0 + 4 * q), l1 = _mm256_loadu_pd(c1 + 4 * q), l2 = _mm256_loadu_pd(c2 + 4 * q),
+                        l3 = _mm256_loadu_pd(c3 + 4 * q);
+          const __m256d t0 = _mm256_unpacklo_pd(l0, l1), t1 = _mm256_unpackhi_pd(l0, l1), t2 = _mm256_unpacklo_pd(l2, l3),
+                        t3 = _mm256_unpackhi_pd(l2, l3);
+          coefficient[4 * q] = _mm256_permute2f128_pd(t0, t2, 0x20);
+          coefficient[4 * q + 1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+          coefficient[4 * q + 2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+          coefficient[4 * q + 3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+        }
+        __m256d poly = coefficient[D];
+        for (int i = D - 1; i >= 0; --i) poly = _mm256_fmadd_pd(poly, y, coefficient[i]);
+        const __m256d k = _mm256_mul_pd(_mm256_loadu_pd(src.q + at), poly);
+        ax[h] = _mm256_blendv_pd(ax[h], _mm256_fmadd_pd(k, dx, ax[h]), in);
+        ay[h] = _mm256_blendv_pd(ay[h], _mm256_fmadd_pd(k, dy, ay[h]), in);
+        az[h] = _mm256_blendv_pd(az[h], _mm256_fmadd_pd(k, dz, az[h]), in);
+      }
+    }
+    if (close) near += close_sum(src, p, b, e);
+  }
+  alignas(32) double sx[kLanes], sy[kLanes], sz[kLanes];
+  for (int h = 0; h < 2; ++h) {
+    _mm256_store_pd(sx + 4 * h, ax[h]);
+    _mm256_store_pd(sy + 4 * h, ay[h]);
+    _mm256_store_pd(sz + 4 * h, az[h]);
+  }
+  return lane_total(sx, sy, sz, near);
+}
+
 using SumCells = Vec3 (*)(const Sources &, const Vec3 &, const int *);
 
-SumCells pick_sum(int degree, bool portable) {
-  if (!portable && __builtin_cpu_supports("avx512f")) {
-    switch (degree) {
-      case 5: return &sum_cells_avx512<5>;
-      case 6: return &sum_cells_avx512<6>;
-      case 7: return &sum_cells_avx512<7>;
-      case 8: return &sum_cells_avx512<8>;
-      case 9: return &sum_cells_avx512<9>;
-      case 10: return &sum_cells_avx512<10>;
-      case 11: return &sum_cells_avx512<11>;
-      case 12: return &sum_cells_avx512<12>;
-      default: break;
-    }
+template <template <int> class Kernel>
+SumCells of_degree(int degree) {
+  switch (degree) {
+    case 5: return &Kernel<5>::sum;
+    case 6: return &Kernel<6>::sum;
+    case 7: return &Kernel<7>::sum;
+    case 8: return &Kernel<8>::sum;
+    case 9: return &Kernel<9>::sum;
+    case 10: return &Kernel<10>::sum;
+    case 11: return &Kernel<11>::sum;
+    case 12: return &Kernel<12>::sum;
+    default: return nullptr;
   }
-  return __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2") ? &sum_cells_fma : &sum_cells_plain;
+}
+template <int D>
+struct Avx512 {
+  static Vec3 sum(const Sources &src, const Vec3 &p, const int c[3]) { return sum_cells_avx512<D>(src, p, c); }
+};
+template <int D>
+struct Avx2 {
+  static Vec3 sum(const Sources &src, const Vec3 &p, const int c[3]) { return sum_cells_avx2<D>(src, p, c); }
+};
+
+SumCells pick_sum(int degree, ShortRangeField::Sum path) {
+  using Sum = ShortRangeField::Sum;
+  const bool avx2 = __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2");
+  SumCells vector = nullptr;
+  if (path == Sum::Fastest && __builtin_cpu_supports("avx512f")) vector = of_degree<Avx512>(degree);
+  if (!vector && path != Sum::OneLaneAtATime && avx2) vector = of_degree<Avx2>(degree);
+  if (vector) return vector;
+  return avx2 ? &sum_cells_fma : &sum_cells_plain;
 }
 
 }  // namespace
@@ -218,6 +322,10 @@ ShortRangeField::ShortRangeField(double cutoff, double alpha, const PeriodicAxes
   // K as polynomials in r^2 from r_c / 8 (a quarter of the closest approach of two
   // spheres at the default cut-off) to r_c, to a relative error under 1e-6
   fit_ = ErfcKernelFit::fit([this](double t) { return kernel(t * rc2_); }, 1e-6);
+  coef_by_segment_.assign(static_cast<std::size_t>(ErfcKernelFit::kSegments * kBySegment), 0.0);
+  for (int sg = 0; sg < ErfcKernelFit::kSegments; ++sg)
+    for (int i = 0; i <= fit_.degree; ++i)
+      coef_by_segment_[static_cast<std::size_t>(sg * kBySegment + i)] = fit_.coef[static_cast<std::size_t>(i * ErfcKernelFit::kSegments + sg)];
 }
 
 // K(r) = [erfc(alpha r)/r + 2 alpha/sqrt(pi) exp(-alpha^2 r^2)] / r^2, so that q K(r) d is the erfc field at d
@@ -315,8 +423,8 @@ Vec3 ShortRangeField::sum_around(const Vec3 &y) const {
   const int c[3] = {stencil_centre(0, y.x), stencil_centre(1, y.y), stencil_centre(2, y.z)};
   const auto exact = [](double r2, const void *self) { return static_cast<const ShortRangeField *>(self)->kernel(r2); };
   const Sources src{sx_.data(), sy_.data(), sz_.data(), sq_.data(), start_.data(), {nc_[0], nc_[1], nc_[2]},
-                    1 / rc2_,   fit_.coef.data(), fit_.degree, reach_x_.data(), exact, this};
-  return kCoulomb * pick_sum(fit_.degree, portable_)(src, y, c);
+                    1 / rc2_,   fit_.coef.data(), coef_by_segment_.data(), fit_.degree, reach_x_.data(), exact, this};
+  return kCoulomb * pick_sum(fit_.degree, sum_)(src, y, c);
 }
 
 void ShortRangeField::add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e,

@@ -33,8 +33,10 @@ class ShortRangeField {
   void add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e,
            const std::vector<std::size_t> *targets = nullptr);
 
-  // The sum one lane at a time instead of the AVX-512 code (the same bits; for tests).
-  void use_portable_sum(bool portable) { portable_ = portable; }
+  // Which code sums the candidates (the same bits from each; for tests): the fastest the processor
+  // runs (AVX-512, else AVX2), AVX2 even where AVX-512 runs, or one lane at a time.
+  enum class Sum { Fastest, Avx2, OneLaneAtATime };
+  void use_sum(Sum path) { sum_ = path; }
   const ErfcKernelFit &kernel_fit() const { return fit_; }
 
  private:
@@ -55,7 +57,8 @@ class ShortRangeField {
   std::vector<std::int64_t> start_;
   std::vector<double> sx_, sy_, sz_, sq_;  // positions and charges, one array each
   ErfcKernelFit fit_;     // the kernel in r^2, as polynomials
-  bool portable_ = false;  // sum one lane at a time even where AVX-512 runs
+  std::vector<double> coef_by_segment_;  // fit_.coef segment after segment, for the AVX2 sum
+  Sum sum_ = Sum::Fastest;
   // reused between calls
   std::vector<Vec3> scratch_x_;
   std::vector<double> scratch_q_;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <set>
 
 #include <omp.h>
 
@@ -352,11 +353,44 @@ TEST(Mesh, ShortRangePartAgreesWithTheErfcSumAnywhere) {
   // the points beyond the box feel something (they are within r_c of charges), the far one nothing
   for (std::size_t k = 0; k + 1 < extra.size(); ++k) EXPECT_GT(norm2(ref[charges + k]), 0) << k;
   EXPECT_EQ(norm2(e.back()), 0);
-  // the sum one lane at a time (what runs without AVX-512) gives the same bits
-  std::vector<Vec3> lanes(p.size(), Vec3{});
-  sr.use_portable_sum(true);
-  sr.add(p, floor, lanes);
-  EXPECT_EQ(std::memcmp(lanes.data(), e.data(), e.size() * sizeof(Vec3)), 0);
+  // the sum with AVX2 and the sum one lane at a time (what runs without AVX-512, or without either)
+  // give the same bits
+  for (const auto path : {ShortRangeField::Sum::Avx2, ShortRangeField::Sum::OneLaneAtATime}) {
+    std::vector<Vec3> other(p.size(), Vec3{});
+    sr.use_sum(path);
+    sr.add(p, floor, other);
+    EXPECT_EQ(std::memcmp(other.data(), e.data(), e.size() * sizeof(Vec3)), 0) << static_cast<int>(path);
+  }
+}
+
+// Each code of the short-range sum (AVX-512, AVX2, one lane at a time: as many as this processor
+// runs) gives the same bits at every degree of the kernel's polynomials, from field.accuracy = 0.1
+// to 1e-10, over a charged cloud with a grounded floor (its images).
+TEST(Mesh, EveryCodeOfTheShortRangeSumGivesTheSameBitsAtEveryDegree) {
+  Particles p;
+  Rng rng(3);
+  for (int k = 0; k < 1500; ++k)
+    p.add(k, 0, 0, Vec3{12e-3 * rng.uniform(), 12e-3 * rng.uniform(), 0.5e-3 + 6e-3 * rng.uniform()}, Vec3{}, 0.5e-3,
+          1000, (rng.uniform() - 0.4) * 1e-12);
+  const std::vector<ConductingPlane> floor = {{Vec3{0, 0, 0}, Vec3{0, 0, 1}}};
+  const double rc = 4e-3;
+  std::set<int> degrees;
+  for (double acc : {0.1, 1e-2, 1e-4, 1e-6, 1e-8, 1e-10}) {
+    ShortRangeField sr(rc, std::sqrt(-std::log(acc)) / rc, PeriodicAxes{});
+    degrees.insert(sr.kernel_fit().degree);
+    std::vector<Vec3> fastest(p.size(), Vec3{});
+    sr.add(p, floor, fastest);
+    EXPECT_GT(norm2(fastest[0]), 0);
+    for (const auto path : {ShortRangeField::Sum::Avx2, ShortRangeField::Sum::OneLaneAtATime}) {
+      std::vector<Vec3> other(p.size(), Vec3{});
+      sr.use_sum(path);
+      sr.add(p, floor, other);
+      EXPECT_EQ(std::memcmp(other.data(), fastest.data(), fastest.size() * sizeof(Vec3)), 0)
+          << "accuracy " << acc << ", code " << static_cast<int>(path);
+    }
+  }
+  EXPECT_GE(degrees.size(), 4u);  // (several degrees, the highest needing four vectors of coefficients)
+  EXPECT_GT(*degrees.rbegin(), 8);
 }
 
 // The kernel's polynomials against the kernel itself, for splittings from field.accuracy = 0.1
