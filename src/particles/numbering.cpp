@@ -1,7 +1,6 @@
 #include "particles/numbering.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <tuple>
 
