@@ -2,7 +2,6 @@
 // lie, not by the file's ids, which stay theirs in every output and checkpoint.
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -129,31 +128,31 @@ std::int64_t unscrambled(std::int64_t label) { return (500000 - label) / 37; }
 // run in another order and round otherwise.)
 TEST(BedFile, TheSameGrainsUnderOtherIdsInAnotherOrderGiveTheSameBits) {
   omp_set_num_threads(1);
-  const Scenario placed_sc = parse_scenario(kBox, "box");
-  const Particles placed = pressed_lattice(placed_sc);
-  std::vector<std::size_t> in_order(placed.size()), shuffled(placed.size());
+  const Scenario box_sc = parse_scenario(kBox, "box");
+  const Particles lattice = pressed_lattice(box_sc);
+  std::vector<std::size_t> in_order(lattice.size()), shuffled(lattice.size());
   std::iota(in_order.begin(), in_order.end(), 0);
   shuffled = in_order;
   Rng rng(11);
   for (std::size_t k = shuffled.size(); k > 1; --k) std::swap(shuffled[k - 1], shuffled[rng.below(k)]);
-  const auto plain_csv = write_bed("plain.csv", placed, placed_sc, in_order, same);
-  const auto shuffled_csv = write_bed("shuffled.csv", placed, placed_sc, shuffled, scrambled);
+  const auto plain_csv = write_bed("plain.csv", lattice, box_sc, in_order, same);
+  const auto shuffled_csv = write_bed("shuffled.csv", lattice, box_sc, shuffled, scrambled);
 
   const Scenario plain_sc = from_file(plain_csv), shuffled_sc = from_file(shuffled_csv);  // (a run keeps a reference)
   Simulation a(plain_sc), b(shuffled_sc);
   // read in: each grain where the file put it, under the file's id (the charges exchanged as the
   // first contacts open are not the file's)
-  EXPECT_TRUE(by_grain(a.particles(), same, false) == by_grain(placed, same, false));
-  EXPECT_TRUE(by_grain(b.particles(), unscrambled, false) == by_grain(placed, same, false));
+  EXPECT_TRUE(by_grain(a.particles(), same, false) == by_grain(lattice, same, false));
+  EXPECT_TRUE(by_grain(b.particles(), unscrambled, false) == by_grain(lattice, same, false));
   for (int s = 0; s < 500; ++s) {
     a.step();
     b.step();
     if (s == 0) {
       EXPECT_GT(a.gather().contacts_particle, 1000);  // (sums of several terms)
     }
-  }  // (many sums of several terms)
+  }
   const ByGrain moved = by_grain(a.particles(), same);
-  EXPECT_FALSE(moved == by_grain(placed, same));
+  EXPECT_FALSE(moved == by_grain(lattice, same));
   EXPECT_TRUE(by_grain(b.particles(), unscrambled) == moved);
   // the particles file a run writes shows the ids of the file it read
   const auto out = scratch("written.csv");
@@ -165,11 +164,11 @@ TEST(BedFile, TheSameGrainsUnderOtherIdsInAnotherOrderGiveTheSameBits) {
 // A checkpoint keeps each grain's file id: resumed, the run goes on bit for bit under the same ids.
 TEST(BedFile, ACheckpointKeepsTheFilesIds) {
   omp_set_num_threads(1);
-  const Scenario placed_sc = parse_scenario(kBox, "box");
-  const Particles placed = pressed_lattice(placed_sc);
-  std::vector<std::size_t> backwards(placed.size());
+  const Scenario box_sc = parse_scenario(kBox, "box");
+  const Particles lattice = pressed_lattice(box_sc);
+  std::vector<std::size_t> backwards(lattice.size());
   std::iota(backwards.rbegin(), backwards.rend(), 0);
-  const Scenario sc = from_file(write_bed("backwards.csv", placed, placed_sc, backwards, scrambled));
+  const Scenario sc = from_file(write_bed("backwards.csv", lattice, box_sc, backwards, scrambled));
   Simulation run(sc);
   for (int s = 0; s < 200; ++s) run.step();
   ByteWriter w;
@@ -181,7 +180,7 @@ TEST(BedFile, ACheckpointKeepsTheFilesIds) {
     resumed.step();
   }
   const ByGrain expect = by_grain(run.particles(), unscrambled);
-  EXPECT_EQ(expect.size(), placed.size());
+  EXPECT_EQ(expect.size(), lattice.size());
   EXPECT_TRUE(by_grain(resumed.particles(), unscrambled) == expect);
   omp_set_num_threads(2);
 }
