@@ -437,8 +437,9 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
             slot.force = Vec3{};
             continue;
           }
-          if (dist < 0 && (my_behind < 0 || ii < my_behind) && walls[w].container_face) {  // (the lowest: ranges
-            my_behind = ii;                                                                 // taken over come last)
+          // the lowest particle behind a wall (ranges taken over come after the thread's own)
+          if (dist < 0 && (my_behind < 0 || ii < my_behind) && walls[w].container_face) {
+            my_behind = ii;
             my_behind_wall = static_cast<int>(w);
           }
           const double delta = ri - dist;
