@@ -13,8 +13,9 @@
 #include <cstdint>
 
 #include <algorithm>
+#include <atomic>
+#include <memory>
 #include <mutex>
-#include <vector>
 
 namespace tribo {
 
@@ -25,29 +26,38 @@ class RangeSteal {
     std::int64_t begin, end;    // its range as it stood when the block was claimed
   };
 
-  // Before each pass: no ranges yet (room for many, so that no claim reallocates).
+  // Before each pass (on one thread): no ranges yet, room for many.
   void reset(int threads) {
-    ranges_.clear();
-    ranges_.reserve(static_cast<std::size_t>(threads) * kPerThread);
-    owners_ = 0;
+    const int room = threads * kPerThread;
+    if (room > room_) {
+      slots_ = std::make_unique<Range[]>(static_cast<std::size_t>(room));
+      room_ = room;
+    }
+    const int used = std::min(taken_.load(std::memory_order_relaxed), room_);  // (by the last pass)
+    for (int r = 0; r < used; ++r) slots_[r].ready.store(false, std::memory_order_relaxed);
+    taken_.store(0, std::memory_order_relaxed);
+    owners_.store(0, std::memory_order_relaxed);
   }
 
   // The owner's own range [begin, end); returns its index.
   int add(std::int64_t begin, std::int64_t end) {
-    const std::lock_guard<std::mutex> lock(m_);
-    ranges_.push_back({begin, end, begin, begin});
-    ++owners_;
-    return static_cast<int>(ranges_.size()) - 1;
+    const int r = taken_.fetch_add(1, std::memory_order_relaxed);  // (owners are fewer than the room)
+    publish(r, begin, end);
+    owners_.fetch_add(1, std::memory_order_release);
+    return r;
   }
 
   // The next block of range r: up to the next multiple of `width`, or the range's end.
   // `highest(b0, b1, end)`: the highest partner below `end` of rows [b0, b1), or b0 (those past the
   // range's end are not summed there: a partner across a periodic boundary need not hold the range).
-  // False when the range is done.
+  // False when the range is done. Each range has its own lock on its own cache lines: an owner's
+  // claims touch nothing the other threads write, where one lock for all passed its line between
+  // the cores at every claim (a few hundred ns each on a virtual machine, 40 claims a thread a step
+  // at N = 20000).
   template <typename Highest>
   bool claim(int r, std::int64_t width, Highest &&highest, Block &out) {
-    const std::lock_guard<std::mutex> lock(m_);
-    Range &g = ranges_[static_cast<std::size_t>(r)];
+    Range &g = slots_[r];
+    const std::lock_guard<std::mutex> lock(g.m);
     if (g.next >= g.end) return false;
     const std::int64_t b0 = g.next, b1 = std::min(g.end, (b0 / width + 1) * width);
     g.next = b1;
@@ -64,42 +74,67 @@ class RangeSteal {
   // against 0.28-0.37 s at two reaches, 0.36 s at four and 0.45-0.48 s not taking.)
   // `lowest`: for the tests, the cut as low as it may be (at the reserve), whatever is left.
   int steal(int threads, std::int64_t width, bool lowest = false) {
-    const std::lock_guard<std::mutex> lock(m_);
-    if (owners_ < threads) return -2;
-    if (ranges_.size() == ranges_.capacity()) return -1;
-    std::int64_t best_left = 0;
-    std::size_t best = ranges_.size();
-    for (std::size_t r = 0; r < ranges_.size(); ++r) {
-      const Range &g = ranges_[r];
+    if (owners_.load(std::memory_order_acquire) < threads) return -2;
+    const int seen = std::min(taken_.load(std::memory_order_acquire), room_);
+    // the one with most left, each looked at under its own lock (never two locks at once)
+    auto left_of = [&](const Range &g) -> std::int64_t {
       const std::int64_t left = g.end - g.reserved, reach = g.reserved - g.next;
-      if ((lowest || left >= std::max(width, reach)) && left > best_left) {
+      return lowest || left >= std::max(width, reach) ? left : 0;
+    };
+    std::int64_t best_left = 0;
+    int best = -1;
+    for (int r = 0; r < seen; ++r) {
+      Range &g = slots_[r];
+      if (!g.ready.load(std::memory_order_acquire)) continue;
+      const std::lock_guard<std::mutex> lock(g.m);
+      const std::int64_t left = left_of(g);
+      if (left > best_left) {
         best_left = left;
         best = r;
       }
     }
-    if (best == ranges_.size()) return -1;
-    const std::int64_t from = ranges_[best].reserved + (lowest ? 0 : best_left / 2), end = ranges_[best].end;
-    const std::int64_t cut = (from + width - 1) / width * width;
-    if (cut >= end) return -1;
-    ranges_[best].end = cut;
-    ranges_.push_back({cut, end, cut, cut});
-    ++steals_;
-    return static_cast<int>(ranges_.size()) - 1;
+    if (best < 0) return -1;
+    const int mine = taken_.fetch_add(1, std::memory_order_relaxed);
+    if (mine >= room_) return -1;
+    std::int64_t cut, end;
+    {
+      Range &g = slots_[best];
+      const std::lock_guard<std::mutex> lock(g.m);
+      const std::int64_t left = left_of(g);  // (the owner may have claimed more since)
+      if (left <= 0) return -1;
+      cut = (g.reserved + (lowest ? 0 : left / 2) + width - 1) / width * width;
+      end = g.end;
+      if (cut >= end) return -1;
+      g.end = cut;
+    }
+    publish(mine, cut, end);
+    steals_.fetch_add(1, std::memory_order_relaxed);
+    return mine;
   }
 
-  std::int64_t steals() const { return steals_; }  // ranges taken over, over all passes
+  std::int64_t steals() const { return steals_.load(std::memory_order_relaxed); }  // ranges taken over, over all passes
 
  private:
-  struct Range {
-    std::int64_t begin, end;  // end: lowered when another thread takes the rest
-    std::int64_t next;        // the first particle not yet claimed
-    std::int64_t reserved;    // past every partner of the rows claimed
+  struct alignas(64) Range {
+    std::mutex m;
+    std::int64_t begin = 0, end = 0;  // end: lowered when another thread takes the rest
+    std::int64_t next = 0;            // the first particle not yet claimed
+    std::int64_t reserved = 0;        // past every partner of the rows claimed
+    std::atomic<bool> ready{false};   // set once the fields are this pass's
   };
-  static constexpr std::size_t kPerThread = 64;
-  std::mutex m_;
-  std::vector<Range> ranges_;
-  int owners_ = 0;
-  std::int64_t steals_ = 0;
+  void publish(int r, std::int64_t begin, std::int64_t end) {
+    Range &g = slots_[r];
+    {
+      const std::lock_guard<std::mutex> lock(g.m);
+      g.begin = begin, g.end = end, g.next = begin, g.reserved = begin;
+    }
+    g.ready.store(true, std::memory_order_release);
+  }
+  static constexpr int kPerThread = 64;
+  std::unique_ptr<Range[]> slots_;
+  int room_ = 0;
+  std::atomic<int> taken_{0}, owners_{0};
+  std::atomic<std::int64_t> steals_{0};
 };
 
 }  // namespace tribo

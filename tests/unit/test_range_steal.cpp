@@ -1,6 +1,10 @@
 // The pair pass's ranges: what a thread that is done may take over from a slower one.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <thread>
+#include <vector>
+
 #include "contact/range_steal.hpp"
 
 using namespace tribo;
@@ -66,4 +70,45 @@ TEST(RangeSteal, ATakeWaitsUntilEveryThreadHasAddedItsRange) {
   EXPECT_EQ(s.steal(2, kWidth), -2);
   s.add(1000, 9000);
   EXPECT_GE(s.steal(2, kWidth), 0);
+}
+
+// Threads that claim their own ranges and take over each other's, at once, claim every particle
+// exactly once, each block within the range it was claimed from.
+TEST(RangeSteal, ThreadsTakingOverAtOnceClaimEveryParticleOnce) {
+  constexpr std::int64_t n = 20000;
+  std::int64_t steals = 0;
+  for (const int threads : {2, 3}) {
+    for (int round = 0; round < 20; ++round) {
+      RangeSteal s;
+      s.reset(threads);
+      std::vector<std::atomic<int>> claimed(n);
+      std::atomic<int> outside{0};
+      std::vector<std::thread> pool;
+      for (int t = 0; t < threads; ++t)
+        pool.emplace_back([&, t] {
+          // uneven shares, so that the fast ones take over
+          const std::int64_t b = t == 0 ? 0 : n / 8 * t, e = t + 1 == threads ? n : n / 8 * (t + 1);
+          int range = s.add(b, e);
+          RangeSteal::Block blk{};
+          // each row reaches 300 particles ahead, as a slice's rows reach the next
+          auto reach = [](std::int64_t, std::int64_t b1, std::int64_t end) { return std::min(b1 + 300, end - 1); };
+          for (;;) {
+            if (s.claim(range, kWidth, reach, blk)) {
+              if (blk.b0 < blk.begin || blk.b1 > blk.end) ++outside;
+              for (std::int64_t i = blk.b0; i < blk.b1; ++i) claimed[static_cast<std::size_t>(i)].fetch_add(1);
+              continue;
+            }
+            while ((range = s.steal(threads, kWidth)) == -2) std::this_thread::yield();
+            if (range < 0) break;
+          }
+        });
+      for (auto &th : pool) th.join();
+      EXPECT_EQ(outside.load(), 0);
+      std::int64_t wrong = 0;
+      for (const auto &c : claimed) wrong += c.load() != 1;
+      ASSERT_EQ(wrong, 0) << threads << " threads, round " << round;
+      steals += s.steals();
+    }
+  }
+  EXPECT_GT(steals, 0);  // (the first thread's share is an eighth: it is done first, and takes over)
 }
