@@ -75,6 +75,7 @@ namespace {
 // than 64 at N = 20000, on 1 and 2 threads.
 constexpr std::int64_t kBlock = 256;
 static_assert(256 % kBlock == 0, "a block's pairs find their owner from its low byte (OwnerInBlock)");
+static_assert(kBlock == NeighborList::kRowRun, "a whole block's rows are one run of the list's");
 
 // Owned particles from which the pass prefetches the partners of the next block (about 700 B a
 // particle-step: at 10000, 7 MB, past any core's own cache). On a host whose 32 MB last-level
@@ -200,7 +201,16 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     // each block's rows' lowest source and highest partner, found as it is claimed, and its highest
     // partner below the range's end (a row of the first slice reaches the last across the period)
     int lowest = 0, highest = 0;
+    const int *run_lowest = list.run_lowest_source_.data(), *run_highest = list.run_highest_partner_.data();
+    constexpr auto kRun = static_cast<std::int64_t>(NeighborList::kRowRun);
     auto highest_of = [&](std::int64_t b0, std::int64_t b1, std::int64_t range_end) {
+      // a whole aligned run of rows, as most blocks are, from the list's figures for it (a row's lowest
+      // source is at most its own index, its highest partner at least), unless a row reaches past the end
+      if (b0 % kRun == 0 && b1 == std::min(n, b0 + kRun)) {
+        lowest = run_lowest[b0 / kRun];
+        highest = run_highest[b0 / kRun];
+        if ((threads_here == 1 && !test_take_over) || highest < range_end) return highest;
+      }
       int lo = static_cast<int>(b0), hi = static_cast<int>(b0);
       if (threads_here == 1 && !test_take_over) {  // (no other thread to take anything over)
         for (std::int64_t i = b0; i < b1; ++i) {

@@ -328,6 +328,16 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
     row_lowest_source_[i] = lowest;
     row_highest_partner_[i] = highest;
   });
+  const std::size_t runs = (n + kRowRun - 1) / kRowRun;
+  run_lowest_source_.resize(runs);
+  run_highest_partner_.resize(runs);
+  for (std::size_t r = 0; r < runs; ++r) {
+    const auto b = row_lowest_source_.begin() + static_cast<std::ptrdiff_t>(r * kRowRun);
+    const auto e = row_lowest_source_.begin() + static_cast<std::ptrdiff_t>(std::min(n, (r + 1) * kRowRun));
+    run_lowest_source_[r] = *std::min_element(b, e);
+    run_highest_partner_[r] = *std::max_element(row_highest_partner_.begin() + (b - row_lowest_source_.begin()),
+                                                row_highest_partner_.begin() + (e - row_lowest_source_.begin()));
+  }
   set_reference(p);
   ++builds_;
 }

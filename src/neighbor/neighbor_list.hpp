@@ -118,6 +118,9 @@ class NeighborList {
   // per row i: the lowest source of i and of its partners, and its highest partner (else i), so that a
   // run of rows can tell at once whether one thread computes every pair of every particle it touches
   std::vector<int> row_lowest_source_, row_highest_partner_;
+  // the same over each aligned run of 256 rows (the pair pass's blocks), so that a whole block's are one read
+  static constexpr std::size_t kRowRun = 256;
+  std::vector<int> run_lowest_source_, run_highest_partner_;
 
  private:
   void bin(const Particles &p, const Domain &domain, const CellLayout &layout);
