@@ -206,7 +206,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     auto highest_of = [&](std::int64_t b0, std::int64_t b1, std::int64_t range_end) {
       // a whole aligned run of rows, as most blocks are, from the list's figures for it (a row's lowest
       // source is at most its own index, its highest partner at least), unless a row reaches past the end
-      if (b0 % kRun == 0 && b1 == std::min(n, b0 + kRun)) {
+      if (b0 % kRun == 0 && b1 == b0 + kRun) {
         lowest = run_lowest[b0 / kRun];
         highest = run_highest[b0 / kRun];
         if ((threads_here == 1 && !test_take_over) || highest < range_end) return highest;

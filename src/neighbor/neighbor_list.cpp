@@ -332,11 +332,13 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
   run_lowest_source_.resize(runs);
   run_highest_partner_.resize(runs);
   for (std::size_t r = 0; r < runs; ++r) {
-    const auto b = row_lowest_source_.begin() + static_cast<std::ptrdiff_t>(r * kRowRun);
-    const auto e = row_lowest_source_.begin() + static_cast<std::ptrdiff_t>(std::min(n, (r + 1) * kRowRun));
-    run_lowest_source_[r] = *std::min_element(b, e);
-    run_highest_partner_[r] = *std::max_element(row_highest_partner_.begin() + (b - row_lowest_source_.begin()),
-                                                row_highest_partner_.begin() + (e - row_lowest_source_.begin()));
+    int lowest = row_lowest_source_[r * kRowRun], highest = row_highest_partner_[r * kRowRun];
+    for (std::size_t i = r * kRowRun + 1; i < std::min(n, (r + 1) * kRowRun); ++i) {
+      lowest = std::min(lowest, row_lowest_source_[i]);
+      highest = std::max(highest, row_highest_partner_[i]);
+    }
+    run_lowest_source_[r] = lowest;
+    run_highest_partner_[r] = highest;
   }
   set_reference(p);
   ++builds_;
