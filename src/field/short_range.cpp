@@ -184,10 +184,10 @@ __attribute__((target("avx512f"))) Vec3 sum_cells_avx512(const Sources &src, con
 #endif
 
 // The same sum with AVX2 (no AVX-512): kLanes candidates as two vectors of four, the lanes and
-// running sums as the one-lane code has them; the exponent and mantissa of t taken from its bits,
-// and each lane's coefficients read from its segment's row and transposed (a third less time than
-// gathering them, or picking them with permutes, at N = 20000). Each operation is again the one
-// sum_cells_lanes does.
+// running sums as the one-lane code has them; the segment and y taken from t's bits by integer
+// shifts (a fifth less time than from its exponent and mantissa in floating point), and each lane's
+// coefficients read from its segment's row and transposed (a third less time than gathering them,
+// or picking them with permutes, at N = 20000). The results are again sum_cells_lanes' bits.
 template <int D>
 __attribute__((target("avx2,fma"))) Vec3 sum_cells_avx2(const Sources &src, const Vec3 &p, const int c[3]) {
   static_assert(kLanes == 8);
@@ -196,11 +196,15 @@ __attribute__((target("avx2,fma"))) Vec3 sum_cells_avx2(const Sources &src, cons
   Vec3 near{};
   const __m256d px = _mm256_set1_pd(p.x), py = _mm256_set1_pd(p.y), pz = _mm256_set1_pd(p.z);
   const __m256d inv_rc2 = _mm256_set1_pd(src.inv_rc2), zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-  const __m256d lowest = _mm256_set1_pd(ErfcKernelFit::kLowest), two = _mm256_set1_pd(2.0),
-                four = _mm256_set1_pd(4.0), minus_two = _mm256_set1_pd(-2.0), twelve = _mm256_set1_pd(12.0),
-                sixteen = _mm256_set1_pd(16.0), shift = _mm256_set1_pd(0x1p52), bias = _mm256_set1_pd(1023.0);
+  const __m256d lowest = _mm256_set1_pd(ErfcKernelFit::kLowest), two = _mm256_set1_pd(2.0), three = _mm256_set1_pd(3.0);
+  // t = m 2^o with m in [1, 2), o = E - 1023 from its exponent's bits E: the segment is 4 o + 16 plus
+  // the top two bits of m's fraction where o >= -2 (E >= 1021), else 2 o + 12 plus the top one, that is
+  // the bits from the 51st (50th) up less 2034 (4076); y = 2 w - 1 for the fraction's bits below those, w,
+  // as m' - 1 with m' = 1.w in [1, 2): y = 2 m' - 3 (all exact, as in ErfcKernelFit::segment)
   const __m256i mantissa = _mm256_set1_epi64x(0x000fffffffffffffLL), one_bits = _mm256_set1_epi64x(0x3ff0000000000000LL),
-                shift_bits = _mm256_castpd_si256(shift), fifteen = _mm256_set1_epi64x(15);
+                below_fine = _mm256_set1_epi64x((1021LL << 52) - 1), one_int = _mm256_set1_epi64x(1),
+                coarse_shift = _mm256_set1_epi64x(51), coarse_base = _mm256_set1_epi64x(2034),
+                fine_extra = _mm256_set1_epi64x(4076 - 2034), fifteen = _mm256_set1_epi64x(15);
   const __m256d lane[2] = {_mm256_set_pd(3, 2, 1, 0), _mm256_set_pd(7, 6, 5, 4)};
   Row rows[kSpan * kSpan];
   const int n = stencil_rows(src, c, rows);
@@ -216,24 +220,21 @@ __attribute__((target("avx2,fma"))) Vec3 sum_cells_avx2(const Sources &src, cons
         const __m256d dz = _mm256_sub_pd(pz, _mm256_loadu_pd(src.z + at));
         const __m256d r2 = _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dy, dy, _mm256_mul_pd(dx, dx)));
         const __m256d t = _mm256_mul_pd(r2, inv_rc2);
-        const __m256d valid = _mm256_cmp_pd(lane[h], left, _CMP_LT_OQ);
+        // (half the candidates lie past r_c: they stop here)
+        const __m256d within = _mm256_and_pd(_mm256_cmp_pd(lane[h], left, _CMP_LT_OQ), _mm256_cmp_pd(t, one, _CMP_LT_OQ));
+        if (_mm256_movemask_pd(within) == 0) continue;
         const __m256d above = _mm256_cmp_pd(t, lowest, _CMP_GE_OQ);
-        const __m256d in = _mm256_and_pd(_mm256_and_pd(valid, above), _mm256_cmp_pd(t, one, _CMP_LT_OQ));
-        close |= _mm256_movemask_pd(_mm256_andnot_pd(above, _mm256_and_pd(valid, _mm256_cmp_pd(r2, zero, _CMP_GT_OQ))));
-        if (_mm256_movemask_pd(in) == 0) continue;  // (half the candidates lie past r_c)
-        // t = mant 2^o with mant in [1, 2): o from the exponent's bits (2^52 + E less 2^52, exactly)
+        const __m256d in = _mm256_and_pd(within, above);
+        close |= _mm256_movemask_pd(_mm256_andnot_pd(above, _mm256_and_pd(within, _mm256_cmp_pd(r2, zero, _CMP_GT_OQ))));
         const __m256i bits = _mm256_castpd_si256(t);
-        const __m256d mant = _mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(bits, mantissa), one_bits));
-        const __m256d o = _mm256_sub_pd(
-            _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64(bits, 52), shift_bits)), shift), bias);
-        const __m256d fine = _mm256_cmp_pd(o, minus_two, _CMP_GE_OQ);
-        const __m256d w = _mm256_mul_pd(_mm256_sub_pd(mant, one), _mm256_blendv_pd(two, four, fine));
-        const __m256d s = _mm256_floor_pd(w);
-        const __m256d y = _mm256_sub_pd(_mm256_mul_pd(two, _mm256_sub_pd(w, s)), one);
-        const __m256d base = _mm256_blendv_pd(_mm256_add_pd(_mm256_mul_pd(two, o), twelve),
-                                              _mm256_add_pd(_mm256_mul_pd(four, o), sixteen), fine);
-        // the segment in the low bits of 2^52 + segment (lanes not summed read segment 0 to 15 as well)
-        const __m256i seg = _mm256_and_si256(_mm256_castpd_si256(_mm256_add_pd(_mm256_add_pd(base, s), shift)), fifteen);
+        const __m256i fine = _mm256_cmpgt_epi64(bits, below_fine);  // (all ones where fine)
+        const __m256i low = _mm256_sllv_epi64(bits, _mm256_sub_epi64(one_int, fine));  // by 2 where fine, else 1
+        const __m256d mant = _mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(low, mantissa), one_bits));
+        const __m256d y = _mm256_fmsub_pd(two, mant, three);
+        const __m256i top = _mm256_srlv_epi64(bits, _mm256_add_epi64(coarse_shift, fine));  // by 50 where fine, else 51
+        // (lanes not summed read segment 0 to 15 as well)
+        const __m256i seg = _mm256_and_si256(
+            _mm256_sub_epi64(top, _mm256_add_epi64(coarse_base, _mm256_and_si256(fine, fine_extra))), fifteen);
         // each lane's segment's coefficients, four at a time, turned into one vector per coefficient
         alignas(32) std::int64_t lane_seg[4];
         _mm256_store_si256(reinterpret_cast<__m256i *>(lane_seg), seg);
@@ -252,10 +253,12 @@ __attribute__((target("avx2,fma"))) Vec3 sum_cells_avx2(const Sources &src, cons
         }
         __m256d poly = coefficient[D];
         for (int i = D - 1; i >= 0; --i) poly = _mm256_fmadd_pd(poly, y, coefficient[i]);
-        const __m256d k = _mm256_mul_pd(_mm256_loadu_pd(src.q + at), poly);
-        ax[h] = _mm256_blendv_pd(ax[h], _mm256_fmadd_pd(k, dx, ax[h]), in);
-        ay[h] = _mm256_blendv_pd(ay[h], _mm256_fmadd_pd(k, dy, ay[h]), in);
-        az[h] = _mm256_blendv_pd(az[h], _mm256_fmadd_pd(k, dz, az[h]), in);
+        // k = 0 in the lanes not summed: a running sum is never -0 (it starts at +0, and a sum that
+        // comes to zero rounds to +0), so adding 0 d leaves it as it is
+        const __m256d k = _mm256_and_pd(_mm256_mul_pd(_mm256_loadu_pd(src.q + at), poly), in);
+        ax[h] = _mm256_fmadd_pd(k, dx, ax[h]);
+        ay[h] = _mm256_fmadd_pd(k, dy, ay[h]);
+        az[h] = _mm256_fmadd_pd(k, dz, az[h]);
       }
     }
     if (close) near += close_sum(src, p, b, e);
