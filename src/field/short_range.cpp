@@ -22,15 +22,14 @@ struct Sources {
   const double *coef;   // the kernel's polynomials (ErfcKernelFit::coef)
   const double *coef_by_segment;  // the same, segment after segment (kBySegment apart), for AVX2
   int degree;
-  const int *reach_x;   // the stencil: per (dz, dy) offset, how many cells either side along x (-1: none)
   double (*kernel)(double, const void *);  // K(r^2) itself, for the rare charges closer than the fit's start
   const void *kernel_arg;
 };
 
 constexpr int kLanes = 8;
 constexpr int kBySegment = (ErfcKernelFit::kMaxDegree + 4) / 4 * 4;  // (whole vectors of four)
-// Cells of r_c / 3: the cells that can hold a charge within r_c of a point are
-// about 8.5 r_c^3, against 15.6 r_c^3 for the 5 x 5 x 5 cells of r_c / 2.
+// Cells of r_c / 3: the rows of cells that can hold a charge within r_c of a point hold about
+// 8.0 r_c^3 (the sphere: 4.19 r_c^3), against 15.6 r_c^3 for the 5 x 5 x 5 cells of r_c / 2.
 constexpr int kPerCutoff = 3;
 constexpr int kSpan = 2 * kPerCutoff + 1;
 
@@ -38,22 +37,33 @@ constexpr int kSpan = 2 * kPerCutoff + 1;
 // on which side of a bound a candidate falls)
 inline double distance2(double dx, double dy, double dz) { return std::fma(dz, dz, std::fma(dy, dy, dx * dx)); }
 
-// The stencil's rows around cell c: the binned charges [b, e) of each, into `rows`; their count.
+// The rows of cells along x that can hold a charge within r_c of the point at u (in cells from the
+// first kept one, along each axis): the binned charges [b, e) of each, into `rows`; their count.
+// Each row spans the cells within reach of the point itself, past its slab's distance from it (30 %
+// fewer candidates than a stencil that holds the sphere around every point of the point's cell).
 struct Row {
   std::int64_t b, e;
 };
-inline int stencil_rows(const Sources &src, const int c[3], Row rows[kSpan * kSpan]) {
+inline int stencil_rows(const Sources &src, const double u[3], Row rows[kSpan * kSpan]) {
+  // r_c is kPerCutoff cells less a part in 1e9: a little more, for the rounding of u
+  constexpr double kReach2 = kPerCutoff * kPerCutoff * (1 + 1e-6);
+  // the distance along an axis from u to cell m, in cells
+  const auto gap = [](double uk, int m) { return std::max({0.0, m - uk, uk - (m + 1)}); };
+  const int c1 = static_cast<int>(std::floor(u[1])), c2 = static_cast<int>(std::floor(u[2]));
   int n = 0;
-  for (int dz = -kPerCutoff; dz <= kPerCutoff; ++dz)
-    for (int dy = -kPerCutoff; dy <= kPerCutoff; ++dy) {
-      const int z = c[2] + dz, yy = c[1] + dy;
-      const int reach = src.reach_x[(dz + kPerCutoff) * kSpan + dy + kPerCutoff];
-      if (reach < 0 || z < 0 || z >= src.nc[2] || yy < 0 || yy >= src.nc[1]) continue;
-      const int x0 = std::max(0, c[0] - reach), x1 = std::min(src.nc[0] - 1, c[0] + reach);
+  for (int z = std::max(0, c2 - kPerCutoff); z <= std::min(src.nc[2] - 1, c2 + kPerCutoff); ++z) {
+    const double gz = gap(u[2], z);
+    for (int yy = std::max(0, c1 - kPerCutoff); yy <= std::min(src.nc[1] - 1, c1 + kPerCutoff); ++yy) {
+      const double gy = gap(u[1], yy), left = kReach2 - gy * gy - gz * gz;
+      if (left < 0) continue;
+      const double reach = std::sqrt(left);
+      const int x0 = std::max(0, static_cast<int>(std::floor(u[0] - reach)));
+      const int x1 = std::min(src.nc[0] - 1, static_cast<int>(std::floor(u[0] + reach)));
       if (x0 > x1) continue;
       const std::size_t row = (static_cast<std::size_t>(z) * src.nc[1] + yy) * src.nc[0];
       rows[n++] = Row{src.start[row + x0], src.start[row + x1 + 1]};
     }
+  }
   return n;
 }
 
@@ -79,13 +89,13 @@ inline Vec3 lane_total(const double *ax, const double *ay, const double *az, con
 // reference for the vector code below, and what runs without AVX-512.
 // Candidate m of a row goes into running sum (m - b) mod kLanes, and the sums
 // are added in a fixed order.
-[[gnu::always_inline]] inline Vec3 sum_cells_lanes(const Sources &src, const Vec3 &p, const int c[3]) {
+[[gnu::always_inline]] inline Vec3 sum_cells_lanes(const Sources &src, const Vec3 &p, const double u[3]) {
   double ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {};
   Vec3 near{};
   const double *coef = src.coef;
   const int degree = src.degree;
   Row rows[kSpan * kSpan];
-  const int n = stencil_rows(src, c, rows);
+  const int n = stencil_rows(src, u, rows);
   for (int r = 0; r < n; ++r) {
     const std::int64_t b = rows[r].b, e = rows[r].e;
     bool close = false;
@@ -107,10 +117,10 @@ inline Vec3 lane_total(const double *ax, const double *ay, const double *az, con
   return lane_total(ax, ay, az, near);
 }
 
-__attribute__((target("avx2,fma"))) Vec3 sum_cells_fma(const Sources &src, const Vec3 &p, const int c[3]) {
-  return sum_cells_lanes(src, p, c);
+__attribute__((target("avx2,fma"))) Vec3 sum_cells_fma(const Sources &src, const Vec3 &p, const double u[3]) {
+  return sum_cells_lanes(src, p, u);
 }
-Vec3 sum_cells_plain(const Sources &src, const Vec3 &p, const int c[3]) { return sum_cells_lanes(src, p, c); }
+Vec3 sum_cells_plain(const Sources &src, const Vec3 &p, const double u[3]) { return sum_cells_lanes(src, p, u); }
 
 // The same sum, kLanes candidates to a vector without a branch (half of them lie
 // past r_c, at random): the segment and y from the exponent and the mantissa,
@@ -123,7 +133,7 @@ Vec3 sum_cells_plain(const Sources &src, const Vec3 &p, const int c[3]) { return
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 template <int D>
-__attribute__((target("avx512f"))) Vec3 sum_cells_avx512(const Sources &src, const Vec3 &p, const int c[3]) {
+__attribute__((target("avx512f"))) Vec3 sum_cells_avx512(const Sources &src, const Vec3 &p, const double u[3]) {
   static_assert(kLanes == 8);
   constexpr int S = ErfcKernelFit::kSegments;
   __m512d lo[D + 1], hi[D + 1];
@@ -140,7 +150,7 @@ __attribute__((target("avx512f"))) Vec3 sum_cells_avx512(const Sources &src, con
                 sixteen = _mm512_set1_pd(16.0), shift = _mm512_set1_pd(0x1p52);
   const __m512d lane = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
   Row rows[kSpan * kSpan];
-  const int n = stencil_rows(src, c, rows);
+  const int n = stencil_rows(src, u, rows);
   for (int r = 0; r < n; ++r) {
     const std::int64_t b = rows[r].b, e = rows[r].e;
     __mmask8 close = 0;
@@ -189,7 +199,7 @@ __attribute__((target("avx512f"))) Vec3 sum_cells_avx512(const Sources &src, con
 // coefficients read from its segment's row and transposed (a third less time than gathering them,
 // or picking them with permutes, at N = 20000). The results are again sum_cells_lanes' bits.
 template <int D>
-__attribute__((target("avx2,fma"))) Vec3 sum_cells_avx2(const Sources &src, const Vec3 &p, const int c[3]) {
+__attribute__((target("avx2,fma"))) Vec3 sum_cells_avx2(const Sources &src, const Vec3 &p, const double u[3]) {
   static_assert(kLanes == 8);
   __m256d ax[2], ay[2], az[2];
   for (int h = 0; h < 2; ++h) ax[h] = ay[h] = az[h] = _mm256_setzero_pd();
@@ -207,7 +217,7 @@ __attribute__((target("avx2,fma"))) Vec3 sum_cells_avx2(const Sources &src, cons
                 fine_extra = _mm256_set1_epi64x(4076 - 2034), fifteen = _mm256_set1_epi64x(15);
   const __m256d lane[2] = {_mm256_set_pd(3, 2, 1, 0), _mm256_set_pd(7, 6, 5, 4)};
   Row rows[kSpan * kSpan];
-  const int n = stencil_rows(src, c, rows);
+  const int n = stencil_rows(src, u, rows);
   for (int r = 0; r < n; ++r) {
     const std::int64_t b = rows[r].b, e = rows[r].e;
     int close = 0;
@@ -272,7 +282,7 @@ __attribute__((target("avx2,fma"))) Vec3 sum_cells_avx2(const Sources &src, cons
   return lane_total(sx, sy, sz, near);
 }
 
-using SumCells = Vec3 (*)(const Sources &, const Vec3 &, const int *);
+using SumCells = Vec3 (*)(const Sources &, const Vec3 &, const double *);
 
 template <template <int> class Kernel>
 SumCells of_degree(int degree) {
@@ -290,11 +300,11 @@ SumCells of_degree(int degree) {
 }
 template <int D>
 struct Avx512 {
-  static Vec3 sum(const Sources &src, const Vec3 &p, const int c[3]) { return sum_cells_avx512<D>(src, p, c); }
+  static Vec3 sum(const Sources &src, const Vec3 &p, const double u[3]) { return sum_cells_avx512<D>(src, p, u); }
 };
 template <int D>
 struct Avx2 {
-  static Vec3 sum(const Sources &src, const Vec3 &p, const int c[3]) { return sum_cells_avx2<D>(src, p, c); }
+  static Vec3 sum(const Sources &src, const Vec3 &p, const double u[3]) { return sum_cells_avx2<D>(src, p, u); }
 };
 
 SumCells pick_sum(int degree, ShortRangeField::Sum path) {
@@ -313,15 +323,6 @@ ShortRangeField::ShortRangeField(double cutoff, double alpha, const PeriodicAxes
     : rc_(cutoff), rc2_(cutoff * cutoff), alpha_(alpha), axes_(axes) {
   const double w = rc_ / kPerCutoff * (1 + 1e-9);
   for (int k = 0; k < 3; ++k) inv_cell_[k] = 1.0 / w;
-  // a charge in the cell dx, dy, dz away is at least (|d| - 1) w away along each axis
-  auto gap = [w](int d) { return std::max(0, std::abs(d) - 1) * w; };
-  static_assert(std::tuple_size_v<decltype(reach_x_)> == kSpan * kSpan);
-  for (int dz = -kPerCutoff; dz <= kPerCutoff; ++dz)
-    for (int dy = -kPerCutoff; dy <= kPerCutoff; ++dy) {
-      const double left = rc2_ - gap(dy) * gap(dy) - gap(dz) * gap(dz);
-      reach_x_[static_cast<std::size_t>((dz + kPerCutoff) * kSpan + dy + kPerCutoff)] =
-          left < 0 ? -1 : std::min(kPerCutoff, 1 + static_cast<int>(std::sqrt(left) / w));
-    }
   // K as polynomials in r^2 from r_c / 8 (a quarter of the closest approach of two
   // spheres at the default cut-off) to r_c, to a relative error under 1e-6
   fit_ = ErfcKernelFit::fit([this](double t) { return kernel(t * rc2_); }, 1e-6);
@@ -410,24 +411,19 @@ int ShortRangeField::cell_coord(int k, double x) const {
   return static_cast<int>(std::clamp<std::int64_t>(m, 0, nc_[k] - 1));
 }
 
-// The lattice cell of a point, which may lie outside the kept cells (an image
-// point behind a conducting face, a point beyond the charges): its stencil is
-// then centred where the point is, and scans only the kept cells within reach.
-int ShortRangeField::stencil_centre(int k, double x) const {
-  const std::int64_t m = static_cast<std::int64_t>(std::floor(x * inv_cell_[k])) - first_cell_[k];
-  return static_cast<int>(std::clamp<std::int64_t>(m, -kPerCutoff - 1, nc_[k] + kPerCutoff));
-}
-
 // sum over binned charges j within r_c of y of q_j K(|y - x_j|) (y - x_j); r = 0 (the point's own charge) is skipped
 Vec3 ShortRangeField::sum_around(const Vec3 &y) const {
   // a point farther than r_c outside the charges' box has no neighbours
   for (int k = 0; k < 3; ++k)
     if (y[k] < lo_[k] - rc_ || y[k] > hi_[k] + rc_) return {};
-  const int c[3] = {stencil_centre(0, y.x), stencil_centre(1, y.y), stencil_centre(2, y.z)};
+  // where the point is in cells from the first kept one (exactly: the first is a whole number), which may
+  // lie outside the kept cells (an image point behind a conducting face, a point beyond the charges)
+  double u[3];
+  for (int k = 0; k < 3; ++k) u[k] = y[k] * inv_cell_[k] - static_cast<double>(first_cell_[k]);
   const auto exact = [](double r2, const void *self) { return static_cast<const ShortRangeField *>(self)->kernel(r2); };
   const Sources src{sx_.data(), sy_.data(), sz_.data(), sq_.data(), start_.data(), {nc_[0], nc_[1], nc_[2]},
-                    1 / rc2_,   fit_.coef.data(), coef_by_segment_.data(), fit_.degree, reach_x_.data(), exact, this};
-  return kCoulomb * pick_sum(fit_.degree, sum_)(src, y, c);
+                    1 / rc2_,   fit_.coef.data(), coef_by_segment_.data(), fit_.degree, exact, this};
+  return kCoulomb * pick_sum(fit_.degree, sum_)(src, y, u);
 }
 
 void ShortRangeField::add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e,

@@ -6,7 +6,6 @@
 // The cells lie on one lattice for every rank and the charges come in id order,
 // so a point's sum does not depend on which faraway charges a rank holds.
 #pragma once
-#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -42,7 +41,6 @@ class ShortRangeField {
  private:
   void bin(const Particles &p);
   int cell_coord(int k, double x) const;
-  int stencil_centre(int k, double x) const;
   Vec3 sum_around(const Vec3 &y) const;
   double kernel(double r2) const;
 
@@ -52,7 +50,6 @@ class ShortRangeField {
   Vec3 lo_, hi_;
   int nc_[3] = {1, 1, 1};
   double inv_cell_[3] = {1, 1, 1};        // 1 / cell width, the same on every rank
-  std::array<int, 49> reach_x_{};          // the cells to scan around a point's (short_range.cpp)
   std::int64_t first_cell_[3] = {0, 0, 0};  // lattice index of the first cell kept
   std::vector<std::int64_t> start_;
   std::vector<double> sx_, sy_, sz_, sq_;  // positions and charges, one array each

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <thread>
 #include <vector>
 
@@ -73,7 +74,10 @@ TEST(RangeSteal, ATakeWaitsUntilEveryThreadHasAddedItsRange) {
 }
 
 // Threads that claim their own ranges and take over each other's, at once, claim every particle
-// exactly once, each block within the range it was claimed from.
+// exactly once, each block within the range it was claimed from. In every other round the last
+// thread holds on after its first block until another has taken over part of its range, so that
+// take-overs happen however the system runs the threads (on a busy machine one may run to its end
+// before another starts).
 TEST(RangeSteal, ThreadsTakingOverAtOnceClaimEveryParticleOnce) {
   constexpr std::int64_t n = 20000;
   std::int64_t steals = 0;
@@ -89,6 +93,7 @@ TEST(RangeSteal, ThreadsTakingOverAtOnceClaimEveryParticleOnce) {
           // uneven shares, so that the fast ones take over
           const std::int64_t b = t == 0 ? 0 : n / 8 * t, e = t + 1 == threads ? n : n / 8 * (t + 1);
           int range = s.add(b, e);
+          bool hold = round % 2 == 0 && t + 1 == threads;
           RangeSteal::Block blk{};
           // each row reaches 300 particles ahead, as a slice's rows reach the next
           auto reach = [](std::int64_t, std::int64_t b1, std::int64_t end) { return std::min(b1 + 300, end - 1); };
@@ -96,6 +101,10 @@ TEST(RangeSteal, ThreadsTakingOverAtOnceClaimEveryParticleOnce) {
             if (s.claim(range, kWidth, reach, blk)) {
               if (blk.b0 < blk.begin || blk.b1 > blk.end) ++outside;
               for (std::int64_t i = blk.b0; i < blk.b1; ++i) claimed[static_cast<std::size_t>(i)].fetch_add(1);
+              const auto since = std::chrono::steady_clock::now();
+              while (hold && s.steals() == 0 && std::chrono::steady_clock::now() - since < std::chrono::seconds(20))
+                std::this_thread::yield();
+              hold = false;
               continue;
             }
             while ((range = s.steal(threads, kWidth)) == -2) std::this_thread::yield();
@@ -110,5 +119,5 @@ TEST(RangeSteal, ThreadsTakingOverAtOnceClaimEveryParticleOnce) {
       steals += s.steals();
     }
   }
-  EXPECT_GT(steals, 0);  // (the first thread's share is an eighth: it is done first, and takes over)
+  EXPECT_GE(steals, 20);  // (at least one in each round where the last thread holds on)
 }
