@@ -846,7 +846,7 @@ double node_count(const MeshParameters &par) {
 // The cost model behind the default cut-off, measured on the charged vibrated bed
 // (N = 20000, 3 mm, grounded floor; 7.5, 9, 10.5 and 12 mm fitted to within 2 %):
 // 19 ns for each grid node (the transforms, the copies and the Green's function),
-// per evaluation, and for each short-range candidate (about 8.5 r_c^3 rho of them
+// per evaluation, and for each short-range candidate (counted as 8.5 r_c^3 rho of them
 // a charge, rho the charges' number density) 0.95 ns: it was 1.9 with the kernel
 // read from a table, and the polynomials' sum takes half the time of the table's,
 // against the transforms in one profile. Under gravity the charges are taken to

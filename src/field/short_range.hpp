@@ -2,7 +2,7 @@
 // the charges within the cut-off r_c, with their images in the conducting faces
 // near the point. The charges are binned in cells of r_c / 3, with copies
 // across periodic faces, so every neighbour search scans rows of contiguous
-// memory (those of a stencil that holds the sphere) and needs no minimum image.
+// memory (each row the cells within r_c of the point) and needs no minimum image.
 // The cells lie on one lattice for every rank and the charges come in id order,
 // so a point's sum does not depend on which faraway charges a rank holds.
 #pragma once
