@@ -16,6 +16,7 @@
 #include "field/grid_transform.hpp"
 #include "field/mesh_axis.hpp"
 #include "field/short_range.hpp"
+#include "field/weigh_rows.hpp"
 #include "parallel/comm.hpp"
 
 namespace tribo {
@@ -657,6 +658,8 @@ class MeshSolver final : public FieldSolver {
   template <int P>
   void gather_of_order(const Particles &p, const std::vector<std::size_t> &targets, std::vector<Vec3> &e) const {
     const double *phi = comm_ ? brick_phi_.data() : slab_;
+    const int lo0 = brick_lo_[0], lo1 = brick_lo_[1], lo2 = brick_lo_[2];
+    const std::ptrdiff_t nx = brick_hi_[0] - lo0, ny = brick_hi_[1] - lo1;
     // (a stencil skips the nodes on a conducting face: near one, a point costs less)
     for_each_index_uneven(static_cast<std::int64_t>(targets.size()), 256, [&](std::int64_t ii) {
       const std::size_t i = targets[static_cast<std::size_t>(ii)];
@@ -664,31 +667,30 @@ class MeshSolver final : public FieldSolver {
       stencil_of_order<P>(0, p.x[i].x, sx);
       stencil_of_order<P>(1, p.x[i].y, sy);
       stencil_of_order<P>(2, p.x[i].z, sz);
-      const bool run = contiguous<P>(sx);
-      double ex = 0, ey = 0, ez = 0;
-      for (int c = 0; c < P; ++c) {
-        if (sz.node[c] < 0) continue;
-        for (int b = 0; b < P; ++b) {
-          if (sy.node[b] < 0) continue;
-          const double *row = phi + brick_index(brick_lo_[0], sy.node[b], sz.node[c]) - brick_lo_[0];
-          double s = 0, sd = 0;  // the row's interpolated potential and its x derivative
-          if (run) {
-            const double *at = row + sx.node[0];
-            for (int a = 0; a < P; ++a) {
-              s += at[a] * sx.w[a];
-              sd += at[a] * sx.dw[a];
-            }
-          } else {
-            for (int a = 0; a < P; ++a)
-              if (sx.node[a] >= 0) {
-                s += row[sx.node[a]] * sx.w[a];
-                sd += row[sx.node[a]] * sx.dw[a];
-              }
-          }
-          ex -= sd * sy.w[b] * sz.w[c];
-          ey -= s * sy.dw[b] * sz.w[c];
-          ez -= s * sy.w[b] * sz.dw[c];
+      // the rows' potentials weighed along y and z, node by node along x (weigh_rows), then along x
+      GatherStencil g;
+      g.phi = phi - lo0;  // (indexed by the global x node)
+      for (int c = 0; c < P; ++c)
+        if (sz.node[c] >= 0) {
+          g.plane[g.nz] = static_cast<std::ptrdiff_t>(sz.node[c] - lo2) * ny * nx;
+          g.wz[g.nz] = sz.w[c];
+          g.dwz[g.nz++] = sz.dw[c];
         }
+      for (int b = 0; b < P; ++b)
+        if (sy.node[b] >= 0) {
+          g.row[g.ny] = static_cast<std::ptrdiff_t>(sy.node[b] - lo1) * nx;
+          g.wy[g.ny] = sy.w[b];
+          g.dwy[g.ny++] = sy.dw[b];
+        }
+      for (int a = 0; a < P; ++a) g.x[a] = sx.node[a];
+      g.run = contiguous<P>(sx);
+      RowSums sums;
+      weigh_rows(P, g, sums);
+      double ex = 0, ey = 0, ez = 0;
+      for (int a = 0; a < P; ++a) {
+        ex -= sx.dw[a] * sums.u[a];
+        ey -= sx.w[a] * sums.v[a];
+        ez -= sx.w[a] * sums.t[a];
       }
       e[i] = Vec3{ex, ey, ez};
     });
