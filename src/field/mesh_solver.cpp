@@ -16,7 +16,7 @@
 #include "field/grid_transform.hpp"
 #include "field/mesh_axis.hpp"
 #include "field/short_range.hpp"
-#include "field/weigh_rows.hpp"
+#include "field/mesh_rows.hpp"
 #include "parallel/comm.hpp"
 
 namespace tribo {
@@ -208,6 +208,7 @@ class MeshSolver final : public FieldSolver {
       count = total_count_;
     }
     scale_ = qmax > 0 ? std::ldexp(1.0, 61) / (qmax * static_cast<double>(std::max<std::size_t>(1, count))) : 1.0;
+    small_shares_ = count > 1024;  // every node's share of a charge is then under 2^51 units
     find_brick(p, mine, targets);
     spread(p, mine);
     // each plane's integers become charges just before its transforms, while in cache
@@ -357,6 +358,15 @@ class MeshSolver final : public FieldSolver {
     const Axis &ax = axis_[k];
     const int start = bspline_weights_of_order<P>(lattice_coordinate(k, x), s.w, s.dw);
     const double du_dx = (ax.reversed ? -1.0 : 1.0) / ax.h;
+    // most stencils lie within one period, off the faces: unknown m - 1 (or m, without faces), sign 1
+    const int offset = ax.fourier() ? 0 : 1;
+    if (start >= offset && start + P <= ax.n + offset) {
+      for (int j = 0; j < P; ++j) {
+        s.node[j] = start - offset + j;
+        s.dw[j] *= du_dx;
+      }
+      return;
+    }
     for_each_node(k, start, P, [&](int j, int node, double sign) {
       s.node[j] = node;
       s.w[j] *= sign;
@@ -389,6 +399,32 @@ class MeshSolver final : public FieldSolver {
     return s.node[0] >= 0 && s.node[P - 1] - s.node[0] == P - 1;
   }
 
+  // A point's stencil as mesh_rows takes it: the planes in [c0, c1) and the rows off a face, their
+  // offsets in the brick, and the x nodes from the brick's first.
+  template <int P>
+  MeshStencil mesh_stencil(const AxisStencil &sx, const AxisStencil &sy, const AxisStencil &sz, int c0, int c1) const {
+    MeshStencil m;
+    const std::ptrdiff_t nx = brick_hi_[0] - brick_lo_[0], ny = brick_hi_[1] - brick_lo_[1];
+    for (int c = 0; c < P; ++c)
+      if (sz.node[c] >= c0 && sz.node[c] < c1 && sz.node[c] >= 0) {
+        m.plane[m.nz] = (sz.node[c] - brick_lo_[2]) * ny * nx;
+        m.wz[m.nz] = sz.w[c];
+        m.dwz[m.nz++] = sz.dw[c];
+      }
+    for (int b = 0; b < P; ++b)
+      if (sy.node[b] >= 0) {
+        m.row[m.ny] = (sy.node[b] - brick_lo_[1]) * nx;
+        m.wy[m.ny] = sy.w[b];
+        m.dwy[m.ny++] = sy.dw[b];
+      }
+    for (int a = 0; a < 8; ++a) {
+      m.x[a] = a < P && sx.node[a] >= 0 ? sx.node[a] - brick_lo_[0] : -1;
+      m.wx[a] = a < P ? sx.w[a] : 0.0;
+    }
+    m.run = contiguous<P>(sx);
+    return m;
+  }
+
   // Spreading this rank's charges onto its brick, in integers. Threads own slabs
   // of the brick's z planes, so no two write a node at once.
   void spread(const Particles &p, const std::vector<std::size_t> &mine) {
@@ -403,6 +439,7 @@ class MeshSolver final : public FieldSolver {
     if (alone) std::fill(acc, acc + static_cast<std::size_t>(c1_ - c0_) * plane_, std::int64_t{0});
     const int z0 = brick_lo_[2], z1 = brick_hi_[2];
     const double scale = scale_;
+    const bool small = small_shares_;
     auto slab = [&](int c0, int c1) {
       with_order(par_.order, [&]<int P>() {
         AxisStencil sx, sy, sz;
@@ -415,22 +452,7 @@ class MeshSolver final : public FieldSolver {
           if (!touches) continue;
           stencil_of_order<P>(0, p.x[i].x, sx);
           stencil_of_order<P>(1, p.x[i].y, sy);
-          const bool run = contiguous<P>(sx);
-          for (int c = 0; c < P; ++c) {
-            if (sz.node[c] < c0 || sz.node[c] >= c1) continue;
-            for (int b = 0; b < P; ++b) {
-              if (sy.node[b] < 0) continue;
-              const double qzy = q * sz.w[c] * sy.w[b] * scale;
-              std::int64_t *row = acc + brick_index(brick_lo_[0], sy.node[b], sz.node[c]) - brick_lo_[0];
-              if (run) {
-                std::int64_t *at = row + sx.node[0];
-                for (int a = 0; a < P; ++a) at[a] += std::llrint(qzy * sx.w[a]);
-              } else {
-                for (int a = 0; a < P; ++a)
-                  if (sx.node[a] >= 0) row[sx.node[a]] += std::llrint(qzy * sx.w[a]);
-              }
-            }
-          }
+          spread_rows(P, acc, mesh_stencil<P>(sx, sy, sz, c0, c1), q, scale, small);
         }
       });
     };
@@ -658,8 +680,6 @@ class MeshSolver final : public FieldSolver {
   template <int P>
   void gather_of_order(const Particles &p, const std::vector<std::size_t> &targets, std::vector<Vec3> &e) const {
     const double *phi = comm_ ? brick_phi_.data() : slab_;
-    const int lo0 = brick_lo_[0], lo1 = brick_lo_[1], lo2 = brick_lo_[2];
-    const std::ptrdiff_t nx = brick_hi_[0] - lo0, ny = brick_hi_[1] - lo1;
     // (a stencil skips the nodes on a conducting face: near one, a point costs less)
     for_each_index_uneven(static_cast<std::int64_t>(targets.size()), 256, [&](std::int64_t ii) {
       const std::size_t i = targets[static_cast<std::size_t>(ii)];
@@ -668,24 +688,8 @@ class MeshSolver final : public FieldSolver {
       stencil_of_order<P>(1, p.x[i].y, sy);
       stencil_of_order<P>(2, p.x[i].z, sz);
       // the rows' potentials weighed along y and z, node by node along x (weigh_rows), then along x
-      GatherStencil g;
-      g.phi = phi - lo0;  // (indexed by the global x node)
-      for (int c = 0; c < P; ++c)
-        if (sz.node[c] >= 0) {
-          g.plane[g.nz] = static_cast<std::ptrdiff_t>(sz.node[c] - lo2) * ny * nx;
-          g.wz[g.nz] = sz.w[c];
-          g.dwz[g.nz++] = sz.dw[c];
-        }
-      for (int b = 0; b < P; ++b)
-        if (sy.node[b] >= 0) {
-          g.row[g.ny] = static_cast<std::ptrdiff_t>(sy.node[b] - lo1) * nx;
-          g.wy[g.ny] = sy.w[b];
-          g.dwy[g.ny++] = sy.dw[b];
-        }
-      for (int a = 0; a < P; ++a) g.x[a] = sx.node[a];
-      g.run = contiguous<P>(sx);
       RowSums sums;
-      weigh_rows(P, g, sums);
+      weigh_rows(P, phi, mesh_stencil<P>(sx, sy, sz, brick_lo_[2], brick_hi_[2]), sums);
       double ex = 0, ey = 0, ez = 0;
       for (int a = 0; a < P; ++a) {
         ex -= sx.dw[a] * sums.u[a];
@@ -711,6 +715,7 @@ class MeshSolver final : public FieldSolver {
   mutable std::vector<double> cropped_;  // free space: the grid without its empty half, for output
   std::unique_ptr<LineTransforms> forward_, inverse_;
   double scale_ = 1;                   // integer units per coulomb while spreading
+  bool small_shares_ = false;          // every share of a charge under 2^51 units (spread_rows)
   double uniform_ = 0;                 // open_uniform_mode(): the uniform field added along par_.open_axis
   int brick_lo_[3] = {0, 0, 0}, brick_hi_[3] = {0, 0, 0};
   std::vector<std::int64_t> brick_acc_;

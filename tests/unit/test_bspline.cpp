@@ -5,7 +5,7 @@
 
 #include "core/rng.hpp"
 #include "field/bspline.hpp"
-#include "field/weigh_rows.hpp"
+#include "field/mesh_rows.hpp"
 
 using namespace tribo;
 
@@ -52,36 +52,49 @@ TEST(Bspline, WeightsAreTheCardinalBsplineAtTheNodes) {
     }
 }
 
+namespace {
+
+// A stencil on a grid of kNx x kNy x kNz nodes with random weights: planes and rows dropped as
+// faces drop them, and (run = false) x nodes that wrap from the last node to the first, with a
+// face at node 1.
+constexpr int kNx = 20, kNy = 9, kNz = 9;
+MeshStencil random_stencil(Rng &rng, int p, int trial) {
+  MeshStencil g;
+  g.nz = 1 + trial % p, g.ny = 1 + (trial / 2) % p;
+  for (int c = 0; c < g.nz; ++c) {
+    g.plane[c] = static_cast<std::ptrdiff_t>((c + trial) % kNz) * kNx * kNy;
+    g.wz[c] = rng.uniform(-1.0, 1.0);
+    g.dwz[c] = rng.uniform(-1.0, 1.0);
+  }
+  for (int b = 0; b < g.ny; ++b) {
+    g.row[b] = static_cast<std::ptrdiff_t>((2 * b + trial) % kNy) * kNx;
+    g.wy[b] = rng.uniform(-1.0, 1.0);
+    g.dwy[b] = rng.uniform(-1.0, 1.0);
+  }
+  g.run = trial % 3 != 0;
+  const int first = trial % (kNx - p + 1);
+  for (int a = 0; a < 8; ++a) {
+    g.x[a] = a >= p ? -1 : g.run ? first + a : ((kNx - 2 + a) % kNx == 1 ? -1 : (kNx - 2 + a) % kNx);
+    g.wx[a] = a < p ? rng.uniform(-1.0, 1.0) : 0.0;
+  }
+  return g;
+}
+
+}  // namespace
+
 // The gather's inner sums (weigh_rows): for every order, on stencils whose x nodes run on and on
 // stencils that wrap and meet a face, the vector code gives the one-lane code's bits, and both are
 // the sums written out here (in long double, to a few units in the last place).
 TEST(Bspline, TheGathersRowSumsAreTheSameBitsInEveryCode) {
   Rng rng(11);
-  constexpr int kNx = 20, kNy = 9, kNz = 9;
   std::vector<double> phi(kNx * kNy * kNz);
   for (double &v : phi) v = rng.uniform(-3.0, 5.0);
   for (int p = 1; p <= kMaxOrder; ++p)
     for (int trial = 0; trial < 60; ++trial) {
-      GatherStencil g;
-      g.phi = phi.data();
-      g.nz = 1 + trial % p, g.ny = 1 + (trial / 2) % p;  // (faces drop planes and rows)
-      for (int c = 0; c < g.nz; ++c) {
-        g.plane[c] = static_cast<std::ptrdiff_t>((c + trial) % kNz) * kNx * kNy;
-        g.wz[c] = rng.uniform(-1.0, 1.0);
-        g.dwz[c] = rng.uniform(-1.0, 1.0);
-      }
-      for (int b = 0; b < g.ny; ++b) {
-        g.row[b] = static_cast<std::ptrdiff_t>((2 * b + trial) % kNy) * kNx;
-        g.wy[b] = rng.uniform(-1.0, 1.0);
-        g.dwy[b] = rng.uniform(-1.0, 1.0);
-      }
-      g.run = trial % 3 != 0;
-      const int first = trial % (kNx - p + 1);
-      for (int a = 0; a < p; ++a)  // else a row that wraps from the last node to the first, a face at node 1
-        g.x[a] = g.run ? first + a : ((kNx - 2 + a) % kNx == 1 ? -1 : (kNx - 2 + a) % kNx);
+      const MeshStencil g = random_stencil(rng, p, trial);
       RowSums fast, lanes;
-      weigh_rows(p, g, fast, WeighCode::Fastest);
-      weigh_rows(p, g, lanes, WeighCode::OneLaneAtATime);
+      weigh_rows(p, phi.data(), g, fast, RowCode::Fastest);
+      weigh_rows(p, phi.data(), g, lanes, RowCode::OneLaneAtATime);
       for (int a = 0; a < p; ++a) {
         long double u = 0, v = 0, t = 0;
         for (int c = 0; c < g.nz; ++c)
@@ -99,5 +112,38 @@ TEST(Bspline, TheGathersRowSumsAreTheSameBitsInEveryCode) {
         EXPECT_EQ(fast.v[a], lanes.v[a]) << "order " << p << ", trial " << trial << ", node " << a;
         EXPECT_EQ(fast.t[a], lanes.t[a]) << "order " << p << ", trial " << trial << ", node " << a;
       }
+    }
+}
+
+// The spread's additions (spread_rows): each node gets llrint of its share, in integers, in every
+// code: with shares up to 2^51 units (where the vector code converts by adding 1.5 2^52) and past
+// (where it must not), halves included (ties to even), and nothing outside the stencil changes.
+TEST(Bspline, TheSpreadsSharesAreRoundedAsLlrintInEveryCode) {
+  Rng rng(12);
+  for (int p = 1; p <= kMaxOrder; ++p)
+    for (int trial = 0; trial < 60; ++trial) {
+      MeshStencil g = random_stencil(rng, p, trial);
+      const bool small = trial % 4 != 1;
+      // |q| scale just under 2^51, or past it
+      double scale = small ? std::ldexp(1.0, 51) * (1 - 1e-9) : std::ldexp(1.0, 60);
+      double q = rng.uniform(-1.0, 1.0);
+      if (trial % 4 == 2) {  // weights of one and shares of a whole number and a half, -3.5 to 4.5
+        for (int k = 0; k < 8; ++k) g.wz[k] = g.wy[k] = 1.0, g.wx[k] = k < p ? (k % 2 ? -1.0 : 1.0) : 0.0;
+        scale = std::ldexp(1.0, 50);
+        q = (trial % 9 - 4 + 0.5) / scale;
+      }
+      std::vector<std::int64_t> start(kNx * kNy * kNz);
+      for (auto &v : start) v = static_cast<std::int64_t>(rng.uniform(-1e12, 1e12));
+      std::vector<std::int64_t> fast = start, lanes = start, expected = start;
+      spread_rows(p, fast.data(), g, q, scale, small, RowCode::Fastest);
+      spread_rows(p, lanes.data(), g, q, scale, small, RowCode::OneLaneAtATime);
+      for (int c = 0; c < g.nz; ++c)
+        for (int b = 0; b < g.ny; ++b)
+          for (int a = 0; a < p; ++a)
+            if (g.x[a] >= 0)
+              expected[static_cast<std::size_t>(g.plane[c] + g.row[b] + g.x[a])] +=
+                  std::llrint(q * g.wz[c] * g.wy[b] * scale * g.wx[a]);
+      ASSERT_EQ(lanes, expected) << "order " << p << ", trial " << trial;
+      ASSERT_EQ(fast, expected) << "order " << p << ", trial " << trial;
     }
 }
