@@ -19,6 +19,15 @@
 #include "field/mesh_rows.hpp"
 #include "parallel/comm.hpp"
 
+// The stencils' weights in AVX2 vectors too, taken where the processor has them (0.7 of their
+// instructions; the same bits: no operation is contracted). Clang 14 would compile its one body for
+// AVX2 (see pair_batch.cpp): the default alone there.
+#if defined(__clang__)
+#define TRIBO_AVX2_CLONE
+#else
+#define TRIBO_AVX2_CLONE __attribute__((target_clones("avx2", "default")))
+#endif
+
 namespace tribo {
 namespace {
 
@@ -354,7 +363,7 @@ class MeshSolver final : public FieldSolver {
     with_order(par_.order, [&]<int P>() { stencil_of_order<P>(k, x, s); });
   }
   template <int P>
-  void stencil_of_order(int k, double x, AxisStencil &s) const {
+  TRIBO_AVX2_CLONE void stencil_of_order(int k, double x, AxisStencil &s) const {
     const Axis &ax = axis_[k];
     const int start = bspline_weights_of_order<P>(lattice_coordinate(k, x), s.w, s.dw);
     const double du_dx = (ax.reversed ? -1.0 : 1.0) / ax.h;
