@@ -4,6 +4,8 @@
 
 #include <immintrin.h>
 
+#include "field/bspline.hpp"
+
 namespace tribo {
 namespace {
 
@@ -131,20 +133,6 @@ __attribute__((target("avx2"))) void spread_avx2(std::int64_t *grid, const MeshS
       add_to<(P < 4 ? P : 4)>(row, rounded(_mm256_mul_pd(qzy, wx0)));
       if constexpr (P > 4) add_to<P - 4>(row + 4, rounded(_mm256_mul_pd(qzy, wx1)));
     }
-}
-
-template <typename Fn>
-inline void with_order(int order, Fn &&fn) {
-  switch (order) {
-    case 1: return fn.template operator()<1>();
-    case 2: return fn.template operator()<2>();
-    case 3: return fn.template operator()<3>();
-    case 4: return fn.template operator()<4>();
-    case 5: return fn.template operator()<5>();
-    case 6: return fn.template operator()<6>();
-    case 7: return fn.template operator()<7>();
-    default: return fn.template operator()<8>();
-  }
 }
 
 bool has_avx2() {

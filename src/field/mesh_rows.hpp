@@ -33,7 +33,7 @@ enum class RowCode { Fastest, OneLaneAtATime };
 // order 1 to 8; the sums set here
 void weigh_rows(int order, const double *phi, const MeshStencil &s, RowSums &sums, RowCode code = RowCode::Fastest);
 
-// Adds llrint(((q w_z) w_y) scale) w_x) to each node. The vector code converts by adding 1.5 2^52,
+// Adds llrint((((q w_z) w_y) scale) w_x) to each node. The vector code converts by adding 1.5 2^52,
 // exact where |q| scale < 2^51 (`small`); else the one-lane code runs.
 void spread_rows(int order, std::int64_t *grid, const MeshStencil &s, double q, double scale, bool small,
                  RowCode code = RowCode::Fastest);
