@@ -57,6 +57,13 @@ struct Axis {
     }
     return -1;
   }
+  // The unknown of lattice index start when the `count` nodes from it are unknowns start - 1, start, ...
+  // (start, start + 1, ... without faces) with sign 1, as map_in_period() gives them off the faces and
+  // within one period; else -1 (the stencil wraps, folds or meets a face: map them one by one).
+  int plain_run(int start, int count) const {
+    const int offset = fourier() ? 0 : 1;
+    return start >= offset && start + count <= n + offset ? start - offset : -1;
+  }
   // Wavenumber of spectral index k.
   double wavenumber(int k) const {
     switch (kind) {

@@ -367,11 +367,10 @@ class MeshSolver final : public FieldSolver {
     const Axis &ax = axis_[k];
     const int start = bspline_weights_of_order<P>(lattice_coordinate(k, x), s.w, s.dw);
     const double du_dx = (ax.reversed ? -1.0 : 1.0) / ax.h;
-    // most stencils lie within one period, off the faces: unknown m - 1 (or m, without faces), sign 1
-    const int offset = ax.fourier() ? 0 : 1;
-    if (start >= offset && start + P <= ax.n + offset) {
+    // (most stencils lie within one period, off the faces)
+    if (const int first = ax.plain_run(start, P); first >= 0) {
       for (int j = 0; j < P; ++j) {
-        s.node[j] = start - offset + j;
+        s.node[j] = first + j;
         s.dw[j] *= du_dx;
       }
       return;

@@ -5,6 +5,7 @@
 
 #include "core/rng.hpp"
 #include "field/bspline.hpp"
+#include "field/mesh_axis.hpp"
 #include "field/mesh_rows.hpp"
 
 using namespace tribo;
@@ -146,4 +147,31 @@ TEST(Bspline, TheSpreadsSharesAreRoundedAsLlrintInEveryCode) {
       ASSERT_EQ(lanes, expected) << "order " << p << ", trial " << trial;
       ASSERT_EQ(fast, expected) << "order " << p << ", trial " << trial;
     }
+}
+
+// A stencil that Axis::plain_run takes in one go has the nodes and signs that map() gives one by one,
+// on every kind of axis, and every stencil map() gives so (within a period, off the faces) is taken.
+TEST(Bspline, PlainRunsOfAnAxisAreWhatMapGivesNodeByNode) {
+  for (AxisKind kind : {AxisKind::Periodic, AxisKind::Free, AxisKind::DirichletBoth, AxisKind::DirichletLow}) {
+    Axis ax;
+    ax.kind = kind;
+    ax.n = 12;
+    for (int count = 1; count <= kMaxOrder; ++count)
+      for (int start = -30; start <= 60; ++start) {
+        bool plain = true;
+        double sign;
+        const int first = ax.map(start, sign);
+        for (int j = 0; j < count; ++j) plain = plain && first >= 0 && ax.map(start + j, sign) == first + j && sign == 1;
+        const int run = ax.plain_run(start, count);
+        if (run >= 0) {
+          EXPECT_EQ(run, first) << "kind " << static_cast<int>(kind) << ", start " << start;
+        }
+        // (one node is a run of its own anywhere, and a whole period away is a wrap: both are mapped one by one)
+        if (count >= 2 && start >= 0 && start + count <= ax.period()) {
+          EXPECT_EQ(run >= 0, plain) << "kind " << static_cast<int>(kind) << ", start " << start << ", count " << count;
+        } else if (run >= 0) {
+          EXPECT_TRUE(plain) << "kind " << static_cast<int>(kind) << ", start " << start << ", count " << count;
+        }
+      }
+  }
 }
