@@ -44,6 +44,8 @@ int main(int argc, char **argv) {
   resume->add_option("run", resume_dir, "Run folder")->required();
   resume->add_option("--threads", opt.threads, "OpenMP threads")->check(CLI::Range(1, 4096));
   resume->add_flag("--quiet,-q", opt.quiet, "No progress line");
+  resume->add_option("--checkpoint-at-step", opt.checkpoint_at_step,
+                     "Stop again after this step (counted from the run's start) with a checkpoint");
 
   auto *schema = app.add_subcommand("schema", "Print the scenario reference (docs/scenario.md) as Markdown");
 

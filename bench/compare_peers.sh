@@ -13,6 +13,12 @@
 #                        and tribodem charged against tribodem uncharged
 #        COUL=1          0: the charged pair without LAMMPS coul/cut (tribodem charged against its uncharged
 #                        self only: coul/cut takes 25 times as long, too long for whole periods)
+#        SEGMENTS=1     k > 1: each tribodem run of a repetition is done in k pieces of STEPS/k steps (stopped
+#                        with --checkpoint-at-step, resumed, bit for bit the same run), and the repetition's
+#                        tribodem runs take turns piece by piece (uncharged, [charging,] charged, then again),
+#                        before the peers: runs of a minute each, in turn, see different phases of a host
+#                        whose speed drifts by a third within minutes, while pieces of 10-20 s see nearly the
+#                        same. A run's ns are its pieces' loop times summed (set-up not counted, as for one run).
 #        FIELD_INTERVAL=100  tribodem charged: field.update_interval (steps between refreshes of the mesh field)
 #        Q_MEAN_PC=-5 Q_STD_PC=10  charged bed: every sphere gets a charge drawn from a normal distribution (pC,
 #                        seed 1), written into the bed CSV that both codes read, so both carry the very same charges
@@ -40,6 +46,7 @@ charged=${CHARGED:-0}
 charging=${CHARGING:-0}
 coul=${COUL:-1}
 field_interval=${FIELD_INTERVAL:-100}
+segments=${SEGMENTS:-1}
 q_mean=${Q_MEAN_PC:--5}
 q_std=${Q_STD_PC:-10}
 sizes=("$@")
@@ -57,6 +64,7 @@ done
 [[ $charged == 0 || $charged == 1 ]] || { echo "compare_peers.sh: CHARGED must be 0 or 1" >&2; exit 2; }
 [[ $charging == 0 || $charging == 1 ]] || { echo "compare_peers.sh: CHARGING must be 0 or 1" >&2; exit 2; }
 [[ $coul == 0 || $coul == 1 ]] || { echo "compare_peers.sh: COUL must be 0 or 1" >&2; exit 2; }
+[[ $segments =~ ^[1-9][0-9]*$ ]] || { echo "compare_peers.sh: SEGMENTS must be a positive integer" >&2; exit 2; }
 [[ $field_interval =~ ^[1-9][0-9]*$ ]] || { echo "compare_peers.sh: FIELD_INTERVAL must be a positive integer" >&2; exit 2; }
 
 [[ -x $tribodem ]] || { echo "compare_peers.sh: $tribodem not found or not executable (build it first)" >&2; exit 1; }
@@ -94,6 +102,16 @@ print(m.group(1))
 PY
 }
 
+json_field() {  # KEY run.json [ADD]: the number under KEY in run.json (plus ADD)
+    "$py" - "$@" <<'PY'
+import re, sys
+m = re.search(r'"%s"\s*:\s*([-+0-9.eE]+)' % sys.argv[1], open(sys.argv[2]).read())
+if not m:
+    sys.exit("compare_peers.sh: no %s in %s" % (sys.argv[1], sys.argv[2]))
+print("%.9g" % (float(m.group(1)) + float(sys.argv[3] if len(sys.argv) > 3 else 0)))
+PY
+}
+
 charge_csv() {  # IN.csv OUT.csv MEAN_pC STD_pC: the bed with a seeded normal charge on every sphere
     "$py" - "$@" <<'PY'
 import csv, random, sys
@@ -116,15 +134,58 @@ with open(dst, "w", newline="") as f:
 PY
 }
 
-ours_run() {  # CODE OUTNAME CSV [--set ...]: one tribodem run of the bed in CSV, its ns appended to the results
-    local code=$1 out=$rundir/$2 csv=$3 ns
-    shift 3
-    rm -rf "$out"
-    ${pin[@]+"${pin[@]}"} "$tribodem" run bench/bed/vibrate.toml --out "$out" --quiet --threads "$threads" \
-        --set "placement.from_csv=$csv" --set "container.size=$size" --set "simulation.steps=$steps" "$@"
-    ns=$(json_ns "$out/run.json")
-    echo "$n,$r,$code,$ns," >>"$results"
-    echo "   N=$n rep $r $code ns_per_particle_step=$ns" >&2
+ours_setup() {  # CODE: the bed (ours_csv) and the settings (ours_extra) of that tribodem run
+    case $1 in
+        tribodem) ours_csv=$bed ours_extra=() ;;
+        tribodem_charging) ours_csv=$bed ours_extra=(--set charging.enabled=true) ;;
+        tribodem_charged)
+            ours_csv=$qbed
+            ours_extra=(--set field.solver=mesh --set container.electrical=grounded --set charging.enabled=true
+                        --set "field.update_interval=$field_interval") ;;
+    esac
+}
+
+ours_start() {  # CODE [run options...]: a tribodem run of CODE's bed into its folder (ours_out)
+    local code=$1
+    shift
+    ours_setup "$code"
+    ours_out=$rundir/${code/tribodem/ours}_${n}_$r
+    rm -rf "$ours_out"
+    ${pin[@]+"${pin[@]}"} "$tribodem" run bench/bed/vibrate.toml --out "$ours_out" --quiet --threads "$threads" \
+        --set "placement.from_csv=$ours_csv" --set "container.size=$size" --set "simulation.steps=$steps" \
+        ${ours_extra[@]+"${ours_extra[@]}"} "$@"
+}
+
+ours_result() {  # CODE NS: append a tribodem run's ns to the results
+    echo "$n,$r,$1,$2," >>"$results"
+    echo "   N=$n rep $r $1 ns_per_particle_step=$2" >&2
+}
+
+ours_run() {  # CODE: one tribodem run in one go
+    ours_start "$1"
+    ours_result "$1" "$(json_ns "$ours_out/run.json")"
+}
+
+ours_pieces() {  # CODE ...: those tribodem runs in SEGMENTS pieces each, taking turns piece by piece
+    local k code stop
+    local -A loop=()
+    for ((k = 1; k <= segments; k++)); do
+        stop=$((steps * k / segments))
+        for code in "$@"; do
+            local -a until=()
+            ((k < segments)) && until=(--checkpoint-at-step "$stop")
+            if ((k == 1)); then
+                ours_start "$code" ${until[@]+"${until[@]}"}
+            else
+                ours_out=$rundir/${code/tribodem/ours}_${n}_$r
+                ${pin[@]+"${pin[@]}"} "$tribodem" resume "$ours_out" --quiet --threads "$threads" ${until[@]+"${until[@]}"}
+            fi
+            loop[$code]=$(json_field wall_time_s "$ours_out/run.json" "${loop[$code]:-0}")
+        done
+    done
+    for code in "$@"; do
+        ours_result "$code" "$(awk -v s="${loop[$code]}" -v n="$n" -v k="$steps" 'BEGIN { printf "%.6g", s * 1e9 / (n * k) }')"
+    done
 }
 
 peer_run() {  # CODE LINE: append the ns and loop time of a run_*.sh output LINE to the results
@@ -155,8 +216,15 @@ for n in "${sizes[@]}"; do
     fi
     box=(BOX_X0=0 BOX_X1="$lx" BOX_Y0=0 BOX_Y1="$ly")
     for ((r = 1; r <= reps; r++)); do
-        ours_run tribodem "ours_${n}_$r" "$bed"
-        [[ $charging == 1 ]] && ours_run tribodem_charging "ours_charging_${n}_$r" "$bed" --set charging.enabled=true
+        ours_codes=(tribodem)
+        [[ $charging == 1 ]] && ours_codes+=(tribodem_charging)
+        [[ $charged == 1 ]] && ours_codes+=(tribodem_charged)
+        if ((segments > 1)); then
+            ours_pieces "${ours_codes[@]}"
+        else
+            ours_run tribodem
+            [[ $charging == 1 ]] && ours_run tribodem_charging
+        fi
 
         if [[ $want_liggghts == 1 ]]; then
             line=$(env RANKS="$threads" "${box[@]}" LIGGGHTS_LOG="$rundir/liggghts_${n}_$r.log" \
@@ -169,9 +237,7 @@ for n in "${sizes[@]}"; do
             peer_run lammps "$line"
         fi
         if [[ $charged == 1 ]]; then
-            ours_run tribodem_charged "ours_charged_${n}_$r" "$qbed" \
-                --set field.solver=mesh --set container.electrical=grounded --set charging.enabled=true \
-                --set "field.update_interval=$field_interval"
+            ((segments > 1)) || ours_run tribodem_charged
             if [[ $coul == 1 ]]; then
                 line=$(env RANKS="$threads" "${box[@]}" COUL=1 LAMMPS_LOG="$rundir/lammps_coul_${n}_$r.log" \
                     bench/lammps/run_lammps.sh "$qbed" "$steps")

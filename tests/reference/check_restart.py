@@ -3,9 +3,12 @@
 - a run stopped half way with a checkpoint and resumed (on another thread count)
   writes the same files, byte for byte, as the run done in one go, also in a tall
   periodic box where the mesh's grid follows the highest grain;
+- so does a run done in three pieces, resumed once with a stop of its own (what
+  bench/compare_peers.sh's SEGMENTS does), whose run.json counts each piece's steps;
 - so does a real process stopped by SIGTERM at an arbitrary step;
 - a damaged, truncated or foreign checkpoint is refused with a message, exit code 2."""
 import filecmp
+import json
 import os
 import shutil
 import signal
@@ -55,6 +58,16 @@ with tempfile.TemporaryDirectory() as tmp:
     subprocess.run([exe, "resume", halves, "--quiet", "--threads", "1"], check=True)
     same(whole, halves, "run + checkpoint + resume on 1 thread")
     check(not os.path.exists(os.path.join(halves, "checkpoint.bin")), "a finished run removes its checkpoint")
+
+    thirds = os.path.join(tmp, "thirds")
+    r = subprocess.run([exe, "run", scenario, "--out", thirds, "--quiet", "--threads", "2", "--checkpoint-at-step", "1500"] + small)
+    check(r.returncode == 0, "three pieces: stopped at step 1500")
+    r = subprocess.run([exe, "resume", thirds, "--quiet", "--threads", "1", "--checkpoint-at-step", "2700"])
+    piece = json.load(open(os.path.join(thirds, "run.json")))
+    check(r.returncode == 0 and os.path.exists(os.path.join(thirds, "checkpoint.bin")) and piece["steps"] == 1200,
+          f"three pieces: resumed and stopped again at step 2700, run.json counts {piece['steps']} steps (wants 1200)")
+    subprocess.run([exe, "resume", thirds, "--quiet", "--threads", "2"], check=True)
+    same(whole, thirds, "run + resume with a stop + resume")
 
     p = subprocess.Popen([exe, "run", scenario, "--out", killed, "--quiet", "--threads", "2"] + small)
     marker = os.path.join(killed, "particles", "000001.csv")
