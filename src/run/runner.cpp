@@ -381,6 +381,9 @@ int resume_run(const std::filesystem::path &dir, const RunOptions &options) {
     out->load(r);
     if (!r.done()) throw Error("the checkpoint has data past its end (damaged file)");
   });
+  if (opt.checkpoint_at_step >= 0 && opt.checkpoint_at_step <= sim.steps_done())
+    throw Error(fmt::format("--checkpoint-at-step {}: the run in '{}' is at step {} already; give a later step",
+                            opt.checkpoint_at_step, dir.string(), sim.steps_done()));
   if (!opt.quiet && comm.root())
     std::fprintf(stderr, "resuming %s at step %lld, t = %.6g s\n", dir.c_str(), static_cast<long long>(sim.steps_done()),
                  sim.time());

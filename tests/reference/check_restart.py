@@ -62,6 +62,8 @@ with tempfile.TemporaryDirectory() as tmp:
     thirds = os.path.join(tmp, "thirds")
     r = subprocess.run([exe, "run", scenario, "--out", thirds, "--quiet", "--threads", "2", "--checkpoint-at-step", "1500"] + small)
     check(r.returncode == 0, "three pieces: stopped at step 1500")
+    r = subprocess.run([exe, "resume", thirds, "--quiet", "--checkpoint-at-step", "1500"], capture_output=True, text=True)
+    check(r.returncode == 2 and "at step 1500 already" in r.stderr, f"a stop not past the checkpoint is refused: {r.stderr.strip()[:100]}")
     r = subprocess.run([exe, "resume", thirds, "--quiet", "--threads", "1", "--checkpoint-at-step", "2700"])
     piece = json.load(open(os.path.join(thirds, "run.json")))
     check(r.returncode == 0 and os.path.exists(os.path.join(thirds, "checkpoint.bin")) and piece["steps"] == 1200,
