@@ -92,16 +92,6 @@ box_for() {  # N -> "LX LY" in metres
     esac
 }
 
-json_ns() {  # run.json -> value of "ns_per_particle_step"
-    "$py" - "$1" <<'PY'
-import re, sys
-m = re.search(r'"ns_per_particle_step"\s*:\s*([-+0-9.eE]+)', open(sys.argv[1]).read())
-if not m:
-    sys.exit("compare_peers.sh: no ns_per_particle_step in " + sys.argv[1])
-print(m.group(1))
-PY
-}
-
 json_field() {  # KEY run.json [ADD]: the number under KEY in run.json (plus ADD)
     "$py" - "$@" <<'PY'
 import re, sys
@@ -163,7 +153,7 @@ ours_result() {  # CODE NS: append a tribodem run's ns to the results
 
 ours_run() {  # CODE: one tribodem run in one go
     ours_start "$1"
-    ours_result "$1" "$(json_ns "$ours_out/run.json")"
+    ours_result "$1" "$(json_field ns_per_particle_step "$ours_out/run.json")"
 }
 
 ours_pieces() {  # CODE ...: those tribodem runs in SEGMENTS pieces each, taking turns piece by piece
