@@ -1,6 +1,7 @@
 #include "contact/contact_forces.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <thread>
 #include <utility>
@@ -91,6 +92,13 @@ inline void prefetch_lines(const T *first, const T *last) {
   for (const char *c = reinterpret_cast<const char *>(first); c < end; c += 64) __builtin_prefetch(c);
 }
 
+// +0 in every component (a share of -0 is written over, as always)
+inline bool all_zero_bits(const PartnerShare &s) {
+  std::uint64_t any = 0;
+  for (const double v : {s.f.x, s.f.y, s.f.z, s.t.x, s.t.y, s.t.z}) any |= std::bit_cast<std::uint64_t>(v);
+  return any == 0;
+}
+
 // The larger overlap, or at equal overlaps the lower index: the same answer
 // whatever order the candidates are seen in.
 inline void keep_worst(double ratio, std::int64_t i, double &worst, std::int64_t &worst_i) {
@@ -150,7 +158,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     for (const auto &d : deferred_)
       for (const BlockRange &b : d) {
         const std::int64_t lo = std::max(from, seen), hi = std::min(to, seen + b.end - b.begin);
-        if (lo < hi) add_block<Charging>(p, list, b.begin + lo - seen, b.begin + hi - seen);
+        if (lo < hi) add_block<Charging>(p, list, b.begin + lo - seen, b.begin + hi - seen, run_sums_[static_cast<std::size_t>(thread)]);
         seen += b.end - b.begin;
       }
     pace_waiting_.seconds[static_cast<std::size_t>(thread)] = omp_get_wtime() - t0;
@@ -314,8 +322,11 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
         // the others give their partners nothing (always, under MPI: the exchange fills some of
         // them; the pass below overwrites the touching)
         if (!served(j)) {
-          share[k] = PartnerShare{};
-          if constexpr (Charging) share_dq[k] = 0;
+          // written only where it is not zero already: a line left alone stays in the cache of the
+          // core that reads it in pass 2, where a store would take it back across
+          if (!all_zero_bits(share[k])) share[k] = PartnerShare{};
+          if constexpr (Charging)
+            if (std::bit_cast<std::uint64_t>(share_dq[k]) != 0) share_dq[k] = 0;
         }
       }
       for (std::int64_t e = 0; e < n_ended; ++e) {  // in list order, as the sums take them
@@ -613,9 +624,14 @@ void ContactForces::update_balance(const NeighborList &list, std::size_t nw) {
 }
 
 template <bool Charging>
-void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64_t b0, std::int64_t b1) {
-  Vec3 f_acc[kBlock], t_acc[kBlock];
-  double dq_acc[kBlock];
+void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64_t b0, std::int64_t b1, RunSums &sums) {
+  if (sums.f.size() < static_cast<std::size_t>(kBlock)) {
+    sums.f.resize(kBlock);
+    sums.t.resize(kBlock);
+    sums.dq.resize(kBlock);
+  }
+  Vec3 *f_acc = sums.f.data(), *t_acc = sums.t.data();
+  double *dq_acc = sums.dq.data();
   for (std::int64_t m = 0; m < b1 - b0; ++m) {
     f_acc[m] = Vec3{};
     t_acc[m] = Vec3{};
@@ -645,8 +661,9 @@ void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64
 template <bool Charging>
 void ContactForces::add_shares(Particles &p, const NeighborList &list) {
   const std::int64_t n = static_cast<std::int64_t>(list.owned());
-  for_each_range(n, [&](std::int64_t begin, std::int64_t end, int) {
-    for (std::int64_t b0 = begin; b0 < end; b0 += kBlock) add_block<Charging>(p, list, b0, std::min(end, b0 + kBlock));
+  for_each_range(n, [&](std::int64_t begin, std::int64_t end, int thread) {
+    for (std::int64_t b0 = begin; b0 < end; b0 += kBlock)
+      add_block<Charging>(p, list, b0, std::min(end, b0 + kBlock), run_sums_[static_cast<std::size_t>(thread)]);
   });
 }
 
@@ -678,6 +695,7 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   scratch_.resize(threads);
   touching_.resize(threads);
   batches_.resize(threads);
+  run_sums_.resize(threads);
   deferred_.resize(threads);
   for (auto &d : deferred_) d.reserve(4096);  // (each thread's own, far from the others' in the heap)
   for (auto &c : per_thread_)

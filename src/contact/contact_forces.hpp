@@ -149,8 +149,15 @@ class ContactForces {
   };
   template <bool Charging>
   void add_shares(Particles &p, const NeighborList &list);  // pass 2 for all, under MPI
+  // a run's sums in pass 2, per thread: a run is often a few particles, and zeroing a whole block's
+  // arrays at each (12 KB on the stack) took a fifth of pass 2
+  struct RunSums {
+    std::vector<Vec3> f, t;
+    std::vector<double> dq;
+  };
+  std::vector<RunSums> run_sums_;
   template <bool Charging>
-  void add_block(Particles &p, const NeighborList &list, std::int64_t b0, std::int64_t b1);
+  void add_block(Particles &p, const NeighborList &list, std::int64_t b0, std::int64_t b1, RunSums &sums);
   template <typename Law>
   ContactStats run(Particles &p, NeighborList &list, const Domain &domain, const std::vector<Wall> &walls,
                    const std::vector<WallState> &ws, double dt);
