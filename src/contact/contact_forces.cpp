@@ -144,7 +144,12 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   for (auto &d : deferred_) d.clear();
   // pass 2 for the particles that waited (fused; else run() does it for all, after the MPI exchange):
   // each writes its own particles only, so any thread may take any of them; each takes a share of
-  // them in order, by its pace on them (the thread that wrote most of their shares reads them faster)
+  // them, by its pace on them (the thread that wrote most of their shares reads them faster), counted
+  // from the end: the first thread takes the last range's last particles, those whose partners across
+  // the period its own first block reads at the next step (a range's first block reads what the
+  // prefetch of the block before brings to the others), and the last thread its own range's first
+  // (with two threads, 0.6 % of a whole period's time and 0.5 % of the first 3000 steps', as the
+  // first thread's first block took 20 us against 9.5 for a block with nothing across)
   auto waited = [&](int thread, int threads) {
     if (!fuse) return;
     const double t0 = omp_get_wtime();
@@ -152,8 +157,9 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     for (const auto &d : deferred_)
       for (const BlockRange &b : d) total += b.end - b.begin;
     const double *cut = pace_waiting_.cut.data();
-    const auto from = static_cast<std::int64_t>(static_cast<double>(total) * cut[thread]);
-    const auto to = thread + 1 == threads ? total : static_cast<std::int64_t>(static_cast<double>(total) * cut[thread + 1]);
+    const auto share_begin = static_cast<std::int64_t>(static_cast<double>(total) * cut[thread]);
+    const auto share_end = thread + 1 == threads ? total : static_cast<std::int64_t>(static_cast<double>(total) * cut[thread + 1]);
+    const std::int64_t from = total - share_end, to = total - share_begin;
     std::int64_t seen = 0;  // particles of the runs before this one
     for (const auto &d : deferred_)
       for (const BlockRange &b : d) {
@@ -615,12 +621,16 @@ void ContactForces::update_balance(const NeighborList &list, std::size_t nw) {
   balance_.resize(n + 1);
   balance_[0] = 0;
   const ContactHistory *history = list.history_.data();
-  for (std::size_t i = 0; i < n; ++i) {
+  // each particle's weight on the threads (the histories' sweep is most of the cost, and the other
+  // threads would wait for it), then their running sum
+  for_each_index(static_cast<std::int64_t>(n), [&](std::int64_t ii) {
+    const auto i = static_cast<std::size_t>(ii);
     std::int64_t w = kParticle;
     for (auto k = list.first_[i]; k < list.first_[i + 1]; ++k) w += kListed + kTouching * (history[k].area > 0);
     for (std::size_t m = 0; m < nw && i * nw + m < wall_slots_.size(); ++m) w += kWall * (wall_slots_[i * nw + m].h.area > 0);
-    balance_[i + 1] = balance_[i] + w;
-  }
+    balance_[i + 1] = w;
+  });
+  for (std::size_t i = 0; i < n; ++i) balance_[i + 1] += balance_[i];
 }
 
 template <bool Charging>
