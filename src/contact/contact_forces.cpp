@@ -635,11 +635,6 @@ void ContactForces::update_balance(const NeighborList &list, std::size_t nw) {
 
 template <bool Charging>
 void ContactForces::add_block(Particles &p, const NeighborList &list, std::int64_t b0, std::int64_t b1, RunSums &sums) {
-  if (sums.f.size() < static_cast<std::size_t>(kBlock)) {
-    sums.f.resize(kBlock);
-    sums.t.resize(kBlock);
-    sums.dq.resize(kBlock);
-  }
   Vec3 *f_acc = sums.f.data(), *t_acc = sums.t.data();
   double *dq_acc = sums.dq.data();
   for (std::int64_t m = 0; m < b1 - b0; ++m) {
@@ -706,6 +701,11 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   touching_.resize(threads);
   batches_.resize(threads);
   run_sums_.resize(threads);
+  for (auto &r : run_sums_) {  // (a run lies within one block)
+    r.f.resize(kBlock);
+    r.t.resize(kBlock);
+    r.dq.resize(kBlock);
+  }
   deferred_.resize(threads);
   for (auto &d : deferred_) d.reserve(4096);  // (each thread's own, far from the others' in the heap)
   for (auto &c : per_thread_)
