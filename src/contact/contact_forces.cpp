@@ -78,11 +78,11 @@ constexpr std::int64_t kBlock = 256;
 static_assert(256 % kBlock == 0, "a block's pairs find their owner from its low byte (OwnerInBlock)");
 static_assert(kBlock == NeighborList::kRowRun, "a whole block's rows are one run of the list's");
 
-// Owned particles from which the pass prefetches the partners of the next block (about 700 B a
-// particle-step: at 10000, 7 MB, past any core's own cache). On a host whose 32 MB last-level
-// cache is shared with other guests the state at N = 20000 came from memory: prefetched, 0.84 of
-// the time on one thread (0.78-0.94) and 0.89 on two, where a quieter host had lost 2.5 %; at
-// N = 2000 it gained nothing (1.016).
+// Owned particles from which the pass may prefetch the partners of the next block (about 700 B a
+// particle-step: at 10000, 7 MB, past any core's own cache; at N = 2000 it gained nothing, 1.016).
+// Whether it does is timed (PrefetchChoice): on a host whose 32 MB last-level cache is shared with
+// other guests the state at N = 20000 came from memory, and prefetched took 0.84 of the time on one
+// thread (0.78-0.94) and 0.89 on two; on a quiet host it lost 2.5 % (2026-12-17) to 10 % (2026-12-23).
 constexpr std::int64_t kPrefetchFrom = 10000;
 
 // Asks for the cache lines of [first, last) ahead of their use.
@@ -177,6 +177,10 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   RangeSteal &steal = *steal_;
   steal.reset(threads);
   const int test_take_over = test_take_over_every_;
+  // (unfused, under MPI, the sums are not used)
+  const bool may_prefetch = fuse && n >= kPrefetchFrom;
+  const bool prefetch_pass = may_prefetch && prefetch_choice_.next();
+  const double pass_start = may_prefetch ? omp_get_wtime() : 0.0;
   const int used = for_each_weighted_range(n, work, [&](std::int64_t own_begin, std::int64_t own_end, int thread) {
     CollisionCounts &counts = per_thread_[static_cast<std::size_t>(thread)];  // (padded: see resize)
     // copies of what the loops read at every pair: the originals, reached through the capture,
@@ -203,7 +207,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     const BatchCharging charge_setup{law, e_uniform, e_local != nullptr, particle_field};
     batch.uniform = uniform;
     batch.area_model = law.area;
-    const bool prefetch = fused && n >= kPrefetchFrom;  // (unfused, under MPI, the sums are not used)
+    const bool prefetch = prefetch_pass;
     // (the end of the step adds q E where there is a field: see Simulation::compute_forces)
     const bool charges_read = Charging || particle_field || e_local || norm2(e_uniform) != 0;
     // the blocks of this thread's range, then of those it takes over from slower threads (see
@@ -548,6 +552,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
     deferred_[static_cast<std::size_t>(thread)] = std::move(deferred);
     if (threads_here > 1) pace_.done[static_cast<std::size_t>(thread)] = static_cast<double>(work_done) / static_cast<double>(balance[n]);
   }, waited, pace_.cut.data(), pace_.seconds.data());
+  if (may_prefetch) prefetch_choice_.took(omp_get_wtime() - pass_start);
   if (used > 1) pace_.update(used);
   if (used > 1 && fuse && waiting_ > 0) pace_waiting_.update(used);
   // merged: the largest overlap and the lowest particle that has it, the lowest particle behind a wall

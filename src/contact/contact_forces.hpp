@@ -24,6 +24,7 @@
 #include "contact/laws/contact_geometry.hpp"
 #include "contact/pair_batch.hpp"
 #include "contact/pair_material.hpp"
+#include "contact/prefetch_choice.hpp"
 #include "contact/range_steal.hpp"
 #include "neighbor/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
@@ -205,6 +206,7 @@ class ContactForces {
   std::vector<std::vector<std::int64_t>> touching_;  // per thread: a block's pairs in contact
   std::vector<PairBatch> batches_;                   // per thread
   std::unique_ptr<RangeSteal> steal_ = std::make_unique<RangeSteal>();  // the ranges of pass 1
+  PrefetchChoice prefetch_choice_;  // whether pass 1 prefetches (large beds)
   int test_take_over_every_ = 0;
 };
 
