@@ -7,10 +7,14 @@
 # With JOBS=1 each pair also runs THREADS one-thread jobs at once, each pinned to its own CPU:
 # what the host gives independent jobs that share nothing (a virtual machine's CPUs may share a
 # core, or the host's other guests), the most THREADS threads could reach on it.
+# Each pair also times a cache line's round trip between the first two CPUs (the micro-benchmarks'
+# BM_CoreToCoreRoundTrip, when built): a virtual machine's two CPUs sit near or far apart by the
+# minute, and the threads' speed-up at N = 20000 with it (on 2026-12-23: 1.90 with the round trip at
+# 166 ns, 1.76-1.84 at 294-362 ns).
 #
 # usage: bench/threads.sh [N ...]   (default 20000 200000)
 # env:   PAIRS=6 STEPS (default 3000 up to N = 20000, 400 above) THREADS=2 JOBS=0 RUNDIR=runs/size_sweep
-#        TRIBODEM=build/tribodem
+#        TRIBODEM=build/tribodem MICRO=build/bench/bench_micro
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 py=/usr/bin/python3
@@ -47,8 +51,15 @@ jobs_at_once() {  # N: the mean ns per particle-step of $threads one-thread jobs
     cat "$rundir"/threads_job*.txt | "$py" -c "import sys; v = [float(l) for l in sys.stdin]; print('%.4f' % (sum(v) / len(v)))"
 }
 
+round_trip() {  # a cache line's round trip between CPUs 0 and 1 now, ns (empty without the micro-benchmarks)
+    local micro=${MICRO:-build/bench/bench_micro}
+    [[ -x $micro ]] || return 0
+    "$micro" --benchmark_filter=BM_CoreToCoreRoundTrip --benchmark_format=csv 2> /dev/null |
+        "$py" -c "import csv, sys; print('%.0f' % float(list(csv.DictReader(sys.stdin))[0]['ns_per_item']))" || true
+}
+
 results=$rundir/threads.csv
-echo "n,pair,ns_one,ns_many,speedup,ns_jobs,jobs_ceiling" > "$results"
+echo "n,pair,ns_one,ns_many,speedup,ns_jobs,jobs_ceiling,round_trip_ns" > "$results"
 for n in "${sizes[@]}"; do
     for ((r = 1; r <= pairs; r++)); do
         one=$(one_run "$n" 1)
@@ -61,8 +72,9 @@ for n in "${sizes[@]}"; do
             # THREADS jobs at once do THREADS times the work of one in the time each takes
             ceiling=$("$py" -c "import sys; print('%.4f' % (int(sys.argv[3]) * float(sys.argv[1]) / float(sys.argv[2])))" "$one" "$jobs" "$threads")
         fi
-        echo "$n,$r,$one,$many,$speedup,$jobs,$ceiling" >> "$results"
-        echo "N=$n pair $r: 1 thread $one ns, $threads threads $many ns: $speedup${jobs:+; $threads jobs at once $jobs ns each: $ceiling}" >&2
+        trip=$(round_trip)
+        echo "$n,$r,$one,$many,$speedup,$jobs,$ceiling,$trip" >> "$results"
+        echo "N=$n pair $r: 1 thread $one ns, $threads threads $many ns: $speedup${jobs:+; $threads jobs at once $jobs ns each: $ceiling}${trip:+; round trip $trip ns}" >&2
     done
 done
 
@@ -82,4 +94,7 @@ for n in sorted({int(r["n"]) for r in rows}):
         print("%8s  %s one-thread jobs at once: %.2f times one alone (%.2f-%.2f), the host's ceiling for %s threads;"
               " the threads reach %.2f of it" % ("", sys.argv[2], statistics.median(c), min(c), max(c), sys.argv[2],
                                                  statistics.median([a / b for a, b in zip(s, c)])))
+    t = [float(r["round_trip_ns"]) for r in mine if r["round_trip_ns"]]
+    if t:
+        print("%8s  a cache line's round trip between the CPUs: %.0f ns (%.0f-%.0f)" % ("", statistics.median(t), min(t), max(t)))
 PY
