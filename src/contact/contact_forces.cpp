@@ -295,7 +295,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
       // this block runs, with the next block's own state that no partner brings in (the rebuild
       // test's reference, the wall flags, the charges where q E is added).
       // 0.91 of the time at N = 200000, 0.84 at 1e6, and 0.97 more for the masses and own state;
-      // at 20000 it depends on the host (kPrefetchFrom).
+      // at 20000 it depends on the host, so whether it is done is timed (PrefetchChoice).
       if (prefetch) {
         const std::int64_t e1 = std::min(end, b1 + kBlock);
         const std::int64_t q1 = list.first_[static_cast<std::size_t>(e1)];
