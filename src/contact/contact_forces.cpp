@@ -7,6 +7,7 @@
 #include <utility>
 
 
+#include "charging/contact_field.hpp"
 #include "contact/laws/hertz_mindlin.hpp"
 #include "contact/pair_batch.hpp"
 #include "contact/range_steal.hpp"
@@ -127,6 +128,10 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
   const Vec3 e_uniform = charging_.external_field;
   const Vec3 *e_local = charging_.external_at ? charging_.external_at->data() : nullptr;
   const bool particle_field = charging_.particle_field;
+  const Sym3 *field_gradient = charging_.field_gradient ? p.efield_grad.data() : nullptr;
+  const auto centre_field = [field_gradient](const Particles &pp, std::size_t k) {
+    return CentreField{pp.efield[k], field_gradient ? field_gradient + k : nullptr};
+  };
   const std::size_t nw = walls.size();
   const MinimumImage domain_image(domain);
   // raw arrays: the loops below store doubles, and would otherwise reload every vector's start
@@ -350,8 +355,10 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
           if (law.rule == TransferRule::Reversible) {  // the area shrinks to zero: give back
             const Vec3 d = image(x[i] - x[j]);
             const Vec3 nrm = d * (1.0 / std::sqrt(norm2(d)));
-            const double e_n = dot(e_uniform, nrm) + kCoulomb * (p.charge[j] / (radius[j] * radius[j]) -
-                                                                 p.charge[i] / (radius[i] * radius[i]));
+            double e_n = dot(e_uniform, nrm) + kCoulomb * (p.charge[j] / (radius[j] * radius[j]) -
+                                                           p.charge[i] / (radius[i] * radius[i]));
+            if (particle_field)
+              e_n += dot(pair_contact_field(centre_field(p, i), p.charge[i], centre_field(p, j), p.charge[j], d, radius[i]), nrm);
             const double dq_pair = law.exchanged(-h.area, p.work_function[i], p.work_function[j], e_n);
             dq_acc[static_cast<std::int64_t>(i) - b0] += dq_pair;
             if (served(j)) sum_dq[j] += -dq_pair;
@@ -385,7 +392,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
               batch.ex[q] = e.x, batch.ey[q] = e.y, batch.ez[q] = e.z;
             }
             if (particle_field) {
-              const Vec3 e = 0.5 * (p.efield[i] + p.efield[j]);
+              const double li = radius[i] - 0.5 * (radius[i] + radius[j] - std::sqrt(norm2(d)));
+              const Vec3 e = pair_contact_field(centre_field(p, i), p.charge[i], centre_field(p, j), p.charge[j], d, li);
               batch.pex[q] = e.x, batch.pey[q] = e.y, batch.pez[q] = e.z;
             }
           }
@@ -494,11 +502,8 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
               // the particle's own charge at the contact point, and its image in a grounded wall
               const double own = kCoulomb * q_i / (dist * dist) * (kind == WallElectrical::Grounded ? 2.0 : 1.0);
               double e_n = dot(e_local ? e_local[i] : e_uniform, nrm) - own;
-              if (particle_field) {
-                // the other charges at the centre, less this wall's image of the particle (counted in `own`)
-                const double image_field = walls[w].imaged ? kCoulomb * q_i / (4 * dist * dist) : 0.0;
-                e_n += dot(p.efield[i], nrm) + image_field;
-              }
+              if (particle_field)  // the others at the contact point (this wall's image of the particle is in `own`)
+                e_n += wall_contact_field_n(centre_field(p, i), q_i, nrm, dist, walls[w].imaged);
               const double dqw = law.exchanged(grow, p.work_function[i],
                                                table.work_function[static_cast<std::size_t>(walls[w].material)], e_n);
               dq += dqw;

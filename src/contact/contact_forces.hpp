@@ -51,6 +51,7 @@ struct ChargingSetup {
   Vec3 external_field;         // V/m, electrodes and uniform field, at every contact this step
   const std::vector<Vec3> *external_at = nullptr;  // or, where it varies in space, at each particle's centre
   bool particle_field = false; // use Particles::efield (the other charges and images) at contacts
+  bool field_gradient = false; // and Particles::efield_grad, to take it to the contact point
 };
 
 // Collisions by pair type: species a with species b (a <= b), then species s with wall w.

@@ -71,7 +71,7 @@ __attribute__((always_inline)) inline void batch_law(PairBatch &b, double dt) {
 
 // The field along the normal at the contact point: the external field (the mean of the two centres'
 // where it varies), the pair's own charges at their centres, and when the particles' field is on, the
-// mean of the two centres' fields without the partner's own k q n / r^2. Then seed equation 2.
+// field of the others there (charging/contact_field.hpp, in pex, pey, pez). Then seed equation 2.
 template <TransferRule Rule, bool Local, bool Particle>
 __attribute__((always_inline)) inline void batch_charges(PairBatch &b, const BatchCharging &c) {
   const ChargingLaw law = c.law;
@@ -83,11 +83,7 @@ __attribute__((always_inline)) inline void batch_charges(PairBatch &b, const Bat
     const double q_i = b.qi[q], q_j = b.qj[q];
     const double ex = Local ? b.ex[q] : ux, ey = Local ? b.ey[q] : uy, ez = Local ? b.ez[q] : uz;
     double e_n = (ex * nx + ey * ny + ez * nz) + kCoulomb * (q_j / (lj * lj) - q_i / (li * li));
-    if constexpr (Particle) {
-      const double own = 0.5 * kCoulomb * (q_i - q_j) / (b.r[q] * b.r[q]);
-      const double ox = b.pex[q] + own * nx, oy = b.pey[q] + own * ny, oz = b.pez[q] + own * nz;
-      e_n += ox * nx + oy * ny + oz * nz;
-    }
+    if constexpr (Particle) e_n += b.pex[q] * nx + b.pey[q] * ny + b.pez[q] * nz;
     b.dq[q] = law.exchanged(grow, b.vi[q], b.vj[q], e_n);
   }
 }

@@ -42,7 +42,7 @@ struct alignas(64) PairBatch {
   double overlap_ratio[kSize];  // delta / min(R_i, R_j)
   // charging, in (only when the step exchanges charge): the pair's charges (C) and work functions (V),
   // the contact's area at the last step and its peak, the external field at the contact (when it
-  // varies in space; else BatchCharging's uniform one), the mean of the two centres' particle fields
+  // varies in space; else BatchCharging's uniform one), the field of the other charges at the contact point
   double qi[kSize], qj[kSize], vi[kSize], vj[kSize], area_before[kSize], area_peak[kSize];
   double ex[kSize], ey[kSize], ez[kSize], pex[kSize], pey[kSize], pez[kSize];
   double dq[kSize];  // out: the charge i gains, and j loses

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "charging/charging_law.hpp"
+#include "charging/contact_field.hpp"
 #include "core/parallel.hpp"
 #include "field/field_solver.hpp"
 
@@ -43,6 +44,7 @@ class DirectSolver final : public FieldSolver {
                       const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e) override {
     const std::int64_t n = static_cast<std::int64_t>(targets.size());
     e.assign(p.size(), Vec3{});
+    grad_.assign(p.size(), Sym3{});
     // the image set is the same reflection pattern for every charge: store it per particle
     images_.resize(p.size());
     for (std::size_t j = 0; j < p.size(); ++j) images_[j] = images_of(p.x[j], planes, planes.empty() ? 0 : order_);
@@ -50,6 +52,7 @@ class DirectSolver final : public FieldSolver {
     for_each_index(n, [&](std::int64_t ii) {
       const std::size_t i = targets[static_cast<std::size_t>(ii)];
       Vec3 field;
+      Sym3 grad;
       double phi = 0;
       for (std::size_t j = 0; j < p.size(); ++j) {
         const double qj = p.charge[j];
@@ -58,16 +61,19 @@ class DirectSolver final : public FieldSolver {
           const Vec3 d = p.x[i] - p.x[j];
           const double r2 = norm2(d), r = std::sqrt(r2);
           field += (kCoulomb * qj / (r2 * r)) * d;
+          grad += coulomb_gradient(qj, d);
           phi += kCoulomb * qj / r;
         }
         for (const auto &im : images_[j]) {
           const Vec3 d = p.x[i] - im.x;
           const double r2 = norm2(d), r = std::sqrt(r2);
           field += (kCoulomb * qj * im.sign / (r2 * r)) * d;
+          grad += coulomb_gradient(qj * im.sign, d);
           phi += kCoulomb * qj * im.sign / r;
         }
       }
       e[i] = field;
+      grad_[i] = grad;
       phi_[i] = phi;
     });
     double energy = 0;  // (mine are among the targets: this rank's own particles)
@@ -75,8 +81,11 @@ class DirectSolver final : public FieldSolver {
     return energy;
   }
 
+  const std::vector<Sym3> *gradient() const override { return &grad_; }
+
  private:
   int order_;
+  std::vector<Sym3> grad_;
   std::vector<std::vector<Image>> images_;
   std::vector<double> phi_;
 };

@@ -60,6 +60,10 @@ class FieldSolver {
   // part: after compute_part, far_part() holds the far part at every particle of
   // `all` (null for a solver that does not split).
   virtual const std::vector<Vec3> *far_part() const { return nullptr; }
+  // After compute_part or near_part: the gradient of the field (d E_a / d x_b) at
+  // every target, indexed like `all`, for a solver that gives it (else null). The
+  // field at a contact point is interpolated with it (charging/contact_field.hpp).
+  virtual const std::vector<Sym3> *gradient() const { return nullptr; }
   // e[i] = far[i] + the near part now, for i in `targets` (far indexed like `all`).
   virtual void near_part(const Particles &all, const std::vector<std::size_t> &targets,
                          const std::vector<ConductingPlane> &planes, const std::vector<Vec3> &far, std::vector<Vec3> &e) {

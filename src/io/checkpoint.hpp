@@ -12,7 +12,7 @@
 namespace tribo {
 
 // 2: the moments of inertia are no longer stored (they are 0.4 m R^2)
-inline constexpr std::uint32_t kCheckpointFormat = 3;  // 3: particles carry their label
+inline constexpr std::uint32_t kCheckpointFormat = 4;  // 4: particles carry the field's gradient
 
 // The payload is streamed into the file as it is written (`payload()`), and
 // its size and checksum go into the head at finish(). Like AtomicFile, nothing

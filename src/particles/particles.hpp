@@ -26,6 +26,7 @@ struct Particles {
   std::vector<Vec3> f, t;      // force (N), torque (N m)
   std::vector<Vec3> efield;    // field of the other charges and the images at the centre (V/m)
   std::vector<Vec3> efield_far;  // its smooth (far) part at the last whole refresh, for a solver that splits (V/m)
+  std::vector<Sym3> efield_grad;  // the gradient of efield, for a solver that gives it (V/m^2)
 
   std::size_t size() const { return id.size(); }
   // A solid sphere's moment of inertia (kg m^2), worked out where it is used rather than stored:
@@ -54,7 +55,7 @@ struct Particles {
     fn(s.id); fn(s.label); fn(s.species); fn(s.material); fn(s.x); fn(s.v); fn(s.w);
     fn(s.radius); fn(s.mass); fn(s.charge); fn(s.work_function); fn(s.charge_sent_to_ground);
     fn(s.x_listed);
-    fn(s.f); fn(s.t); fn(s.efield); fn(s.efield_far);
+    fn(s.f); fn(s.t); fn(s.efield); fn(s.efield_far); fn(s.efield_grad);
   }
 };
 

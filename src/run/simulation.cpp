@@ -271,6 +271,8 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   external_ = ExternalField(sc_);
   charging.external_field = external_.at({}, 0.0);
   charging.particle_field = sc_.field_solver != FieldSolverKind::None;
+  // the direct sum gives the field's gradient, for the field at contact points
+  charging.field_gradient = sc_.field_solver == FieldSolverKind::Direct;
   if (sc_.field_solver == FieldSolverKind::Direct) {
     if (domain_.any_periodic())
       throw Error("field.solver = \"direct\" sums in free space and cannot take periodic directions",
@@ -468,10 +470,12 @@ void Simulation::update_field(bool near_only) {
       std::vector<std::size_t> every(p_.size());
       for (std::size_t i = 0; i < every.size(); ++i) every[i] = i;
       solver_->near_part(p_, every, planes_, p_.efield_far, p_.efield);
+      if (const auto *grad = solver_->gradient()) p_.efield_grad = *grad;
       return;
     }
     field_energy_ = solver_->compute(p_, planes_, p_.efield);
     if (const auto *far = solver_->far_part()) p_.efield_far = *far;
+    if (const auto *grad = solver_->gradient()) p_.efield_grad = *grad;
     return;
   }
   std::vector<std::size_t> owned, local;
@@ -481,15 +485,23 @@ void Simulation::update_field(bool near_only) {
     for (std::size_t i = 0; i < p_.size(); ++i) far_all_[local[i]] = p_.efield_far[i];
     solver_->near_part(all_, local, planes_, far_all_, all_field_);
     for (std::size_t i = 0; i < p_.size(); ++i) p_.efield[i] = all_field_[local[i]];
+    copy_gradient(local);
     return;
   }
   const double my_energy = solver_->compute_part(all_, owned, local, planes_, all_field_);
   for (std::size_t i = 0; i < p_.size(); ++i) p_.efield[i] = all_field_[local[i]];
+  copy_gradient(local);
   if (const auto *far = solver_->far_part())
     for (std::size_t i = 0; i < p_.size(); ++i) p_.efield_far[i] = (*far)[local[i]];
   // the energy, summed in rank order (to round-off of the one-process sum)
   field_energy_ = 0;
   for (double e : comm_.all_gather(std::vector<double>{my_energy})) field_energy_ += e;
+}
+
+void Simulation::copy_gradient(const std::vector<std::size_t> &local) {
+  const auto *grad = solver_->gradient();
+  if (!grad) return;
+  for (std::size_t i = 0; i < p_.size(); ++i) p_.efield_grad[i] = (*grad)[local[i]];
 }
 
 void Simulation::prepare_grid_output() {

@@ -137,6 +137,7 @@ class Simulation {
   bool runaway(std::size_t i) const;  // particle i's charge is past what a grain can hold
   std::optional<Error> contact_problem(const ContactStats &stats) const;
   void update_field(bool near_only = false);
+  void copy_gradient(const std::vector<std::size_t> &local);  // the solver's, at this rank's particles
   void follow_particles_top();
   void collect_charges(std::vector<std::size_t> &owned, std::vector<std::size_t> &local);
 

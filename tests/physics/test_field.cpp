@@ -108,9 +108,11 @@ TEST(Field, DirectSumKeepsNewtonsThirdLaw) {
   EXPECT_GT(scale, 0);
 }
 
-TEST(Field, AThirdChargeShiftsWhatAContactExchanges) {
-  // PA at -x and PC at +x collide at the origin; a charge Q far out at x = -D makes a field
-  // k Q / D^2 along +x at the contact. It must change the exchange as a uniform field of that size does.
+TEST(Field, AThirdChargeShiftsWhatAContactExchangesAsItsFieldAtTheContactPoint) {
+  // PA at -x and PC at +x collide at the origin; a charge Q at x = -D, a few radii out, makes a
+  // field k Q / D^2 along +x at the contact point. It must change the exchange as a uniform field
+  // of that size does. Its mean over the two centres is 11 % larger (3 (R/D)^2): the shift it gives
+  // is 1.11 times the shift at the contact point.
   const std::string materials =
       "[simulation]\ngravity = 0.0\ndt = 2.5e-8\n"
       "[[material]]\nname = \"PA\"\ndensity = 1140\nyoungs_modulus = 2.7e9\npoisson_ratio = 0.39\nwork_function = \"4.3 eV\"\n"
@@ -120,7 +122,7 @@ TEST(Field, AThirdChargeShiftsWhatAContactExchanges) {
       "[[species]]\nname = \"PA\"\nmaterial = \"PA\"\ncount = 0\nradius = 1.5e-3\n"
       "[[species]]\nname = \"PC\"\nmaterial = \"PC\"\ncount = 0\nradius = 1.5e-3\n"
       "[charging]\nenabled = true\n";
-  const double D = 40 * kR, Q = 1e-7;
+  const double D = 8e-3, Q = 1e-9;
   const double e_at_contact = kCoulomb * Q / (D * D);
   auto collide = [&](const Scenario &sc, bool with_q) {
     Particles p;
@@ -136,6 +138,7 @@ TEST(Field, AThirdChargeShiftsWhatAContactExchanges) {
       parse_scenario(materials + "[field]\nuniform = [" + test::num(e_at_contact) + ", 0, 0]\n", "t"), false);
   const double alone = collide(parse_scenario(materials, "t"), false);
   EXPECT_GT(std::fabs(by_uniform / alone - 1), 0.05);  // the field matters here
-  std::printf("third charge vs uniform field at the contact: %.5f\n", by_charge / by_uniform);
-  EXPECT_NEAR(by_charge / by_uniform, 1.0, 0.005);
+  const double shift_ratio = (by_charge - alone) / (by_uniform - alone);
+  std::printf("third charge at %.2f R: shift / shift of a uniform field = %.5f\n", D / kR, shift_ratio);
+  EXPECT_NEAR(shift_ratio, 1.0, 0.01);
 }

@@ -142,12 +142,8 @@ TEST(PairBatch, ChargeExchangeGivesTheBitsOfTheLawAtOneContact) {
         const double li = b.ri[q] - 0.5 * b.delta[q], lj = b.rj[q] - 0.5 * b.delta[q];
         // at the contact point, i's charge pushes along -n and j's along +n
         double e_n = dot(e_ext, n) + kCoulomb * (b.qj[q] / (lj * lj) - b.qi[q] / (li * li));
-        if (c.particle_field) {
-          // the mean field of the two centres holds each partner's k q n / r^2 at the other: taken out
-          const Vec3 others = Vec3{b.pex[q], b.pey[q], b.pez[q]} +
-                              (0.5 * kCoulomb * (b.qi[q] - b.qj[q]) / (b.r[q] * b.r[q])) * n;
-          e_n += dot(others, n);
-        }
+        // the others' field at the contact point (charging/contact_field.hpp, tests/unit/test_contact_field.cpp)
+        if (c.particle_field) e_n += dot(Vec3{b.pex[q], b.pey[q], b.pez[q]}, n);
         const double grow = c.law.effective_growth(b.area[q], b.area_before[q], b.area_peak[q]);
         const double expect = c.law.exchanged(grow, b.vi[q], b.vj[q], e_n);
         EXPECT_EQ(std::memcmp(&b.dq[q], &expect, sizeof expect), 0)
