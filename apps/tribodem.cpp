@@ -72,6 +72,7 @@ int main(int argc, char **argv) {
     if (check->parsed()) {
       std::fputs(tribo::describe_setup(sc).c_str(), stdout);
       tribo::Simulation sim(sc);  // places the particles: a bed that does not fit fails here
+      std::fputs(sim.field_report(static_cast<std::int64_t>(sim.particles().size())).c_str(), stdout);
       std::printf("particles     %zu\nscenario OK\n", sim.particles().size());  // (a single process)
       return 0;
     }

@@ -64,6 +64,8 @@ class FieldSolver {
   // every target, indexed like `all`, for a solver that gives it (else null). The
   // field at a contact point is interpolated with it (charging/contact_field.hpp).
   virtual const std::vector<Sym3> *gradient() const { return nullptr; }
+  // Asks for the gradient too (when charging reads the field at contact points).
+  virtual void want_gradient(bool) {}
   // e[i] = far[i] + the near part now, for i in `targets` (far indexed like `all`).
   virtual void near_part(const Particles &all, const std::vector<std::size_t> &targets,
                          const std::vector<ConductingPlane> &planes, const std::vector<Vec3> &far, std::vector<Vec3> &e) {
@@ -74,15 +76,17 @@ class FieldSolver {
   }
 };
 
-// Exact O(N^2) Coulomb sum in free space plus the images of the given planes,
-// reflected up to `image_order` times (charges of sign (-1)^order).
-std::unique_ptr<FieldSolver> make_direct_solver(int image_order);
+// Exact O(N^2) Coulomb sum in free space plus the images of the given planes
+// (charges of sign (-1)^order), as `series` takes them (field/image_order.hpp).
+struct ImageSeries;
+std::unique_ptr<FieldSolver> make_direct_solver(const ImageSeries &series);
 
 // The image charges of a point charge at x (charge multipliers +1 / -1), in
 // reflection order up to `order`, without repeats.
 struct Image {
   Vec3 x;
   double sign;
+  int order;  // reflections that reach it
 };
 std::vector<Image> images_of(const Vec3 &x, const std::vector<ConductingPlane> &planes, int order);
 

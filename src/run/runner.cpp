@@ -335,6 +335,7 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
       std::fputs(describe_setup(sc).c_str(), stderr);
       std::fprintf(stderr, "particles     %lld%s\n", static_cast<long long>(rec.particles),
                    comm.parallel() ? fmt::format(" on {} ranks", comm.size()).c_str() : "");
+      std::fputs(sim->field_report(rec.particles).c_str(), stderr);
       if (const auto &m = sim->mesh_parameters())
         std::fprintf(stderr, "mesh field    cut-off %.3g mm, grid %d x %d x %d (spacing %.3g mm)\n", m->cutoff * 1e3,
                      m->nodes[0], m->nodes[1], m->nodes[2], m->spacing * 1e3);

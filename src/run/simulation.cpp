@@ -12,6 +12,8 @@
 #include "core/constants.hpp"
 #include "core/parallel.hpp"
 #include "integrate/verlet.hpp"
+#include "field/conductors.hpp"
+#include "field/image_order.hpp"
 #include "field/mesh_solver.hpp"
 #include "io/particles_csv.hpp"
 #include "particles/numbering.hpp"
@@ -272,13 +274,17 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   charging.external_field = external_.at({}, 0.0);
   charging.particle_field = sc_.field_solver != FieldSolverKind::None;
   // the direct sum gives the field's gradient, for the field at contact points
-  charging.field_gradient = sc_.field_solver == FieldSolverKind::Direct;
+  charging.field_gradient = charging.enabled && sc_.field_solver == FieldSolverKind::Direct;
+  choose_imaged_walls(sc_, walls_);  // (refuses conductors the solver cannot hold, before it is made)
   if (sc_.field_solver == FieldSolverKind::Direct) {
     if (domain_.any_periodic())
       throw Error("field.solver = \"direct\" sums in free space and cannot take periodic directions",
                   sc_.place_of("field.solver"), "field.solver");
-    solver_ = make_direct_solver(sc_.field_images ? sc_.image_order : 0);
-    for (auto &w : walls_) w.imaged = sc_.field_images && w.container_face && w.electrical == WallElectrical::Grounded;
+    if (sc_.field_images && !sc_.image_order)
+      image_order_ = choose_image_order(box_probe(c.origin, c.size), rest_planes(), sc_.field_accuracy);
+    solver_ = make_direct_solver(!sc_.field_images ? ImageSeries{0, false}
+                                 : image_order_     ? image_order_->series
+                                                    : ImageSeries{*sc_.image_order, false});
   } else if (sc_.field_solver == FieldSolverKind::Mesh) {
     // the mesh takes the box's conducting faces as boundary conditions, and their near images
     // (every rank holds every particle here: the cut-off is the same on all)
@@ -286,8 +292,8 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
     for (std::size_t i = 0; i < p_.size(); ++i) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p_.radius[i], 3);
     mesh_.emplace();
     solver_ = make_mesh_solver(sc_, rmax, &*mesh_, &comm_, p_.size(), volume);  // under MPI each rank holds its planes
-    for (auto &w : walls_) w.imaged = w.container_face && w.electrical == WallElectrical::Grounded;
   }
+  if (solver_) solver_->want_gradient(charging.field_gradient);
   contacts_.configure(sc_.contact.model, &pairs_, charging, static_cast<int>(sc_.species.size()));
   // a pair across a rank boundary is computed by the rank of its lower-id member, which sends the result
   if (comm_.parallel())
@@ -496,6 +502,41 @@ void Simulation::update_field(bool near_only) {
   // the energy, summed in rank order (to round-off of the one-process sum)
   field_energy_ = 0;
   for (double e : comm_.all_gather(std::vector<double>{my_energy})) field_energy_ += e;
+}
+
+std::vector<ConductingPlane> Simulation::rest_planes() const {
+  std::vector<ConductingPlane> planes;
+  for (const Wall &w : walls_)
+    if (w.imaged) planes.push_back({w.point, w.normal});
+  return planes;
+}
+
+std::string Simulation::field_report(std::int64_t particles) const {
+  if (sc_.field_solver != FieldSolverKind::Direct || !sc_.field_images) return {};
+  const auto &c = sc_.container;
+  const ImageOrderChoice choice =
+      image_order_ ? *image_order_
+                   : choose_image_order(box_probe(c.origin, c.size), rest_planes(), sc_.field_accuracy, *sc_.image_order);
+  const ImageSeries &s = choice.series;
+  const std::string series = s.extrapolated ? fmt::format("orders {} and {} extrapolated", s.order, s.highest())
+                                            : fmt::format("image order {}", s.order);
+  std::string out = fmt::format("direct field  {}{}, {} images a charge, estimated relative rms field error {:.2g} "
+                                "(field.accuracy {:.2g})\n",
+                                series, image_order_ ? " (chosen)" : "", choice.images, choice.error, sc_.field_accuracy);
+  if (!choice.reached)
+    out += fmt::format("warning: the direct sum's images reach {:.2g}, not field.accuracy = {:.2g}{}: between opposite "
+                       "conducting faces the series converges as 1/order^2. field.solver = \"mesh\" holds the box's "
+                       "faces exactly\n",
+                       choice.error, sc_.field_accuracy,
+                       image_order_ ? fmt::format(" (the order is chosen up to {})", kMaxChosenImageOrder) : "");
+  // a refresh sums every charge's field and its images' at every particle
+  const double n = static_cast<double>(particles);
+  const double terms = n * n * (1.0 + static_cast<double>(choice.images));
+  if (terms > 1e9)
+    out += fmt::format("warning: each refresh of the direct field sums {:.2g} charge-image terms (about {:.0f} s at 1e9 "
+                       "a second; field.update_interval = {}): lower field.image_order, or use field.solver = \"mesh\"\n",
+                       terms, terms / 1e9, sc_.field_update_interval);
+  return out;
 }
 
 void Simulation::copy_gradient(const std::vector<std::size_t> &local) {

@@ -12,6 +12,7 @@
 #include "field/electrodes.hpp"
 #include "io/binary.hpp"
 #include "field/field_solver.hpp"
+#include "field/image_order.hpp"
 #include "field/mesh_solver.hpp"
 #include "neighbor/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
@@ -113,6 +114,9 @@ class Simulation {
   void prepare_grid_output();
   // The field solver's grid, when it has one (the mesh solver, for output).
   bool field_grid(GridView &g) const { return solver_ && solver_->grid(g); }
+  // The field solver's choices and their cost for this many particles in all, for the
+  // set-up report (lines; empty when there is nothing to say).
+  std::string field_report(std::int64_t particles) const;
   // The external field (electrodes, uniform) at x now.
   Vec3 external_field(const Vec3 &x) const { return external_.at(x, time_); }
   double external_potential(const Vec3 &x) const { return external_.potential(x, time_); }
@@ -138,6 +142,7 @@ class Simulation {
   std::optional<Error> contact_problem(const ContactStats &stats) const;
   void update_field(bool near_only = false);
   void copy_gradient(const std::vector<std::size_t> &local);  // the solver's, at this rank's particles
+  std::vector<ConductingPlane> rest_planes() const;  // the imaged walls, the container at rest
   void follow_particles_top();
   void collect_charges(std::vector<std::size_t> &owned, std::vector<std::size_t> &local);
 
@@ -178,6 +183,7 @@ class Simulation {
   ExternalField external_;
   std::vector<Vec3> external_at_;  // the external field at each centre, where it varies in space (not saved: derived)
   std::unique_ptr<FieldSolver> solver_;
+  std::optional<ImageOrderChoice> image_order_;  // the direct sum's, when chosen from the accuracy
   std::optional<MeshParameters> mesh_;  // the mesh's cut-off and grid, when field.solver = "mesh" (the grid in use)
   std::unique_ptr<FieldSolver> spare_mesh_;  // the mesh of the cover before (a bed's top goes back and forth)
   MeshParameters spare_parameters_;

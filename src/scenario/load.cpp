@@ -180,7 +180,7 @@ Scenario build(Validated v, const std::string &file) {
   sc.grid_spacing = num(fld, "grid_spacing");
   sc.field_order = static_cast<int>(fld["order"].value<std::int64_t>().value());
   sc.field_images = fld["images"].value<bool>().value();
-  sc.image_order = static_cast<int>(fld["image_order"].value<std::int64_t>().value());
+  if (const auto order = fld["image_order"].value<std::int64_t>()) sc.image_order = static_cast<int>(*order);
   sc.field_update_interval = static_cast<int>(fld["update_interval"].value<std::int64_t>().value());
   sc.short_range_interval = static_cast<int>(fld["short_range_interval"].value<std::int64_t>().value());
   each(fld, "electrode", [&](const toml::table &t, std::size_t i) {

@@ -124,7 +124,7 @@ struct Scenario {
   Vec3 uniform_field;  // V/m
   FieldSolverKind field_solver = FieldSolverKind::None;
   bool field_images = true;
-  int image_order = 1;
+  std::optional<int> image_order;  // unset: chosen from field_accuracy (field/image_order.hpp)
   int field_update_interval = 1;
   int short_range_interval = 0;  // mesh: refresh the erfc part alone every this many steps (0: with the whole field)
   double field_accuracy = 1e-4;

@@ -154,7 +154,8 @@ const KeySpec kSchema[] = {
      "and wall images act at contacts); direct (exact pairwise sum with images, O(N^2), the reference); "
      "mesh (particle-particle particle-mesh with the box's boundary conditions, O(N log N))."},
     {"field.accuracy", K::Quantity, "dimensionless", "1e-4", false, 1e-10, 0.1, "",
-     "Relative field error the mesh solver aims at (sets its splitting, grid and padding)."},
+     "Relative rms field error the solvers aim at: the mesh's splitting, grid and padding, the direct sum's "
+     "image order."},
     {"field.cutoff", K::Quantity, "length", "0.0", false, 0, 10, "",
      "Short-range cut-off of the mesh solver; 0 chooses the one of 5 to 16 largest radii that makes an evaluation cheapest (the accuracy does not depend on it)."},
     {"field.padding", K::Quantity, "length", "", false, 0, 100, "",
@@ -169,8 +170,10 @@ const KeySpec kSchema[] = {
      "Charge assignment order of the mesh: B-splines over this many nodes per axis."},
     {"field.images", K::Boolean, "", "true", false, 0, 0, "",
      "Include the images of the grounded container faces and electrodes in the field."},
-    {"field.image_order", K::Integer, "", "1", false, 0, 200, "",
-     "Reflections of each charge across the conducting faces (1: one image per face)."},
+    {"field.image_order", K::Integer, "", "", false, 0, 200, "",
+     "direct: reflections of each charge across the conducting planes (1: one image per plane). Unset: the "
+     "lowest order whose estimated relative rms field error is within field.accuracy, up to 16; `check` "
+     "prints the order and the error it gives."},
     {"field.update_interval", K::Integer, "", "1", false, 1, 1e6, "",
      "Steps between refreshes of the granules' field (the pair's own term at contacts is evaluated every step)."},
     {"field.short_range_interval", K::Integer, "", "0", false, 0, 1e6, "",

@@ -142,3 +142,117 @@ TEST(Field, AThirdChargeShiftsWhatAContactExchangesAsItsFieldAtTheContactPoint) 
   std::printf("third charge at %.2f R: shift / shift of a uniform field = %.5f\n", D / kR, shift_ratio);
   EXPECT_NEAR(shift_ratio, 1.0, 0.01);
 }
+
+namespace {
+
+// The box of `plates` (floor grounded or insulating, open top), with a free wall at z = 5 mm.
+std::string free_wall(const std::string &solver, const std::string &floor, const std::string &wall_kind,
+                      const std::string &normal = "[0, 0, 1]") {
+  std::string s = plates("", false, solver);
+  const auto at = s.find("electrical = \"grounded\"\n");
+  s.replace(at, std::string("electrical = \"grounded\"\n").size(), "electrical = \"" + floor + "\"\n");
+  return s + "[[wall]]\nname = \"plate\"\npoint = [0, 0, 0.005]\nnormal = " + normal +
+         "\nmaterial = \"M\"\nelectrical = \"" + wall_kind + "\"\n";
+}
+
+}  // namespace
+
+TEST(Field, ImageForceOfAFreeGroundedWall) {
+  // 3 mm above a free grounded plane: the image force -q^2 / (16 pi eps0 z^2), whether the box's
+  // floor behind the plane is insulating or grounded (then screened by the plane)
+  const double q = 1e-11, z = 3e-3;
+  const double expected = -q * q / (16 * M_PI * kEps0 * z * z);
+  for (const char *floor : {"insulating", "grounded"}) {
+    const Scenario sc = parse_scenario(free_wall("direct", floor, "grounded"), "t");
+    Simulation sim(sc, one_charge(0.005 + z, q));
+    std::printf("free grounded wall, %s floor: F / theory = %.8f\n", floor, sim.particles().f[0].z / expected);
+    EXPECT_NEAR(sim.particles().f[0].z / expected, 1.0, 1e-6) << floor;
+  }
+  // an insulating free wall has no image
+  const Scenario ins = parse_scenario(free_wall("direct", "insulating", "insulating"), "t");
+  Simulation sim(ins, one_charge(0.005 + z, q));
+  EXPECT_EQ(sim.particles().f[0].z, 0.0);
+}
+
+TEST(Field, AFreeGroundedWallTheSolverCannotImageIsRefused) {
+  const auto refused = [](const std::string &text, const std::string &fragment) {
+    const Scenario sc = parse_scenario(text, "t.toml");
+    try {
+      Simulation sim(sc, one_charge(0.008, 1e-11));
+      ADD_FAILURE() << "accepted: " << fragment;
+    } catch (const Error &e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(fragment), std::string::npos) << what;
+      EXPECT_NE(what.find("t.toml:"), std::string::npos) << what;  // at the wall's key
+    }
+  };
+  refused(free_wall("mesh", "grounded", "grounded"), "takes only the container's faces as conductors");
+  refused(free_wall("direct", "grounded", "grounded", "[0, 0.6, 0.8]"), "neither parallel nor perpendicular");
+  // alone, a tilted grounded plane is imaged exactly
+  const Scenario tilted = parse_scenario(free_wall("direct", "insulating", "grounded", "[0, 0.6, 0.8]"), "t");
+  Simulation sim(tilted, one_charge(0.008, 1e-11));
+  const double h = 0.003 * 0.8;  // the charge's distance from the tilted plane through (0, 0, 5 mm)
+  const double expected = -1e-22 / (16 * M_PI * kEps0 * h * h);
+  EXPECT_NEAR(dot(sim.particles().f[0], Vec3{0, 0.6, 0.8}) / expected, 1.0, 1e-6);
+}
+
+namespace {
+
+// The 60 x 60 x 80 mm box with grounded floor and sides and an open top (the bundled bed's).
+std::string grounded_box(const std::string &extra = "") {
+  return "[simulation]\ngravity = 0.0\ndt = 1e-6\n"
+         "[[material]]\nname = \"M\"\ndensity = 1200\nyoungs_modulus = 2.4e9\npoisson_ratio = 0.35\n"
+         "[container]\nsize = [0.06, 0.06, 0.08]\nmaterial = \"M\"\nelectrical = \"grounded\"\n"
+         "side_electrical = \"grounded\"\nopen_top = true\n"
+         "[[species]]\nname = \"S\"\nmaterial = \"M\"\ncount = 0\nradius = 1.5e-3\n"
+         "[field]\nsolver = \"direct\"\n" + extra;
+}
+
+// The force on q at x in that box, summed here as a lattice of neutral cells: the images
+// (sx x + 2 a L, sy y + 2 b L, sz z) of sign sx sy sz, cell (a, b) by cell (each a
+// multipole of eight charges, whose sum converges absolutely).
+double box_force_z(const Vec3 &x, double q) {
+  const double L = 0.06;
+  double f = 0;
+  for (int a = -60; a <= 60; ++a)
+    for (int b = -60; b <= 60; ++b)
+      for (int sx : {1, -1})
+        for (int sy : {1, -1})
+          for (int sz : {1, -1}) {
+            if (a == 0 && b == 0 && sx == 1 && sy == 1 && sz == 1) continue;  // the charge itself
+            const Vec3 y{sx * x.x + 2 * a * L, sy * x.y + 2 * b * L, sz * x.z};
+            const Vec3 d = x - y;
+            f += sx * sy * sz * q * q / (4 * M_PI * kEps0) * d.z / std::pow(norm(d), 3);
+          }
+  return f;
+}
+
+}  // namespace
+
+TEST(Field, DirectImagesAtDefaultSettingsInABoxWithOppositeGroundedFaces) {
+  // a charge 10 R and 20 R above the floor: the screening of the grounded sides. One image per
+  // face (the old default) is 28 % and 235 % off at the centre; the images chosen from
+  // field.accuracy must be within 2e-3 of a free floor's image force
+  const double q = 1e-11;
+  for (double h : {10 * kR, 20 * kR})
+    for (double x0 : {0.03, 0.01}) {
+      const Vec3 x{x0, 0.03, h};
+      const double exact = box_force_z(x, q), scale = q * q / (16 * M_PI * kEps0 * h * h);
+      const auto charge_at = [&] {
+        Particles p;
+        p.add(0, 0, 0, x, {}, kR, 1200, q);
+        return p;
+      };
+      Simulation at(parse_scenario(grounded_box(), "t"), charge_at());
+      const double f = at.particles().f[0].z;
+      std::printf("grounded box, h = %.0f R, x = %.0f mm: F / exact = %.5f (free floor's image: %.3f)\n", h / kR,
+                  x0 * 1e3, f / exact, -scale / exact);
+      EXPECT_LT(std::fabs(f - exact), 2e-3 * scale) << h << " " << x0;
+      Simulation one(parse_scenario(grounded_box("image_order = 1\n"), "t"), charge_at());
+      EXPECT_GT(std::fabs(one.particles().f[0].z - exact), 2e-2 * scale);  // the old default is far off
+    }
+  Particles p;
+  p.add(0, 0, 0, {0.03, 0.03, 0.01}, {}, kR, 1200, q);
+  const std::string report = Simulation(parse_scenario(grounded_box(), "t"), std::move(p)).field_report(1);
+  EXPECT_NE(report.find("extrapolated (chosen)"), std::string::npos) << report;
+}
