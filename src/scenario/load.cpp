@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/constants.hpp"
+#include "scenario/names.hpp"
 #include "scenario/scenario.hpp"
 #include "scenario/validate.hpp"
 
@@ -49,13 +50,9 @@ Scenario build(Validated v, const std::string &file) {
   sc.skin = opt_num(sub(r, "neighbor"), "skin");
   sc.rebalance_every = sub(r, "neighbor")["rebalance_every"].value<std::int64_t>().value();
 
-  each(r, "material", [&](const toml::table &m, std::size_t i) {
+  each(r, "material", [&](const toml::table &m, std::size_t) {
     MaterialSpec mat;
     mat.name = str(m, "name");
-    for (const auto &other : sc.materials)
-      if (other.name == mat.name)
-        throw Error(fmt::format("material '{}' is defined twice", mat.name),
-                    sc.place_of(fmt::format("material[{}].name", i)), "material.name");
     mat.density = num(m, "density");
     mat.youngs_modulus = num(m, "youngs_modulus");
     mat.mechanical_youngs_modulus = opt_num(m, "mechanical_youngs_modulus").value_or(mat.youngs_modulus);
@@ -66,6 +63,7 @@ Scenario build(Validated v, const std::string &file) {
     sc.materials.push_back(mat);
   });
 
+  check_names(sc);  // materials now; species and walls once read
   const auto &c = sub(r, "contact");
   sc.contact.model = str(c, "model") == "linear" ? ContactModel::Linear : ContactModel::HertzMindlin;
   sc.contact.restitution = num(c, "restitution");
@@ -149,6 +147,7 @@ Scenario build(Validated v, const std::string &file) {
     sc.species.push_back(s);
   });
 
+  check_names(sc);
   const auto &pl = sub(r, "placement");
   if (auto csv = pl["from_csv"].value<std::string>()) {
     std::filesystem::path p(*csv);
