@@ -16,6 +16,15 @@ static std::string compose(const std::string &message, const SourcePlace &place)
   return where.empty() ? message : where + ": " + message;
 }
 
+std::string brief(std::string_view text, std::size_t max) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size() && i < max; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    out += c >= 0x20 && c != 0x7f ? std::string(1, text[i]) : fmt::format("\\x{:02x}", c);
+  }
+  return text.size() > max ? out + "..." : out;
+}
+
 Error::Error(const std::string &message, SourcePlace place, std::string key)
     : std::runtime_error(compose(message, place)),
       place_(std::move(place)),

@@ -4,6 +4,7 @@
 #pragma once
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace tribo {
 
@@ -26,5 +27,9 @@ class Error : public std::runtime_error {
   std::string key_;
   std::string message_;
 };
+
+// Text from the input as a message may echo it: at most `max` characters (then
+// "..."), control characters escaped, so a 1 MB key or a binary cell stays short.
+std::string brief(std::string_view text, std::size_t max = 60);
 
 }  // namespace tribo

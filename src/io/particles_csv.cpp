@@ -9,7 +9,14 @@
 
 #include <fmt/format.h>
 
+#include "scenario/input_file.hpp"
+
 namespace tribo {
+
+namespace {
+// far past any bed a machine holds (some 300 bytes a row): the memory check stops it first
+constexpr std::uintmax_t kMaxCsvBytes = std::uintmax_t{1} << 40;
+}  // namespace
 
 std::string particles_csv(const Particles &p, const Scenario &sc) {
   std::string out = "id,x,y,z,vx,vy,vz,wx,wy,wz,radius,species,charge\n";
@@ -38,14 +45,28 @@ std::vector<std::string> split(const std::string &line) {
   return cells;
 }
 
+// One line of at most kMaxLine characters (a bed file's rows are some 300), without its '\n'.
+bool read_line(std::istream &in, std::string &line, const SourcePlace &where) {
+  constexpr std::size_t kMaxLine = 65536;
+  line.clear();
+  auto *buf = in.rdbuf();
+  for (;;) {
+    const int c = buf->sbumpc();
+    if (c == std::char_traits<char>::eof()) return !line.empty();
+    if (c == '\n') return true;
+    if (line.size() == kMaxLine) throw Error(fmt::format("a row longer than {} characters", kMaxLine), where);
+    line += static_cast<char>(c);
+  }
+}
+
 }  // namespace
 
 Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &file) {
-  std::ifstream in(file, std::ios::binary);
+  std::ifstream in = open_input(file, kMaxCsvBytes, "the particles CSV", "placement.from_csv");
   const std::string fname = file.string();
-  if (!in) throw Error("cannot open the particles CSV", SourcePlace{fname}, "placement.from_csv");
   std::string line;
-  if (!std::getline(in, line)) throw Error("the particles CSV is empty", SourcePlace{fname, 1, 0});
+  int row = 1;
+  if (!read_line(in, line, SourcePlace{fname, row, 0})) throw Error("the particles CSV is empty", SourcePlace{fname, 1, 0});
   const auto header = split(line);
   std::map<std::string, std::size_t> col;
   for (std::size_t k = 0; k < header.size(); ++k) col[header[k]] = k;
@@ -56,8 +77,7 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
                   SourcePlace{fname, 1, 0});
   Particles p;
   std::vector<std::pair<std::int64_t, int>> seen;  // (id, row): checked once all are read
-  int row = 1;
-  while (std::getline(in, line)) {
+  while (read_line(in, line, SourcePlace{fname, row + 1, 0})) {
     ++row;
     if (line.empty() || line == "\r") continue;
     const auto cells = split(line);
@@ -74,7 +94,7 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
       double v = 0;
       auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
       if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v))
-        throw Error(fmt::format("column '{}' wants a finite number, got \"{}\"", name, s), where);
+        throw Error(fmt::format("column '{}' wants a finite number, got \"{}\"", name, brief(s)), where);
       return v;
     };
     const double id = number("id", 0, true);
@@ -90,7 +110,7 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
           idx < static_cast<int>(sc.species.size()))
         sp = idx;
     }
-    if (sp < 0) throw Error(fmt::format("unknown species \"{}\" (a name or an index from 0 to {})", sp_text, sc.species.size() - 1), where);
+    if (sp < 0) throw Error(fmt::format("unknown species \"{}\" (a name or an index from 0 to {})", brief(sp_text), sc.species.size() - 1), where);
     const double r = number("radius", 0, true);
     if (!(r > 0) || r > 1) throw Error(fmt::format("radius must lie in (0, 1] m, got {:g}", r), where);
     const auto pid = static_cast<std::int64_t>(id);

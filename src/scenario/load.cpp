@@ -1,11 +1,9 @@
 // Builds the typed Scenario from the resolved (validated, SI) table and checks
 // what the schema cannot: names that must exist, keys that exclude each other.
-#include <fstream>
-#include <sstream>
-
 #include <fmt/format.h>
 
 #include "core/constants.hpp"
+#include "scenario/input_file.hpp"
 #include "scenario/names.hpp"
 #include "scenario/scenario.hpp"
 #include "scenario/validate.hpp"
@@ -216,17 +214,18 @@ Scenario parse_document(toml::table doc, const std::string &name, const std::vec
   std::map<std::string, SourcePlace> overridden;
   for (const auto &o : overrides) {
     const std::string display = apply_override(doc, o);
-    overridden[display] = SourcePlace{fmt::format("--set {}", o)};
+    overridden[display] = SourcePlace{fmt::format("--set {}", brief(o))};
   }
   return build(validate_scenario(doc, name, overridden), name);
 }
 
 toml::table parse_toml(std::string_view text, const std::string &name) {
+  check_nesting(text, name);
   try {
     return toml::parse(text, name);
   } catch (const toml::parse_error &e) {
     const auto &src = e.source();
-    throw Error(fmt::format("not valid TOML: {}", e.description()),
+    throw Error(fmt::format("not valid TOML: {}", brief(e.description(), 200)),
                 SourcePlace{name, static_cast<int>(src.begin.line), static_cast<int>(src.begin.column)});
   }
 }
@@ -243,7 +242,7 @@ int Scenario::material_index(const std::string &name, const std::string &display
     if (materials[i].name == name) return static_cast<int>(i);
   std::string known;
   for (const auto &m : materials) known += (known.empty() ? "'" : ", '") + m.name + "'";
-  throw Error(fmt::format("no material named '{}' (known: {})", name, known), place_of(display_path), display_path);
+  throw Error(fmt::format("no material named '{}' (known: {})", brief(name), known), place_of(display_path), display_path);
 }
 
 Scenario parse_scenario(std::string_view text, const std::string &name, const std::vector<std::string> &overrides) {
@@ -251,11 +250,8 @@ Scenario parse_scenario(std::string_view text, const std::string &name, const st
 }
 
 Scenario load_scenario(const std::filesystem::path &file, const std::vector<std::string> &overrides) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error("cannot open the scenario file", SourcePlace{file.string()});
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_document(parse_toml(text.str(), file.string()), file.string(), overrides);
+  const std::string text = read_input(file, kMaxScenarioBytes, "the scenario file");
+  return parse_document(parse_toml(text, file.string()), file.string(), overrides);
 }
 
 }  // namespace tribo

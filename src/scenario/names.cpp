@@ -20,23 +20,13 @@ bool safe_name(const std::string &s) {
   return true;
 }
 
-// A name as a message may show it: shortened, and with its odd characters escaped.
-std::string shown(const std::string &s) {
-  std::string out;
-  for (char c : s.substr(0, 40)) {
-    const auto u = static_cast<unsigned char>(c);
-    out += u >= 0x20 && u < 0x7f ? std::string(1, c) : fmt::format("\\x{:02x}", u);
-  }
-  return s.size() > 40 ? out + "..." : out;
-}
-
 template <typename List>
 void check_list(const Scenario &sc, const List &items, const char *table) {
   for (std::size_t i = 0; i < items.size(); ++i) {
     const std::string key = fmt::format("{}[{}].name", table, i);
     const std::string &name = items[i].name;
     if (!safe_name(name))
-      throw Error(fmt::format("{} name \"{}\" is not allowed: a name is {}", table, shown(name), kAllowed),
+      throw Error(fmt::format("{} name \"{}\" is not allowed: a name is {}", table, brief(name, 40), kAllowed),
                   sc.place_of(key), key);
     for (std::size_t j = 0; j < i; ++j)
       if (items[j].name == name)

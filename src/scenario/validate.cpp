@@ -102,6 +102,21 @@ class Validator {
     return {file_, static_cast<int>(src.begin.line), static_cast<int>(src.begin.column)};
   }
 
+  // A key written in the file, or one a --set added (whose own place it has, or one
+  // of its parents': an unknown group is met before the key the --set named).
+  SourcePlace key_place(const toml::key &key, const std::string &disp) const {
+    for (const auto &[path, at] : overridden_)
+      if (path == disp || path.starts_with(disp + ".") || path.starts_with(disp + "[")) return at;
+    return {file_, static_cast<int>(key.source().begin.line), static_cast<int>(key.source().begin.column)};
+  }
+
+  Error unknown_key(const toml::key &key, const std::string &prefix, const std::string &display) const {
+    const std::string k(key.str());
+    const auto where = prefix.empty() ? std::string("at the top level") : fmt::format("in [{}]", display);
+    return Error(fmt::format("unknown key '{}' {}{}", brief(k), where, did_you_mean(k, children_of(prefix))),
+                 key_place(key, join(display, k)), brief(join(display, k)));
+  }
+
   [[noreturn]] void fail(const toml::node &n, const std::string &display, const std::string &msg) const {
     throw Error(msg, place(n, display), display);
   }
@@ -118,11 +133,7 @@ class Validator {
       } else if (!spec && is_group(path) && value.is_table()) {
         unknown_keys(*value.as_table(), path, join(display, k));
       } else if (!spec) {
-        const auto where = prefix.empty() ? std::string("at the top level") : fmt::format("in [{}]", display);
-        throw Error(fmt::format("unknown key '{}' {}{}", k, where, did_you_mean(k, children_of(prefix))),
-                    SourcePlace{file_, static_cast<int>(key.source().begin.line),
-                                static_cast<int>(key.source().begin.column)},
-                    join(display, k));
+        throw unknown_key(key, prefix, display);
       }
     }
   }
@@ -141,11 +152,7 @@ class Validator {
           table(*value.as_table(), path, disp, *it->second.as_table());
           continue;
         }
-        const auto where = prefix.empty() ? std::string("at the top level") : fmt::format("in [{}]", display);
-        throw Error(fmt::format("unknown key '{}' {}{}", k, where, did_you_mean(k, children_of(prefix))),
-                    SourcePlace{file_, static_cast<int>(key.source().begin.line),
-                                static_cast<int>(key.source().begin.column)},
-                    disp);
+        throw unknown_key(key, prefix, display);
       }
       if (spec->type == KeyType::TableArray) {
         const auto *arr = value.as_array();
@@ -297,7 +304,7 @@ class Validator {
     static constexpr std::string_view kFields[] = {"distribution", "mean", "std", "min", "max"};
     for (auto &&[key, value] : *t) {
       if (std::find(std::begin(kFields), std::end(kFields), key.str()) == std::end(kFields))
-        throw Error(fmt::format("unknown key '{}' in '{}'{}", key.str(), k,
+        throw Error(fmt::format("unknown key '{}' in '{}'{}", brief(key.str()), k,
                                 did_you_mean(std::string(key.str()), {"distribution", "mean", "std", "min", "max"})),
                     place(value, disp), disp);
     }
@@ -352,7 +359,7 @@ class Validator {
     static const std::vector<std::string> kFields = {"waveform", "offset", "amplitude", "frequency", "phase", "rate"};
     for (auto &&[key, value] : *t)
       if (std::find(kFields.begin(), kFields.end(), std::string(key.str())) == kFields.end())
-        throw Error(fmt::format("unknown key '{}' in '{}'{}", key.str(), k, did_you_mean(std::string(key.str()), kFields)),
+        throw Error(fmt::format("unknown key '{}' in '{}'{}", brief(key.str()), k, did_you_mean(std::string(key.str()), kFields)),
                     place(value, disp), disp);
     const auto *kind = t->get("waveform");
     const std::string_view kinds = "constant|sine|ramp";

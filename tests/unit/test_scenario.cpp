@@ -4,7 +4,12 @@
 #include "scenario/scenario.hpp"
 #include "scenario/validate.hpp"
 
+#include <filesystem>
+#include <fstream>
 #include <sstream>
+
+#include <fmt/format.h>
+#include <unistd.h>
 
 using namespace tribo;
 
@@ -144,4 +149,31 @@ TEST(Scenario, TheResolvedScenarioLoadsBackToItself) {
     again << b.resolved;
     EXPECT_EQ(text.str(), again.str()) << file;
   }
+}
+
+TEST(Scenario, EchoedKeysAndValuesStayShort) {
+  // a megabyte of key in the file, and on the command line: the message shows 60 characters of it
+  const std::string key(1 << 20, 'k');
+  std::string e = error_of(key + " = 1\n" + kGood);
+  EXPECT_NE(e.find("unknown key 'kkkk"), std::string::npos) << e.substr(0, 200);
+  EXPECT_LT(e.size(), 400u);
+  e = error_of(kGood, {"simulation." + key + "=1"});
+  EXPECT_EQ(e.rfind("--set simulation.kkkk", 0), 0u) << e.substr(0, 200);
+  EXPECT_LT(e.size(), 400u);
+  e = error_of(kGood, {"simulation.duration=\"" + key + "\""});
+  EXPECT_LT(e.size(), 400u);
+}
+
+TEST(Scenario, OversizedScenarioFilesAreRefusedUnread) {
+  const auto file = std::filesystem::temp_directory_path() / fmt::format("tribodem_big_{}.toml", ::getpid());
+  { std::ofstream(file) << kGood; }
+  std::filesystem::resize_file(file, (16u << 20) + 1);  // sparse: nothing is written
+  std::string e;
+  try {
+    load_scenario(file);
+  } catch (const Error &err) {
+    e = err.what();
+  }
+  std::filesystem::remove(file);
+  EXPECT_NE(e.find("more than the 16 MiB it may hold"), std::string::npos) << e;
 }
