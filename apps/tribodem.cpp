@@ -1,6 +1,7 @@
 // The command line: check, run, schema.
 #include <cstdio>
 #include <iostream>
+#include <new>
 
 #include <unistd.h>
 
@@ -80,6 +81,10 @@ int main(int argc, char **argv) {
   } catch (const tribo::Error &e) {
     // every rank has the same error (Comm::agree): one says it
     if (speaks) std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc &) {
+    std::fprintf(stderr, "error: out of memory: an allocation failed (fewer particles, or a higher memory limit)\n");
+    tribo::MpiSession::abort(2);
     return 2;
   } catch (const std::exception &e) {
     // one rank alone: the others may be waiting for it, so end them all

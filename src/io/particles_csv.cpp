@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "particles/placement.hpp"
 #include "scenario/input_file.hpp"
 
 namespace tribo {
@@ -79,6 +80,7 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
   std::vector<std::pair<std::int64_t, int>> seen;  // (id, row): checked once all are read
   while (read_line(in, line, SourcePlace{fname, row + 1, 0})) {
     ++row;
+    if (row % 65536 == 0) check_memory(row, SourcePlace{fname, row, 0});
     if (line.empty() || line == "\r") continue;
     const auto cells = split(line);
     const SourcePlace where{fname, row, 0};

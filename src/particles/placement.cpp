@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <utility>
 #include <vector>
 
 #include <fmt/format.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 namespace tribo {
@@ -38,18 +40,52 @@ double draw_radius(const RadiusDistribution &d, Rng &rng) {
 
 namespace {
 
-// A scenario asking for more particles than the machine can hold is an input error,
-// not an out-of-memory crash: about 1 KiB per particle with its contacts and outputs.
-void check_memory(const Scenario &sc, double particles, const std::string &key) {
-  const double bytes = particles * 1024.0;
-  const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
-  if (ram > 0 && bytes > 0.8 * ram)
-    throw Error(fmt::format("{:.3g} particles need about {:.3g} GiB, more than this machine's {:.3g} GiB", particles,
-                            bytes / 1073741824.0, ram / 1073741824.0),
-                sc.place_of(key), key);
+// The most this process may use (bytes), and what sets it: physical memory,
+// the address-space limit (ulimit -v) or the cgroup's (a container, a batch job).
+std::pair<double, const char *> memory_limit() {
+  double limit = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  const char *what = "this machine's memory";
+  auto lower = [&](double bytes, const char *name) {
+    if (bytes > 0 && (limit <= 0 || bytes < limit)) { limit = bytes; what = name; }
+  };
+  rlimit as{};
+  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY)
+    lower(static_cast<double>(as.rlim_cur), "the address-space limit (ulimit -v)");
+  // cgroup v2, then v1 (which says "no limit" with a number near 2^63)
+  for (const char *file : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    std::ifstream in(file);
+    double bytes = 0;
+    if (in >> bytes && bytes < 1e18) lower(bytes, "the cgroup's memory limit");
+  }
+  return {limit, what};
 }
 
 }  // namespace
+
+std::string memory_need(double particles) {
+  const auto [limit, what] = memory_limit();
+  return fmt::format("{:.3g} particles need about {:.3g} GiB, and {} is {:.3g} GiB", particles,
+                     particles * kBytesPerParticle / 1073741824.0, what, limit / 1073741824.0);
+}
+
+void check_memory(double particles, const SourcePlace &where) {
+  const double bytes = particles * kBytesPerParticle;
+  const auto [limit, what] = memory_limit();
+  if (limit > 0 && bytes > 0.8 * limit)
+    throw Error(fmt::format("{:.3g} particles need about {:.3g} GiB, more than {} of {:.3g} GiB allows", particles,
+                            bytes / 1073741824.0, what, limit / 1073741824.0),
+                where);
+}
+
+double expected_particles(const Scenario &sc) {
+  double expected = 0;
+  for (const auto &sp : sc.species) {
+    const double m = sc.materials[static_cast<std::size_t>(sp.material)].density * 4.0 / 3.0 * std::numbers::pi *
+                     std::pow(sp.radius.min, 3);
+    expected += sp.count ? static_cast<double>(*sp.count) : *sp.mass / m;
+  }
+  return expected;
+}
 
 Particles place_particles(const Scenario &sc, Rng &rng) {
   struct Draw {
@@ -63,7 +99,7 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
     const double m = sc.materials[static_cast<std::size_t>(sp.material)].density * 4.0 / 3.0 * std::numbers::pi *
                      std::pow(sp.radius.min, 3);
     expected += sp.count ? static_cast<double>(*sp.count) : *sp.mass / m;
-    check_memory(sc, expected, fmt::format("species[{}]", s));
+    check_memory(expected, sc.place_of(fmt::format("species[{}]", s)));
   }
   for (std::size_t s = 0; s < sc.species.size(); ++s) {
     const auto &sp = sc.species[s];

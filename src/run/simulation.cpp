@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <new>
 #include <numbers>
 
 #include <fmt/format.h>
@@ -62,14 +63,23 @@ std::pair<std::size_t, std::size_t> block_of(const Comm &comm, std::size_t n) {
 }  // namespace
 
 Simulation::Simulation(const Scenario &sc) : sc_(sc) {
-  Rng rng(sc.seed);
-  if (sc.from_csv.empty()) {
-    p_ = place_particles(sc, rng);
-  } else {
-    p_ = read_particles_csv(sc, sc.from_csv);
-    number_by_slices(p_, sc.container);
+  try {
+    Rng rng(sc.seed);
+    if (sc.from_csv.empty()) {
+      p_ = place_particles(sc, rng);
+    } else {
+      p_ = read_particles_csv(sc, sc.from_csv);
+      number_by_slices(p_, sc.container);
+    }
+    init(true, {}, {});
+  } catch (const std::bad_alloc &) {
+    // the estimate passed the limits the process can see, yet memory ran out
+    const double n = !p_.empty() ? static_cast<double>(p_.size()) : expected_particles(sc);
+    throw Error(fmt::format("out of memory while setting up the particles: {} (the estimate is low for this "
+                            "scenario, or other processes hold the memory)",
+                            memory_need(n)),
+                sc.place_of(sc.from_csv.empty() ? "species" : "placement.from_csv"));
   }
-  init(true, {}, {});
 }
 
 Simulation::Simulation(const Scenario &sc, Particles particles) : sc_(sc), p_(std::move(particles)) { init(true, {}, {}); }
