@@ -21,7 +21,10 @@ double draw_radius(const RadiusDistribution &d, Rng &rng) {
     case K::Uniform: return rng.uniform(d.min, d.max);
     case K::Normal:
     case K::LogNormal:
-      // truncated by rejection; the range holds the mean, so this ends quickly
+      // Truncated by rejection where the window holds a fair part of the distribution (the
+      // radii of every bundled scenario come from it), else by the inverse distribution
+      // function, exact in any window that validation lets through (1e-6 of it or more).
+      if (d.window_mass() < 0.01) return d.draw_in_window(rng.uniform());
       for (int tries = 0; tries < 100000; ++tries) {
         double r;
         if (d.kind == K::Normal) {
@@ -33,7 +36,7 @@ double draw_radius(const RadiusDistribution &d, Rng &rng) {
         }
         if (r >= d.min && r <= d.max) return r;
       }
-      return d.mean;
+      return d.draw_in_window(rng.uniform());  // a chance under 1e-400
   }
   return d.mean;
 }

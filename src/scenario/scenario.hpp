@@ -81,6 +81,16 @@ struct WallSpec {
 struct RadiusDistribution {
   enum class Kind { Fixed, Uniform, Normal, LogNormal } kind = Kind::Fixed;
   double mean = 0, std = 0, min = 0, max = 0;  // m
+
+  // The part of the untruncated distribution inside [min, max] (1 for fixed and uniform).
+  double window_mass() const;
+  // A radius of the truncated normal or log-normal from u in [0, 1), by its inverse
+  // distribution function: exact however narrow the window (src/scenario/distribution.cpp).
+  double draw_in_window(double u) const;
+
+  // the normal behind it (in log r for a log-normal) and the window in its terms
+  struct Latent { double mu, sigma, lo, hi; };
+  Latent latent() const;
 };
 
 struct SpeciesSpec {

@@ -8,11 +8,16 @@
 
 #include <fmt/format.h>
 
+#include "scenario/scenario.hpp"
 #include "scenario/schema.hpp"
 #include "scenario/units.hpp"
 
 namespace tribo {
 namespace {
+
+// A truncated distribution must keep this much of itself: a narrower window is a slip
+// (its radii would all sit at one edge), and below it rejection would all but never end.
+constexpr double kMinWindowMass = 1e-6;
 
 std::string parent_of(std::string_view path) {
   const auto dot = path.rfind('.');
@@ -338,6 +343,14 @@ class Validator {
     }
     if (!(a <= m && m <= b) || a <= 0)
       fail(v, disp, fmt::format("'{}' needs 0 < min <= mean <= max, got min {:g}, mean {:g}, max {:g}", k, a, m, b));
+    if (dist == "normal" || dist == "lognormal") {
+      using RK = RadiusDistribution::Kind;
+      const RadiusDistribution rd{dist == "normal" ? RK::Normal : RK::LogNormal, m, s, a, b};
+      if (const double mass = rd.window_mass(); !(mass >= kMinWindowMass))
+        fail(v, disp, fmt::format("'{}' keeps {:.2g} of its {} distribution between min {:.7g} m and max {:.7g} m, under the "
+                                  "{:g} it needs: widen [min, max] or lower std",
+                                  k, mass, dist, a, b, kMinWindowMass));
+    }
     out->insert("distribution", dist);
     out->insert("mean", m);
     out->insert("std", s);

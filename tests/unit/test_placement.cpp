@@ -119,3 +119,44 @@ TEST(Placement, ABedReadFromAFileIsNumberedAsAPlacedOne) {
     }
   }
 }
+
+// A window holding a sliver of a wide distribution: every draw inside it and spread over it
+// (rejection gave up after 100000 tries a grain and used the mean); a fair window draws as before.
+TEST(Placement, NarrowTruncationWindowsAreDrawnExactly) {
+  using K = RadiusDistribution::Kind;
+  for (const K kind : {K::Normal, K::LogNormal}) {
+    const RadiusDistribution d{kind, 1.5e-3, 1e-3, 1.5e-3, 1.5e-3 + 1e-7};  // about 4e-5 of it
+    ASSERT_LT(d.window_mass(), 1e-4);
+    ASSERT_GT(d.window_mass(), 1e-6);
+    Rng rng(7);
+    double sum = 0, lo = 1, hi = 0;
+    const int n = 20000;
+    for (int k = 0; k < n; ++k) {
+      const double r = draw_radius(d, rng);
+      ASSERT_GE(r, d.min);
+      ASSERT_LE(r, d.max);
+      sum += r;
+      lo = std::min(lo, r);
+      hi = std::max(hi, r);
+    }
+    // nearly flat over so narrow a window: the mean near its middle, the draws reaching both edges
+    EXPECT_NEAR(sum / n, 0.5 * (d.min + d.max), 0.02 * (d.max - d.min));
+    EXPECT_LT(lo - d.min, 0.01 * (d.max - d.min));
+    EXPECT_LT(d.max - hi, 0.01 * (d.max - d.min));
+    // the inverse distribution function maps [0, 1) onto the window, in order
+    EXPECT_NEAR(d.draw_in_window(0.0), d.min, 1e-6 * (d.max - d.min));
+    EXPECT_NEAR(d.draw_in_window(0.5), 0.5 * (d.min + d.max), 1e-3 * (d.max - d.min));
+  }
+  // a window of the usual kind keeps rejection: the same radii as the rejection loop gives
+  const RadiusDistribution fair{K::Normal, 1.5e-3, 1e-4, 1.2e-3, 1.8e-3};
+  Rng a(3), b(3);
+  for (int k = 0; k < 1000; ++k) {
+    double r;
+    do r = fair.mean + fair.std * b.normal(); while (r < fair.min || r > fair.max);
+    ASSERT_EQ(draw_radius(fair, a), r);
+  }
+  // an exact quantile: the first quartile of a window one standard deviation each side
+  // (Python's statistics.NormalDist: inv_cdf(cdf(-1) + 0.25 (cdf(1) - cdf(-1))))
+  const RadiusDistribution wide{K::Normal, 0.0, 1.0, -1.0, 1.0};
+  EXPECT_NEAR(wide.draw_in_window(0.25), -0.4417705466865812, 1e-12);
+}
