@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "particles/initial_state.hpp"
 #include "particles/placement.hpp"
 #include "scenario/input_file.hpp"
 
@@ -78,6 +79,7 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
                   SourcePlace{fname, 1, 0});
   Particles p;
   std::vector<std::pair<std::int64_t, int>> seen;  // (id, row): checked once all are read
+  std::vector<int> rows;  // each particle's, for the messages of the initial state
   while (read_line(in, line, SourcePlace{fname, row + 1, 0})) {
     ++row;
     if (row % 65536 == 0) check_memory(row, SourcePlace{fname, row, 0});
@@ -117,6 +119,7 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
     if (!(r > 0) || r > 1) throw Error(fmt::format("radius must lie in (0, 1] m, got {:g}", r), where);
     const auto pid = static_cast<std::int64_t>(id);
     seen.emplace_back(pid, row);
+    rows.push_back(row);
     const auto &spec = sc.species[static_cast<std::size_t>(sp)];
     const Vec3 x{number("x", 0, true), number("y", 0, true), number("z", 0, true)};
     const Vec3 v{number("vx", 0, true), number("vy", 0, true), number("vz", 0, true)};
@@ -130,6 +133,7 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
     if (seen[k].first == seen[k - 1].first)
       throw Error(fmt::format("id {} appears again (first on row {})", seen[k].first, seen[k - 1].second),
                   SourcePlace{fname, seen[k].second, 0});
+  check_initial_state(sc, p, ParticleSource{file, std::move(rows)});
   return p;
 }
 

@@ -1,4 +1,5 @@
 #include "particles/placement.hpp"
+#include "particles/initial_state.hpp"
 
 #include <algorithm>
 #include <array>
@@ -185,6 +186,7 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
     p.add(id[k], draws[k].species, sp.material, pos, vel, r,
           sc.materials[static_cast<std::size_t>(sp.material)].density, q);
   }
+  check_initial_state(sc, p, {});
   return p;
 }
 

@@ -15,6 +15,7 @@
 #include "integrate/verlet.hpp"
 #include "field/mesh_solver.hpp"
 #include "io/particles_csv.hpp"
+#include "particles/initial_state.hpp"
 #include "particles/numbering.hpp"
 #include "particles/placement.hpp"
 
@@ -666,8 +667,7 @@ void Simulation::step(bool next_follows) {
 bool Simulation::runaway(std::size_t i) const {
   // A grain whose own surface field passes 1 GV/m (300 times air breakdown) has a charge no
   // grain can hold: the exchange ran away.
-  constexpr double kLimit = 1e9;
-  return !(std::fabs(p_.charge[i]) * kCoulomb <= kLimit * p_.radius[i] * p_.radius[i]);
+  return !(std::fabs(p_.charge[i]) * kCoulomb <= kRunawayField * p_.radius[i] * p_.radius[i]);
 }
 
 std::optional<Error> Simulation::charge_problem() const {
