@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -46,53 +47,90 @@ void check_walls(const Scenario &sc, const Particles &p, const ParticleSource &f
     }
 }
 
-// Pairs overlapping past simulation.max_overlap, by cells of the largest diameter: the
-// first particle (in the file's order) that overlaps an earlier one, with the earliest one.
-void check_overlaps(const Scenario &sc, const Particles &p, const ParticleSource &from) {
-  Domain dom;
-  dom.lo = sc.container.origin;
-  dom.hi = sc.container.origin + sc.container.size;
-  for (int k = 0; k < 2; ++k) dom.periodic[k] = sc.container.periodic[k];
-  double rmax = 0;
-  for (double r : p.radius) rmax = std::max(rmax, r);
-  const double cell = 2 * rmax;
-  using Key = std::array<std::int64_t, 3>;
-  std::array<std::int64_t, 3> cells{};  // periodic axes: cells per period (wrapped), else unused
-  for (int k = 0; k < 3; ++k)
-    cells[static_cast<std::size_t>(k)] = dom.periodic[k] ? std::max<std::int64_t>(1, static_cast<std::int64_t>(dom.length(k) / cell)) : 0;
-  auto key_of = [&](Vec3 x) {
-    dom.wrap(x);
-    Key c;
-    for (int k = 0; k < 3; ++k) {
-      const auto K = static_cast<std::size_t>(k);
-      const double at = (x[k] - dom.lo[k]) / (cells[K] ? dom.length(k) / static_cast<double>(cells[K]) : cell);
-      c[K] = static_cast<std::int64_t>(std::floor(std::clamp(at, -1e15, 1e15)));
-      if (cells[K]) c[K] = std::min(c[K], cells[K] - 1);
+// The particles binned in cells of the largest diameter, periodic axes wrapped: every
+// pair closer than the sum of its radii lies in one cell or two neighbouring ones.
+class Cells {
+ public:
+  Cells(const Scenario &sc, const Particles &p) : x_(p.x) {
+    dom_.lo = sc.container.origin;
+    dom_.hi = sc.container.origin + sc.container.size;
+    for (int k = 0; k < 2; ++k) dom_.periodic[k] = sc.container.periodic[k];
+    for (double r : p.radius) cell_ = std::max(cell_, 2 * r);
+    for (std::size_t k = 0; k < 3; ++k)
+      if (dom_.periodic[k])
+        period_[k] = std::max<std::int64_t>(1, static_cast<std::int64_t>(dom_.length(static_cast<int>(k)) / cell_));
+    std::vector<std::pair<Key, std::size_t>> sorted(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      dom_.wrap(x_[i]);
+      sorted[i] = {key_of(x_[i]), i};
     }
-    return c;
-  };
-  std::vector<std::pair<Key, std::size_t>> sorted(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) sorted[i] = {key_of(p.x[i]), i};
-  std::sort(sorted.begin(), sorted.end());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Key c = key_of(p.x[i]);
-    std::size_t first = p.size();  // the earliest particle that i overlaps too much
-    double worst = 0;
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
+    std::sort(sorted.begin(), sorted.end());
+    for (std::size_t a = 0; a < sorted.size();) {
+      std::size_t b = a + 1;
+      while (b < sorted.size() && sorted[b].first == sorted[a].first) ++b;
+      runs_.emplace(sorted[a].first, std::pair{a, b});
+      a = b;
+    }
+    for (const auto &e : sorted) order_.push_back(e.second);
+  }
+
+  // f(j) for every particle in i's cell and the 26 around it (a cell again where a period
+  // holds under three)
+  template <typename F>
+  void near(std::size_t i, F &&f) const {
+    const Key c = key_of(x_[i]);
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
           Key n{c[0] + dx, c[1] + dy, c[2] + dz};
           for (std::size_t k = 0; k < 3; ++k)
-            if (cells[k]) n[k] = (n[k] % cells[k] + cells[k]) % cells[k];
-          auto it = std::lower_bound(sorted.begin(), sorted.end(), std::pair<Key, std::size_t>{n, 0});
-          for (; it != sorted.end() && it->first == n; ++it) {
-            const std::size_t j = it->second;
-            if (j >= i || j >= first) continue;
-            const double d = norm(dom.minimum_image(p.x[i] - p.x[j]));
-            const double ratio = (p.radius[i] + p.radius[j] - d) / std::min(p.radius[i], p.radius[j]);
-            if (ratio > sc.max_overlap) { first = j; worst = ratio; }
-          }
+            if (period_[k]) n[k] = (n[k] % period_[k] + period_[k]) % period_[k];
+          const auto run = runs_.find(n);
+          if (run == runs_.end()) continue;
+          for (std::size_t r = run->second.first; r < run->second.second; ++r) f(order_[r]);
         }
+  }
+  double distance(std::size_t i, std::size_t j) const { return norm(dom_.minimum_image(x_[i] - x_[j])); }
+
+ private:
+  using Key = std::array<std::int64_t, 3>;
+  struct KeyHash {
+    std::size_t operator()(const Key &k) const {
+      auto u = [](std::int64_t v) { return static_cast<std::uint64_t>(v); };  // wraps, never overflows
+      return static_cast<std::size_t>((u(k[0]) * 73856093u) ^ (u(k[1]) * 19349663u) ^ (u(k[2]) * 83492791u));
+    }
+  };
+  Key key_of(const Vec3 &x) const {
+    Key c;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const int K = static_cast<int>(k);
+      const double width = period_[k] ? dom_.length(K) / static_cast<double>(period_[k]) : cell_;
+      c[k] = static_cast<std::int64_t>(std::floor(std::clamp((x[K] - dom_.lo[K]) / width, -1e15, 1e15)));
+      if (period_[k]) c[k] = std::clamp<std::int64_t>(c[k], 0, period_[k] - 1);
+    }
+    return c;
+  }
+
+  Domain dom_;
+  std::vector<Vec3> x_;  // wrapped into the periods
+  double cell_ = 0;
+  std::array<std::int64_t, 3> period_{};  // cells per period of a periodic axis, else 0
+  std::vector<std::size_t> order_;        // the particles cell by cell
+  std::unordered_map<Key, std::pair<std::size_t, std::size_t>, KeyHash> runs_;  // each cell's in order_
+};
+
+// Pairs overlapping past simulation.max_overlap: the first particle (in the file's order)
+// that overlaps an earlier one, with the earliest such one.
+void check_overlaps(const Scenario &sc, const Particles &p, const ParticleSource &from) {
+  const Cells cells(sc, p);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    std::size_t first = p.size();
+    double worst = 0;
+    cells.near(i, [&](std::size_t j) {
+      if (j >= i || j >= first) return;
+      const double ratio = (p.radius[i] + p.radius[j] - cells.distance(i, j)) / std::min(p.radius[i], p.radius[j]);
+      if (ratio > sc.max_overlap) { first = j; worst = ratio; }
+    });
     if (first == p.size()) continue;
     throw Error(fmt::format("particles {} (this row) and {} (row {}) overlap by {:.3g} % of the smaller radius "
                             "(limit simulation.max_overlap = {:.3g} %)",

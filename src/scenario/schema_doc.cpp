@@ -15,6 +15,12 @@ std::string schema_markdown() {
       "\"9.81 m/s^2\". Prefixes p n u m c k M G; units m g s min h Hz N Pa J eV W C A V F rad deg rpm. "
       "`[[name]]` entries are lists of tables; their keys are shown as `name[].key`. "
       "Any key can be set from the command line: `--set simulation.duration=\"0.5 s\"`, `--set species.0.count=100`.\n\n"
+      "Names of materials, species and walls are 1 to 64 of `A-Z a-z 0-9 _ - . +`, starting with a letter or `_`, "
+      "and unique within their kind; a wall may not take a box face's name (`x-`, `x+`, `y-`, `y+`, `z-`, `z+`) "
+      "or `to_ground`. A scenario is a regular file of at most 16 MiB whose keys and brackets nest at most 64 "
+      "levels. A truncated normal or lognormal radius must keep 1e-6 of its distribution between min and max. "
+      "At time zero no grain may lie behind a face or a wall, overlap another past `simulation.max_overlap`, or "
+      "hold a charge whose surface field passes 1e9 V/m.\n\n"
       "| key | type | unit | default | range (SI) | meaning |\n|---|---|---|---|---|---|\n";
   for (const auto &k : scenario_schema()) {
     std::string type, unit, range;

@@ -2,12 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numeric>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include <unistd.h>
+
 #include "core/rng.hpp"
+#include "io/particles_csv.hpp"
 #include "particles/numbering.hpp"
 #include "particles/placement.hpp"
 #include "scenario/scenario.hpp"
@@ -159,4 +164,27 @@ TEST(Placement, NarrowTruncationWindowsAreDrawnExactly) {
   // (Python's statistics.NormalDist: inv_cdf(cdf(-1) + 0.25 (cdf(1) - cdf(-1))))
   const RadiusDistribution wide{K::Normal, 0.0, 1.0, -1.0, 1.0};
   EXPECT_NEAR(wide.draw_in_window(0.25), -0.4417705466865812, 1e-12);
+}
+
+// Grains read from a file that overlap across a periodic side are refused at the later row,
+// with both ids; grains just touching across it are a bed like any other.
+TEST(Placement, ABedFileWithOverlapsAcrossAPeriodicSideIsRefused) {
+  const Scenario sc = slab(R"(["30 mm", "30 mm", "40 mm"])");
+  const auto file = std::filesystem::temp_directory_path() / ("tribodem_overlap_" + std::to_string(::getpid()) + ".csv");
+  auto read = [&](double x2) {
+    std::ofstream(file) << "id,x,y,z,vx,vy,vz,radius,species\n"
+                        << "7,0.0015,0.01,0.0015,0,0,0,0.0015,grain\n"
+                        << "9," << x2 << ",0.01,0.0015,0,0,0,0.0015,grain\n";
+    std::string e;
+    try {
+      read_particles_csv(sc, file);
+    } catch (const Error &err) {
+      e = err.what();
+    }
+    return e;
+  };
+  EXPECT_EQ(read(0.0285), "");  // 3 mm apart through the side at x = 0: touching
+  const std::string e = read(0.0290);
+  std::filesystem::remove(file);
+  EXPECT_NE(e.find(file.string() + ":3: particles 9 (this row) and 7 (row 2) overlap by 33.3 %"), std::string::npos) << e;
 }
