@@ -71,7 +71,9 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
   if (!read_line(in, line, SourcePlace{fname, row, 0})) throw Error("the particles CSV is empty", SourcePlace{fname, 1, 0});
   const auto header = split(line);
   std::map<std::string, std::size_t> col;
-  for (std::size_t k = 0; k < header.size(); ++k) col[header[k]] = k;
+  for (std::size_t k = 0; k < header.size(); ++k)
+    if (!col.emplace(header[k], k).second)
+      throw Error(fmt::format("column '{}' appears twice in the header", brief(header[k])), SourcePlace{fname, 1, 0});
   static const char *kRequired[] = {"id", "x", "y", "z", "vx", "vy", "vz", "radius", "species"};
   for (const char *name : kRequired)
     if (!col.count(name))
