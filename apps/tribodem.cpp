@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "parallel/comm.hpp"
+#include "particles/placement.hpp"
 #include "run/runner.hpp"
 #include "run/simulation.hpp"
 #include "scenario/scenario.hpp"
@@ -56,6 +57,7 @@ int main(int argc, char **argv) {
   plot->add_option("run", run_dir, "Run folder")->required();
 
   CLI11_PARSE(app, argc, argv);
+  double particles = 0;  // the scenario's, for a message on running out of memory
   try {
     if (schema->parsed()) {
       std::fputs(tribo::schema_markdown().c_str(), stdout);
@@ -70,6 +72,7 @@ int main(int argc, char **argv) {
     }
     if (resume->parsed()) return tribo::resume_run(resume_dir, opt);
     const tribo::Scenario sc = tribo::load_scenario(scenario_file, sets);
+    particles = tribo::expected_particles(sc);
     if (check->parsed()) {
       std::fputs(tribo::describe_setup(sc).c_str(), stdout);
       tribo::Simulation sim(sc);  // places the particles: a bed that does not fit fails here
@@ -83,7 +86,9 @@ int main(int argc, char **argv) {
     if (speaks) std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
   } catch (const std::bad_alloc &) {
-    std::fprintf(stderr, "error: out of memory: an allocation failed (fewer particles, or a higher memory limit)\n");
+    const std::string need = particles > 0 ? "; " + tribo::memory_need(particles) : std::string();
+    std::fprintf(stderr, "error: out of memory: an allocation failed%s (fewer particles, or a higher memory limit)\n",
+                 need.c_str());
     tribo::MpiSession::abort(2);
     return 2;
   } catch (const std::exception &e) {

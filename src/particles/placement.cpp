@@ -86,7 +86,7 @@ double expected_particles(const Scenario &sc) {
   for (const auto &sp : sc.species) {
     const double m = sc.materials[static_cast<std::size_t>(sp.material)].density * 4.0 / 3.0 * std::numbers::pi *
                      std::pow(sp.radius.min, 3);
-    expected += sp.count ? static_cast<double>(*sp.count) : *sp.mass / m;
+    expected += sp.count ? static_cast<double>(*sp.count) : sp.mass ? *sp.mass / m : 0.0;  // neither: a CSV's
   }
   return expected;
 }
