@@ -85,7 +85,7 @@ std::string apply_override(toml::table &doc, const std::string &assignment) {
     if (seg.index >= 0) {
       auto *arr = at->as_array();
       if (!arr || seg.index >= static_cast<long>(arr->size()))
-        throw Error(fmt::format("{}: '{}' has no entry {}", shown, display, seg.index));
+        throw Error(fmt::format("{}: '{}' has no entry {}", shown, brief(display), seg.index));
       display += fmt::format("[{}]", seg.index);
       at = arr->get(static_cast<std::size_t>(seg.index));
       if (last) {
@@ -95,7 +95,7 @@ std::string apply_override(toml::table &doc, const std::string &assignment) {
       continue;
     }
     auto *tbl = at->as_table();
-    if (!tbl) throw Error(fmt::format("{}: '{}' is not a table", shown, display));
+    if (!tbl) throw Error(fmt::format("{}: '{}' is not a table", shown, brief(display)));
     display = display.empty() ? seg.key : display + "." + seg.key;
     if (last) {
       value->visit([&](auto &&x) { tbl->insert_or_assign(seg.key, std::move(x)); });
