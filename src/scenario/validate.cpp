@@ -57,6 +57,7 @@ bool is_group(const std::string &path) {
 }
 
 std::string did_you_mean(const std::string &key, const std::vector<std::string> &options) {
+  if (key.size() > 64) return {};  // no key is that long: nothing to suggest, and no quadratic work
   std::string best;
   std::size_t best_d = std::max<std::size_t>(2, key.size() / 3) + 1;
   for (const auto &o : options) {
