@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <new>
 #include <numbers>
 
 #include <fmt/format.h>
@@ -16,6 +17,7 @@
 #include "field/image_order.hpp"
 #include "field/mesh_solver.hpp"
 #include "io/particles_csv.hpp"
+#include "particles/initial_state.hpp"
 #include "particles/numbering.hpp"
 #include "particles/placement.hpp"
 
@@ -64,14 +66,23 @@ std::pair<std::size_t, std::size_t> block_of(const Comm &comm, std::size_t n) {
 }  // namespace
 
 Simulation::Simulation(const Scenario &sc) : sc_(sc) {
-  Rng rng(sc.seed);
-  if (sc.from_csv.empty()) {
-    p_ = place_particles(sc, rng);
-  } else {
-    p_ = read_particles_csv(sc, sc.from_csv);
-    number_by_slices(p_, sc.container);
+  try {
+    Rng rng(sc.seed);
+    if (sc.from_csv.empty()) {
+      p_ = place_particles(sc, rng);
+    } else {
+      p_ = read_particles_csv(sc, sc.from_csv);
+      number_by_slices(p_, sc.container);
+    }
+    init(true, {}, {});
+  } catch (const std::bad_alloc &) {
+    // the estimate passed the limits the process can see, yet memory ran out
+    const double n = !p_.empty() ? static_cast<double>(p_.size()) : expected_particles(sc);
+    throw Error(fmt::format("out of memory while setting up the particles: {} (the estimate is low for this "
+                            "scenario, or other processes hold the memory)",
+                            memory_need(n)),
+                sc.place_of(sc.from_csv.empty() ? "species" : "placement.from_csv"));
   }
-  init(true, {}, {});
 }
 
 Simulation::Simulation(const Scenario &sc, Particles particles) : sc_(sc), p_(std::move(particles)) { init(true, {}, {}); }
@@ -709,8 +720,7 @@ void Simulation::step(bool next_follows) {
 bool Simulation::runaway(std::size_t i) const {
   // A grain whose own surface field passes 1 GV/m (300 times air breakdown) has a charge no
   // grain can hold: the exchange ran away.
-  constexpr double kLimit = 1e9;
-  return !(std::fabs(p_.charge[i]) * kCoulomb <= kLimit * p_.radius[i] * p_.radius[i]);
+  return !(std::fabs(p_.charge[i]) * kCoulomb <= kRunawayField * p_.radius[i] * p_.radius[i]);
 }
 
 std::optional<Error> Simulation::charge_problem() const {

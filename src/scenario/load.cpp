@@ -1,11 +1,10 @@
 // Builds the typed Scenario from the resolved (validated, SI) table and checks
 // what the schema cannot: names that must exist, keys that exclude each other.
-#include <fstream>
-#include <sstream>
-
 #include <fmt/format.h>
 
 #include "core/constants.hpp"
+#include "scenario/input_file.hpp"
+#include "scenario/names.hpp"
 #include "scenario/scenario.hpp"
 #include "scenario/validate.hpp"
 
@@ -49,13 +48,9 @@ Scenario build(Validated v, const std::string &file) {
   sc.skin = opt_num(sub(r, "neighbor"), "skin");
   sc.rebalance_every = sub(r, "neighbor")["rebalance_every"].value<std::int64_t>().value();
 
-  each(r, "material", [&](const toml::table &m, std::size_t i) {
+  each(r, "material", [&](const toml::table &m, std::size_t) {
     MaterialSpec mat;
     mat.name = str(m, "name");
-    for (const auto &other : sc.materials)
-      if (other.name == mat.name)
-        throw Error(fmt::format("material '{}' is defined twice", mat.name),
-                    sc.place_of(fmt::format("material[{}].name", i)), "material.name");
     mat.density = num(m, "density");
     mat.youngs_modulus = num(m, "youngs_modulus");
     mat.mechanical_youngs_modulus = opt_num(m, "mechanical_youngs_modulus").value_or(mat.youngs_modulus);
@@ -66,6 +61,7 @@ Scenario build(Validated v, const std::string &file) {
     sc.materials.push_back(mat);
   });
 
+  check_names(sc);  // materials now; species and walls once read
   const auto &c = sub(r, "contact");
   sc.contact.model = str(c, "model") == "linear" ? ContactModel::Linear : ContactModel::HertzMindlin;
   sc.contact.restitution = num(c, "restitution");
@@ -149,6 +145,7 @@ Scenario build(Validated v, const std::string &file) {
     sc.species.push_back(s);
   });
 
+  check_names(sc);
   const auto &pl = sub(r, "placement");
   if (auto csv = pl["from_csv"].value<std::string>()) {
     std::filesystem::path p(*csv);
@@ -217,17 +214,18 @@ Scenario parse_document(toml::table doc, const std::string &name, const std::vec
   std::map<std::string, SourcePlace> overridden;
   for (const auto &o : overrides) {
     const std::string display = apply_override(doc, o);
-    overridden[display] = SourcePlace{fmt::format("--set {}", o)};
+    overridden[display] = SourcePlace{fmt::format("--set {}", brief(o))};
   }
   return build(validate_scenario(doc, name, overridden), name);
 }
 
 toml::table parse_toml(std::string_view text, const std::string &name) {
+  check_nesting(text, name);
   try {
     return toml::parse(text, name);
   } catch (const toml::parse_error &e) {
     const auto &src = e.source();
-    throw Error(fmt::format("not valid TOML: {}", e.description()),
+    throw Error(fmt::format("not valid TOML: {}", brief(e.description(), 200)),
                 SourcePlace{name, static_cast<int>(src.begin.line), static_cast<int>(src.begin.column)});
   }
 }
@@ -244,7 +242,7 @@ int Scenario::material_index(const std::string &name, const std::string &display
     if (materials[i].name == name) return static_cast<int>(i);
   std::string known;
   for (const auto &m : materials) known += (known.empty() ? "'" : ", '") + m.name + "'";
-  throw Error(fmt::format("no material named '{}' (known: {})", name, known), place_of(display_path), display_path);
+  throw Error(fmt::format("no material named '{}' (known: {})", brief(name), known), place_of(display_path), display_path);
 }
 
 Scenario parse_scenario(std::string_view text, const std::string &name, const std::vector<std::string> &overrides) {
@@ -252,11 +250,8 @@ Scenario parse_scenario(std::string_view text, const std::string &name, const st
 }
 
 Scenario load_scenario(const std::filesystem::path &file, const std::vector<std::string> &overrides) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error("cannot open the scenario file", SourcePlace{file.string()});
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_document(parse_toml(text.str(), file.string()), file.string(), overrides);
+  const std::string text = read_input(file, kMaxScenarioBytes, "the scenario file");
+  return parse_document(parse_toml(text, file.string()), file.string(), overrides);
 }
 
 }  // namespace tribo
