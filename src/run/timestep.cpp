@@ -73,7 +73,22 @@ TimeStepReport choose_time_step(const Scenario &sc, const ContainerMotion &motio
     rep.warnings.push_back(fmt::format("a contact at {:.3g} m/s lasts {:.3g} s = {:.1f} steps; 30 or more "
                                        "(dt <= {:.3g} s) resolves it well",
                                        rep.expected_speed, rep.contact_time, ratio_c, by_contact));
+  softened_warnings(sc, rep.warnings);
   return rep;
+}
+
+void softened_warnings(const Scenario &sc, std::vector<std::string> &warnings) {
+  if (!sc.charging.enabled) return;
+  for (const auto &m : sc.materials) {
+    if (m.mechanical_youngs_modulus >= m.youngs_modulus) continue;
+    // measured on the bundled PA/PC bed, two seeds each (docs/model-notes.md, "Softened-modulus correction")
+    warnings.push_back(fmt::format(
+        "material '{}' is softened {:.3g} times (mechanical_youngs_modulus) with charging on: the area correction "
+        "is exact for one impact, but a softened bed collides less often. At E/100 the bundled PA/PC bed has 0.39 "
+        "of the collisions a grain and charges to 0.78-0.81 of the real-modulus bed's q/m in its first 0.1 s: "
+        "compare a short run at the real modulus before trusting rates",
+        m.name, m.youngs_modulus / m.mechanical_youngs_modulus));
+  }
 }
 
 }  // namespace tribo

@@ -27,5 +27,7 @@ double hertz_contact_time(double m_star, double r_star, double e_star, double sp
 
 // Throws Error (naming simulation.dt) when the step is outside the stable range.
 TimeStepReport choose_time_step(const Scenario &sc, const ContainerMotion &motion);
+// With charging on, one warning for each material whose mechanical modulus is softened.
+void softened_warnings(const Scenario &sc, std::vector<std::string> &warnings);
 
 }  // namespace tribo

@@ -3,6 +3,7 @@
 #include "helpers.hpp"
 #include "scenario/scenario.hpp"
 #include "scenario/validate.hpp"
+#include "run/timestep.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -176,4 +177,20 @@ TEST(Scenario, OversizedScenarioFilesAreRefusedUnread) {
   }
   std::filesystem::remove(file);
   EXPECT_NE(e.find("more than the 16 MiB it may hold"), std::string::npos) << e;
+}
+
+TEST(Scenario, ASoftenedModulusWithChargingIsWarnedOf) {
+  const auto warnings = [](const std::string &text) {
+    const Scenario sc = parse_scenario(text, "s.toml");
+    std::vector<std::string> w;
+    softened_warnings(sc, w);
+    return w;
+  };
+  const std::string soft = replace(kGood, "youngs_modulus = \"2.7 GPa\"\n",
+                                   "youngs_modulus = \"2.7 GPa\"\nmechanical_youngs_modulus = \"27 MPa\"\n");
+  const auto charged = warnings(soft + "[charging]\nenabled = true\n");
+  ASSERT_EQ(charged.size(), 1u);
+  EXPECT_NE(charged[0].find("'PA' is softened 100 times"), std::string::npos) << charged[0];
+  EXPECT_TRUE(warnings(soft).empty());                                  // no charging: nothing to warn of
+  EXPECT_TRUE(warnings(std::string(kGood) + "[charging]\nenabled = true\n").empty());  // the real modulus
 }
