@@ -19,6 +19,7 @@ template <int P>
 struct BsplinePolynomials {
   double c[P][P] = {};   // weights: w[j] = sum over d of c[d][j] f^d
   double dc[P][P] = {};  // their derivatives: dw[j] = sum over d of dc[d][j] f^d (dc[P - 1][j] = 0)
+  double ddc[P][P] = {}; // their second derivatives (the field's gradient)
 };
 template <int P>
 constexpr BsplinePolynomials<P> bspline_polynomials() {
@@ -40,6 +41,7 @@ constexpr BsplinePolynomials<P> bspline_polynomials() {
     for (int d = 0; d < P; ++d) {
       out.c[d][j] = a[P - 1 - j][d];
       if (d + 1 < P) out.dc[d][j] = (d + 1) * a[P - 1 - j][d + 1];
+      if (d + 2 < P) out.ddc[d][j] = (d + 1) * (d + 2) * a[P - 1 - j][d + 2];
     }
   return out;
 }
@@ -67,6 +69,17 @@ template <int P>
       for (int j = 0; j < P; ++j) dw[j] = dw[j] * f + poly.dc[d][j];
   }
   return static_cast<int>(base) + 1;
+}
+
+// The weights' second derivatives with respect to u, for the same nodes.
+template <int P>
+inline void bspline_second_derivatives_of_order(double u, double *ddw) {
+  static constexpr BsplinePolynomials<P> poly = bspline_polynomials<P>();
+  const double g = u - 0.5 * P;
+  const double f = g - std::floor(g);
+  for (int j = 0; j < P; ++j) ddw[j] = 0;
+  for (int d = P - 3; d >= 0; --d)
+    for (int j = 0; j < P; ++j) ddw[j] = ddw[j] * f + poly.ddc[d][j];
 }
 
 // fn.template operator()<P>() for the order p (1 .. kMaxOrder) known at compile time:

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include "charging/charging_law.hpp"
 #include "core/constants.hpp"
 #include "core/parallel.hpp"
 #include "field/bspline.hpp"
@@ -180,10 +181,17 @@ class MeshSolver final : public FieldSolver {
     open_uniform_mode(all, mine, targets, e);
     far_ = e;
     short_.add(all, planes, e, &targets);
+    if (gradient_) {
+      far_gradient(all, targets);
+      grad_ = far_grad_;
+      short_.add_gradient(all.x, planes, grad_, targets);
+    }
     return 0.0;
   }
 
   const std::vector<Vec3> *far_part() const override { return &far_; }
+  const std::vector<Sym3> *gradient() const override { return gradient_ ? &grad_ : nullptr; }
+  void want_gradient(bool on) override { gradient_ = on; }
 
   // the erfc part's sources: the charges within r_c of a point, and of its images
   // in the faces within r_c (up to 3 r_c away); the smooth part is shared on the grid
@@ -198,6 +206,13 @@ class MeshSolver final : public FieldSolver {
     e.assign(all.size(), Vec3{});
     for (std::size_t i : targets) e[i] = far[i];
     short_.add(all, planes, e, &targets);
+    if (gradient_) {
+      // the smooth part's gradient as at the last whole refresh, like its field
+      grad_.assign(all.size(), Sym3{});
+      if (far_grad_.size() == all.size())
+        for (std::size_t i : targets) grad_[i] = far_grad_[i];
+      short_.add_gradient(all.x, planes, grad_, targets);
+    }
   }
 
  private:
@@ -708,6 +723,68 @@ class MeshSolver final : public FieldSolver {
     });
   }
 
+  // The smooth part's gradient at the targets (into far_grad_): the potential against the
+  // weights' second derivatives, less that of the point's own smeared charge, whose field
+  // vanishes at its centre but whose gradient there is k q 4 alpha^3 / (3 sqrt(pi)) times the
+  // identity (the grid's aliasing of it, which the field's self-force table takes out, is left).
+  void far_gradient(const Particles &p, const std::vector<std::size_t> &targets) {
+    far_grad_.assign(p.size(), Sym3{});
+    with_order(par_.order, [&]<int P>() { gather_gradient_of_order<P>(p, targets); });
+    const double own = kCoulomb * 4 * std::pow(par_.alpha, 3) / (3 * std::sqrt(std::numbers::pi));
+    for (std::size_t i : targets) {
+      const double q = p.charge[i] * own;
+      far_grad_[i] -= Sym3{q, q, q, 0, 0, 0};
+    }
+  }
+  // along axis k at x: the weights' second derivatives per metre^2, with the image signs folded in
+  template <int P>
+  void second_derivatives(int k, double x, double *dd) const {
+    const Axis &ax = axis_[k];
+    const double u = lattice_coordinate(k, x);
+    bspline_second_derivatives_of_order<P>(u, dd);
+    const double scale = 1.0 / (ax.h * ax.h);
+    for (int j = 0; j < P; ++j) dd[j] *= scale;
+    const int start = bspline_first_node(P, u);
+    if (ax.plain_run(start, P) >= 0) return;
+    for_each_node(k, start, P, [&](int j, int, double sign) { dd[j] *= sign; });
+  }
+  template <int P>
+  void gather_gradient_of_order(const Particles &p, const std::vector<std::size_t> &targets) {
+    const double *phi = comm_ ? brick_phi_.data() : slab_;
+    const std::ptrdiff_t nx = brick_hi_[0] - brick_lo_[0], ny = brick_hi_[1] - brick_lo_[1];
+    for_each_index_uneven(static_cast<std::int64_t>(targets.size()), 256, [&](std::int64_t ii) {
+      const std::size_t i = targets[static_cast<std::size_t>(ii)];
+      AxisStencil s[3];
+      double dd[3][kMaxOrder];
+      for (int k = 0; k < 3; ++k) {
+        stencil_of_order<P>(k, p.x[i][k], s[k]);
+        second_derivatives<P>(k, p.x[i][k], dd[k]);
+      }
+      const AxisStencil &sx = s[0], &sy = s[1], &sz = s[2];
+      Sym3 g;
+      for (int c = 0; c < P; ++c) {
+        const int nz = sz.node[c];
+        if (nz < 0 || nz < brick_lo_[2] || nz >= brick_hi_[2]) continue;
+        for (int b = 0; b < P; ++b) {
+          if (sy.node[b] < 0) continue;
+          const double *row = phi + ((nz - brick_lo_[2]) * ny + (sy.node[b] - brick_lo_[1])) * nx;
+          for (int a = 0; a < P; ++a) {
+            if (sx.node[a] < 0) continue;
+            const double f = row[sx.node[a] - brick_lo_[0]];
+            // E = -grad phi: d E_a / d x_b = -sum phi d^2 W / dx_a dx_b
+            g.xx -= f * dd[0][a] * sy.w[b] * sz.w[c];
+            g.yy -= f * sx.w[a] * dd[1][b] * sz.w[c];
+            g.zz -= f * sx.w[a] * sy.w[b] * dd[2][c];
+            g.xy -= f * sx.dw[a] * sy.dw[b] * sz.w[c];
+            g.xz -= f * sx.dw[a] * sy.w[b] * sz.dw[c];
+            g.yz -= f * sx.w[a] * sy.dw[b] * sz.dw[c];
+          }
+        }
+      }
+      far_grad_[i] = g;
+    });
+  }
+
   MeshParameters par_;
   Axis axis_[3];
   ShortRangeField short_;
@@ -731,6 +808,8 @@ class MeshSolver final : public FieldSolver {
   std::vector<int> bricks_;            // under MPI: every rank's brick (a0, a1, b0, b1, c0, c1)
   std::vector<double> full_;           // under MPI, on the root: the gathered grid
   std::vector<Vec3> far_;              // the smooth part (with the self-force correction) of the last compute
+  bool gradient_ = false;              // the field's gradient is asked for (want_gradient)
+  std::vector<Sym3> far_grad_, grad_;  // the smooth part's gradient at the last compute, and the whole one
   std::size_t total_count_ = 0;        // under MPI: every rank's count of charges and largest |charge|
   double total_largest_ = 0;
   Vec3 shift_;

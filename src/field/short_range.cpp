@@ -326,6 +326,7 @@ ShortRangeField::ShortRangeField(double cutoff, double alpha, const PeriodicAxes
   // K as polynomials in r^2 from r_c / 8 (a quarter of the closest approach of two
   // spheres at the default cut-off) to r_c, to a relative error under 1e-6
   fit_ = ErfcKernelFit::fit([this](double t) { return kernel(t * rc2_); }, 1e-6);
+  slope_fit_ = ErfcKernelFit::fit([this](double t) { return kernel_slope(t * rc2_); }, 1e-6);
   coef_by_segment_.assign(static_cast<std::size_t>(ErfcKernelFit::kSegments * kBySegment), 0.0);
   for (int sg = 0; sg < ErfcKernelFit::kSegments; ++sg)
     for (int i = 0; i <= fit_.degree; ++i)
@@ -336,6 +337,14 @@ ShortRangeField::ShortRangeField(double cutoff, double alpha, const PeriodicAxes
 double ShortRangeField::kernel(double r2) const {
   const double r = std::sqrt(r2);
   return (std::erfc(alpha_ * r) / r + 2 * alpha_ / std::sqrt(std::numbers::pi) * std::exp(-alpha_ * alpha_ * r2)) / r2;
+}
+
+// dK/d(r^2) = (dK/dr) / 2r, with K = A / r^2, A = erfc(alpha r)/r + 2 alpha/sqrt(pi) exp(-alpha^2 r^2)
+double ShortRangeField::kernel_slope(double r2) const {
+  const double r = std::sqrt(r2), g = 2 * alpha_ / std::sqrt(std::numbers::pi) * std::exp(-alpha_ * alpha_ * r2);
+  const double a = std::erfc(alpha_ * r) / r + g;
+  const double da = -std::erfc(alpha_ * r) / r2 - g / r - 2 * alpha_ * alpha_ * r * g;
+  return (da / r2 - 2 * a / (r2 * r)) / (2 * r);
 }
 
 void ShortRangeField::bin(const Particles &p) {

@@ -32,6 +32,11 @@ class ShortRangeField {
   void add(const Particles &p, const std::vector<ConductingPlane> &planes, std::vector<Vec3> &e,
            const std::vector<std::size_t> *targets = nullptr);
 
+  // g[i] += the gradient of that field (d E_a / d x_b), for the same targets; after add(),
+  // whose binning of `p` it reuses (short_range_gradient.cpp).
+  void add_gradient(const std::vector<Vec3> &x, const std::vector<ConductingPlane> &planes, std::vector<Sym3> &g,
+                    const std::vector<std::size_t> &targets) const;
+
   // Which code sums the candidates (the same bits from each; for tests): the fastest the processor
   // runs (AVX-512, else AVX2), AVX2 even where AVX-512 runs, or one lane at a time.
   enum class Sum { Fastest, Avx2, OneLaneAtATime };
@@ -42,7 +47,9 @@ class ShortRangeField {
   void bin(const Particles &p);
   int cell_coord(int k, double x) const;
   Vec3 sum_around(const Vec3 &y) const;
+  Sym3 gradient_around(const Vec3 &y) const;
   double kernel(double r2) const;
+  double kernel_slope(double r2) const;  // dK / d(r^2)
 
   double rc_ = 0, rc2_ = 0, alpha_ = 0;
   PeriodicAxes axes_;
@@ -54,6 +61,7 @@ class ShortRangeField {
   std::vector<std::int64_t> start_;
   std::vector<double> sx_, sy_, sz_, sq_;  // positions and charges, one array each
   ErfcKernelFit fit_;     // the kernel in r^2, as polynomials
+  ErfcKernelFit slope_fit_;  // its slope dK / d(r^2), for the gradient
   std::vector<double> coef_by_segment_;  // fit_.coef segment after segment, for the AVX2 sum
   Sum sum_ = Sum::Fastest;
   // reused between calls

@@ -284,8 +284,8 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   external_ = ExternalField(sc_);
   charging.external_field = external_.at({}, 0.0);
   charging.particle_field = sc_.field_solver != FieldSolverKind::None;
-  // the direct sum gives the field's gradient, for the field at contact points
-  charging.field_gradient = charging.enabled && sc_.field_solver == FieldSolverKind::Direct;
+  // the solvers give the field's gradient, for the field at contact points
+  charging.field_gradient = charging.enabled && sc_.field_solver != FieldSolverKind::None;
   choose_imaged_walls(sc_, walls_);  // (refuses conductors the solver cannot hold, before it is made)
   if (sc_.field_solver == FieldSolverKind::Direct) {
     if (domain_.any_periodic())
@@ -304,7 +304,8 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
     mesh_.emplace();
     solver_ = make_mesh_solver(sc_, rmax, &*mesh_, &comm_, p_.size(), volume);  // under MPI each rank holds its planes
   }
-  if (solver_) solver_->want_gradient(charging.field_gradient);
+  field_gradient_ = charging.field_gradient;
+  if (solver_) solver_->want_gradient(field_gradient_);
   contacts_.configure(sc_.contact.model, &pairs_, charging, static_cast<int>(sc_.species.size()));
   // a pair across a rank boundary is computed by the rank of its lower-id member, which sends the result
   if (comm_.parallel())
@@ -470,8 +471,10 @@ void Simulation::follow_particles_top() {
   for (std::size_t i = 0; i < n_owned_; ++i) top = std::max(top, p_.x[i].z);
   const double cover = mesh_cover(comm_.max(top) - floor, sc_.container.size.z);
   if (cover == mesh_->cover) return;
-  if (!spare_mesh_ || spare_parameters_.cover != cover)
+  if (!spare_mesh_ || spare_parameters_.cover != cover) {
     spare_mesh_ = make_mesh_solver(sc_, 0, &spare_parameters_, &comm_, 0, 0, cover, mesh_->cutoff);
+    spare_mesh_->want_gradient(field_gradient_);
+  }
   std::swap(solver_, spare_mesh_);
   std::swap(*mesh_, spare_parameters_);
 }

@@ -183,6 +183,7 @@ class Simulation {
   ExternalField external_;
   std::vector<Vec3> external_at_;  // the external field at each centre, where it varies in space (not saved: derived)
   std::unique_ptr<FieldSolver> solver_;
+  bool field_gradient_ = false;  // the solver gives the field's gradient too (charging reads it)
   std::optional<ImageOrderChoice> image_order_;  // the direct sum's, when chosen from the accuracy
   std::optional<MeshParameters> mesh_;  // the mesh's cut-off and grid, when field.solver = "mesh" (the grid in use)
   std::unique_ptr<FieldSolver> spare_mesh_;  // the mesh of the cover before (a bed's top goes back and forth)

@@ -133,14 +133,24 @@ TEST(Field, AThirdChargeShiftsWhatAContactExchangesAsItsFieldAtTheContactPoint) 
     for (int s = 0; s < 4000; ++s) sim.step();
     return sim.particles().charge[0];
   };
-  const double by_charge = collide(parse_scenario(materials + "[field]\nsolver = \"direct\"\n", "t"), true);
   const double by_uniform = collide(
       parse_scenario(materials + "[field]\nuniform = [" + test::num(e_at_contact) + ", 0, 0]\n", "t"), false);
   const double alone = collide(parse_scenario(materials, "t"), false);
   EXPECT_GT(std::fabs(by_uniform / alone - 1), 0.05);  // the field matters here
-  const double shift_ratio = (by_charge - alone) / (by_uniform - alone);
-  std::printf("third charge at %.2f R: shift / shift of a uniform field = %.5f\n", D / kR, shift_ratio);
-  EXPECT_NEAR(shift_ratio, 1.0, 0.01);
+  // (the mesh in a box of 4 cm, insulating: free space, with a grid of some 60 nodes a side)
+  const std::string small = [&] {
+    std::string m = materials;
+    const std::string big = "size = [1.0, 1.0, 1.0]\norigin = [-0.5, -0.5, -0.5]";
+    return m.replace(m.find(big), big.size(), "size = [0.04, 0.04, 0.04]\norigin = [-0.02, -0.02, -0.02]");
+  }();
+  for (const char *solver : {"direct", "mesh"}) {
+    const double by_charge =
+        collide(parse_scenario((solver[0] == 'm' ? small : materials) + "[field]\nsolver = \"" + solver + "\"\n", "t"),
+                true);
+    const double shift_ratio = (by_charge - alone) / (by_uniform - alone);
+    std::printf("third charge at %.2f R, %s: shift / shift of a uniform field = %.5f\n", D / kR, solver, shift_ratio);
+    EXPECT_NEAR(shift_ratio, 1.0, 0.01) << solver;
+  }
 }
 
 namespace {

@@ -465,3 +465,30 @@ TEST(Mesh, ReachesTheAskedAccuracyBetweenGroundedPlates) {
     EXPECT_LT(err, 4 * acc) << acc;
   }
 }
+
+// The field's gradient, which takes the field of the others to the contact points
+// (charging/contact_field.hpp): the mesh's (second derivatives of its B-splines, the erfc
+// part's kernel slope, less each charge's own smeared part) against the direct sum's.
+TEST(Mesh, GivesTheFieldsGradientOfTheDirectSum) {
+  const int n = 1500;
+  const std::string charging = "[charging]\nenabled = true\n";
+  for (bool closed : {true, false}) {
+    Simulation sd(parse_scenario(charged_box("direct", "image_order = 60\n" + charging, n, closed), "t"));
+    Simulation sm(parse_scenario(charged_box("mesh", charging, n, closed), "t"));
+    const auto &gd = sd.particles().efield_grad, &gm = sm.particles().efield_grad;
+    ASSERT_EQ(gd.size(), gm.size());
+    double num = 0, den = 0;
+    const auto f2 = [](const Sym3 &g) {
+      return g.xx * g.xx + g.yy * g.yy + g.zz * g.zz + 2 * (g.xy * g.xy + g.xz * g.xz + g.yz * g.yz);
+    };
+    for (std::size_t i = 0; i < gd.size(); ++i) {
+      num += f2(gm[i] - gd[i]);
+      den += f2(gd[i]);
+    }
+    const double err = std::sqrt(num / den);
+    std::printf("mesh vs direct, %d charges%s: relative rms gradient error %.3g\n", n,
+                closed ? " between grounded plates" : " above a grounded floor", err);
+    EXPECT_GT(den, 0);
+    EXPECT_LT(err, 1e-3) << closed;
+  }
+}
