@@ -57,12 +57,35 @@ void AtomicFile::write_at(std::size_t offset, std::string_view bytes) {
   }
 }
 
-void AtomicFile::commit() {
+void AtomicFile::flush_and_close() {
   if (!error_ && ::fsync(fd_) != 0) fail("write");
   if (fd_ >= 0 && ::close(fd_) != 0) fail("write");
   fd_ = -1;
+}
+
+void AtomicFile::commit() {
+  flush_and_close();
   if (!error_ && std::rename(tmp_.c_str(), path_.c_str()) != 0) fail("replace");
   if (error_) throw Error(*error_);  // the destructor removes the temporary file
+  error_.reset();
+}
+
+void AtomicFile::commit_keeping_previous() {
+  flush_and_close();
+  const std::string prev = path_.string() + ".prev", link_tmp = prev + ".tmp";
+  if (!error_ && ::access(path_.c_str(), F_OK) == 0) {
+    ::unlink(link_tmp.c_str());
+    // a second name for the old file, moved over .prev in one step; where the file
+    // system has no hard links the old file moves there itself (then for a moment
+    // only .prev and the new temporary file exist, both whole)
+    if (::link(path_.c_str(), link_tmp.c_str()) == 0) {
+      if (std::rename(link_tmp.c_str(), prev.c_str()) != 0) fail("keep the previous");
+    } else if (std::rename(path_.c_str(), prev.c_str()) != 0) {
+      fail("keep the previous");
+    }
+  }
+  if (!error_ && std::rename(tmp_.c_str(), path_.c_str()) != 0) fail("replace");
+  if (error_) throw Error(*error_);
   error_.reset();
 }
 

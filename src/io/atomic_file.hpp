@@ -28,9 +28,13 @@ class AtomicFile {
   void write(std::string_view bytes);
   void write_at(std::size_t offset, std::string_view bytes);  // over what is already written
   void commit();  // flush to disk and replace the target
+  // The same, and the target as it was becomes `<target>.prev` (by a hard link,
+  // else a rename): at every moment the target or .prev is a whole file.
+  void commit_keeping_previous();
 
  private:
   void fail(const std::string &what);
+  void flush_and_close();
   std::filesystem::path path_, tmp_;
   int fd_ = -1;
   std::optional<std::string> error_;

@@ -1,7 +1,6 @@
 #include "io/checkpoint.hpp"
 
 #include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -12,19 +11,12 @@ namespace tribo {
 namespace {
 const char kMagic[8] = {'T', 'R', 'I', 'B', 'O', 'C', 'K', 'P'};
 
-AtomicFile keep_previous(const std::filesystem::path &file) {
-  // keep the last good checkpoint until the new one is whole on disk
-  std::error_code ec;
-  if (std::filesystem::exists(file))
-    std::filesystem::copy_file(file, file.string() + ".prev", std::filesystem::copy_options::overwrite_existing, ec);
-  return AtomicFile(file);
-}
 std::string_view view(const std::vector<unsigned char> &b) {
   return {reinterpret_cast<const char *>(b.data()), b.size()};
 }
 }  // namespace
 
-CheckpointFile::CheckpointFile(const std::filesystem::path &file) : file_(keep_previous(file)) {
+CheckpointFile::CheckpointFile(const std::filesystem::path &file) : file_(file) {
   ByteWriter head;
   for (char c : kMagic) head.value(c);
   head.value(kCheckpointFormat);
@@ -45,13 +37,34 @@ void CheckpointFile::finish() {
   sums.value<std::uint64_t>(payload_.size());
   sums.value(payload_.checksum());
   file_.write_at(size_at_, view(sums.bytes()));
-  file_.commit();
+  // the last good checkpoint becomes .prev by link and rename, never by a copy a kill could cut short
+  file_.commit_keeping_previous();
 }
 
-std::vector<unsigned char> read_checkpoint(const std::filesystem::path &file) {
+namespace {
+// The whole file, read up to its size as found: a folder, a device or a FIFO is refused
+// (/dev/zero would be read until memory runs out).
+std::vector<unsigned char> read_regular_file(const std::filesystem::path &file) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(file, ec);
+  if (ec || !std::filesystem::exists(st))
+    throw Error("cannot open the checkpoint: no such file", SourcePlace{file.string()});
+  if (std::filesystem::is_directory(st))
+    throw Error("the checkpoint is a folder, not a checkpoint file", SourcePlace{file.string()});
+  if (!std::filesystem::is_regular_file(st))
+    throw Error("the checkpoint is not a regular file (a device, a FIFO or a socket)", SourcePlace{file.string()});
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error("cannot open the checkpoint", SourcePlace{file.string()});
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto size = std::filesystem::file_size(file, ec);
+  if (!in || ec) throw Error("cannot open the checkpoint", SourcePlace{file.string()});
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
+  in.read(reinterpret_cast<char *>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  bytes.resize(static_cast<std::size_t>(in.gcount()));  // (shorter if it shrank meanwhile: the checks below catch it)
+  return bytes;
+}
+}  // namespace
+
+std::vector<unsigned char> read_checkpoint(const std::filesystem::path &file) {
+  const std::vector<unsigned char> bytes = read_regular_file(file);
   const std::string what = fmt::format("checkpoint '{}'", file.string());
   ByteReader r(bytes.data(), bytes.size(), what);
   for (char c : kMagic)

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <numeric>
 
+#include <sys/stat.h>
+
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
 
@@ -93,6 +95,46 @@ TEST(CheckpointFile, DamageIsCaughtByTheChecksum) {
     io.put('\x7f');
   }
   EXPECT_THROW(read_checkpoint(dir / "checkpoint.bin"), Error);
+}
+
+TEST(CheckpointFile, ThePreviousOneIsKeptWholeAsPrev) {
+  const auto dir = fresh_dir("prev");
+  const std::vector<double> a(1000, 1.0), b(3000, 2.0);
+  ByteWriter first, second;
+  first.vector(a);
+  second.vector(b);
+  for (const auto *v : {&a, &b}) {
+    CheckpointFile f(dir / "checkpoint.bin");
+    f.payload().vector(*v);
+    f.finish();
+  }
+  EXPECT_EQ(read_checkpoint(dir / "checkpoint.bin"), second.bytes());
+  EXPECT_EQ(read_checkpoint(dir / "checkpoint.bin.prev"), first.bytes());
+  EXPECT_FALSE(std::filesystem::exists(dir / "checkpoint.bin.prev.tmp"));
+  {
+    CheckpointFile f(dir / "checkpoint.bin");  // unfinished: neither file changes
+    f.payload().value(5.0);
+  }
+  EXPECT_EQ(read_checkpoint(dir / "checkpoint.bin"), second.bytes());
+  EXPECT_EQ(read_checkpoint(dir / "checkpoint.bin.prev"), first.bytes());
+}
+
+// A folder, a device or a FIFO as the checkpoint: a clear Error, not a read without end.
+TEST(CheckpointFile, OnlyRegularFilesAreRead) {
+  const auto dir = fresh_dir("special");
+  std::filesystem::create_directories(dir / "folder");
+  ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0600), 0);
+  const std::vector<std::pair<std::filesystem::path, std::string>> cases = {
+      {dir / "folder", "is a folder"}, {"/dev/zero", "not a regular file"}, {dir / "fifo", "not a regular file"},
+      {dir / "missing", "no such file"}};
+  for (const auto &[file, says] : cases) {
+    try {
+      read_checkpoint(file);
+      ADD_FAILURE() << file << " was read";
+    } catch (const Error &e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
