@@ -1,6 +1,7 @@
 // Checkpoint files: "TRIBOCKP", format version, tribodem version, payload size,
 // payload checksum, payload. Written atomically (temporary file, fsync, rename),
-// the previous one kept as checkpoint.bin.prev. A file of another format
+// the previous one kept as checkpoint.bin.prev (a hard link moved into place, so
+// that one of the two is always whole). A file of another format
 // version, another program version or with a wrong checksum is refused.
 #pragma once
 #include <filesystem>
@@ -12,7 +13,8 @@
 namespace tribo {
 
 // 2: the moments of inertia are no longer stored (they are 0.4 m R^2)
-inline constexpr std::uint32_t kCheckpointFormat = 3;  // 3: particles carry their label
+// 3: particles carry their label
+inline constexpr std::uint32_t kCheckpointFormat = 4;  // 4: the lengths of series.csv and species.csv, not their text
 
 // The payload is streamed into the file as it is written (`payload()`), and
 // its size and checksum go into the head at finish(). Like AtomicFile, nothing

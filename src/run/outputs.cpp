@@ -10,7 +10,7 @@
 
 namespace tribo {
 
-RunOutputs::RunOutputs(std::filesystem::path dir, const Simulation &sim)
+RunOutputs::RunOutputs(std::filesystem::path dir, const Simulation &sim, bool fresh)
     : dir_(std::move(dir)), particles_pvd_(dir_ / "particles.pvd"), walls_pvd_(dir_ / "walls.pvd"),
       field_pvd_(dir_ / "field.pvd") {
   for (const char *sub : {"particles", "snapshots", "histograms"}) {
@@ -19,29 +19,32 @@ RunOutputs::RunOutputs(std::filesystem::path dir, const Simulation &sim)
     if (ec || !std::filesystem::is_directory(dir_ / sub))
       throw Error(fmt::format("cannot create '{}': {}", (dir_ / sub).string(), ec ? ec.message() : "not a folder"));
   }
+  if (!fresh) return;
   const auto &sc = sim.scenario();
   const std::string note = fmt::format("# tribodem {}; charging {}, speedup {:g} (every exchanged charge is multiplied by it)\n",
                                        TRIBODEM_VERSION, sc.charging.enabled ? "on" : "off", sc.charging.speedup);
-  series_ = note + "time_s,ke_translational_J,ke_rotational_J,com_height_m,top_height_m,contacts_particle,contacts_wall,"
-                   "container_offset_z_m";
-  for (const auto &w : sim.walls()) series_ += fmt::format(",force_{}_N", w.name);
-  series_ += ",particle_charge_C";
-  for (const auto &w : sim.walls()) series_ += fmt::format(",charge_{}_C", w.name);
-  series_ += ",charge_to_ground_C,max_surface_field_V_per_m\n";
-  species_ = note + "time_s,species,count,mean_charge_C,charge_to_mass_nC_per_g,std_charge_C,min_charge_C,max_charge_C\n";
+  std::string head = note + "time_s,ke_translational_J,ke_rotational_J,com_height_m,top_height_m,contacts_particle,"
+                            "contacts_wall,container_offset_z_m";
+  for (const auto &w : sim.walls()) head += fmt::format(",force_{}_N", w.name);
+  head += ",particle_charge_C";
+  for (const auto &w : sim.walls()) head += fmt::format(",charge_{}_C", w.name);
+  head += ",charge_to_ground_C,max_surface_field_V_per_m\n";
+  series_.create(dir_ / "series.csv", head);
+  species_.create(dir_ / "species.csv",
+                  note + "time_s,species,count,mean_charge_C,charge_to_mass_nC_per_g,std_charge_C,min_charge_C,max_charge_C\n");
 }
 
 Observables RunOutputs::series_row(const Simulation &sim, const RunState &st) {
   const Observables o = sim.observe(st);
-  fmt::format_to(std::back_inserter(series_), "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{:.9g}", o.time,
-                 o.ke_translational, o.ke_rotational, o.com_height, o.top_height, o.contacts_particle, o.contacts_wall,
-                 o.container_offset.z);
-  for (double f : o.wall_normal_force) fmt::format_to(std::back_inserter(series_), ",{:.9g}", f);
+  std::string row;
+  fmt::format_to(std::back_inserter(row), "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{:.9g}", o.time, o.ke_translational,
+                 o.ke_rotational, o.com_height, o.top_height, o.contacts_particle, o.contacts_wall, o.container_offset.z);
+  for (double f : o.wall_normal_force) fmt::format_to(std::back_inserter(row), ",{:.9g}", f);
   // charges with every digit, so that their sum can be checked to round-off from the file
-  fmt::format_to(std::back_inserter(series_), ",{:.17g}", o.particle_charge);
-  for (double q : o.wall_charge) fmt::format_to(std::back_inserter(series_), ",{:.17g}", q);
-  fmt::format_to(std::back_inserter(series_), ",{:.17g},{:.6g}\n", o.charge_to_ground, o.max_surface_field);
-  write_file_atomically(dir_ / "series.csv", series_);
+  fmt::format_to(std::back_inserter(row), ",{:.17g}", o.particle_charge);
+  for (double q : o.wall_charge) fmt::format_to(std::back_inserter(row), ",{:.17g}", q);
+  fmt::format_to(std::back_inserter(row), ",{:.17g},{:.6g}\n", o.charge_to_ground, o.max_surface_field);
+  series_.append(row);
   species_rows(sim, st);
   collisions(sim, st);
   return o;
@@ -50,6 +53,7 @@ Observables RunOutputs::series_row(const Simulation &sim, const RunState &st) {
 void RunOutputs::species_rows(const Simulation &sim, const RunState &st) {
   const auto &p = st.particles;
   const auto &sc = sim.scenario();
+  std::string rows;
   for (std::size_t s = 0; s < sc.species.size(); ++s) {
     std::int64_t count = 0;
     double sum = 0, sum2 = 0, mass = 0, lo = 0, hi = 0;
@@ -67,10 +71,10 @@ void RunOutputs::species_rows(const Simulation &sim, const RunState &st) {
     const double var = count ? std::max(0.0, sum2 / static_cast<double>(count) - mean * mean) : 0.0;
     // as a Faraday pail reports it: the species' total charge over its total mass, 1 C/kg = 1e6 nC/g
     const double q_over_m = mass > 0 ? sum / mass * 1e6 : 0.0;
-    fmt::format_to(std::back_inserter(species_), "{:.9g},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", sim.time(),
+    fmt::format_to(std::back_inserter(rows), "{:.9g},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", sim.time(),
                    sc.species[s].name, count, mean, q_over_m, std::sqrt(var), lo, hi);
   }
-  write_file_atomically(dir_ / "species.csv", species_);
+  species_.append(rows);
 }
 
 void RunOutputs::collisions(const Simulation &sim, const RunState &st) {
@@ -167,9 +171,12 @@ void RunOutputs::snapshot(const Simulation &sim, const RunState &st) {
 
 namespace tribo {
 
-void RunOutputs::save(ByteWriter &w) const {
-  w.string(series_);
-  w.string(species_);
+void RunOutputs::save(ByteWriter &w) {
+  // the rows the checkpoint counts are on disk before it is
+  series_.sync();
+  species_.sync();
+  w.value<std::uint64_t>(series_.size());
+  w.value<std::uint64_t>(species_.size());
   w.value(csv_count_);
   w.value(snapshot_count_);
   for (const auto *pvd : {&particles_pvd_, &walls_pvd_, &field_pvd_}) {
@@ -182,8 +189,10 @@ void RunOutputs::save(ByteWriter &w) const {
 }
 
 void RunOutputs::load(ByteReader &r) {
-  series_ = r.string();
-  species_ = r.string();
+  const auto series_length = r.value<std::uint64_t>();
+  const auto species_length = r.value<std::uint64_t>();
+  series_.reopen(dir_ / "series.csv", series_length);
+  species_.reopen(dir_ / "species.csv", species_length);
   csv_count_ = r.value<int>();
   snapshot_count_ = r.value<int>();
   for (auto *pvd : {&particles_pvd_, &walls_pvd_, &field_pvd_}) {

@@ -1,11 +1,12 @@
-// The files of a run folder, each rewritten atomically when it changes:
-// series.csv, species.csv, collisions.csv, particles/*.csv, histograms/*.csv,
-// snapshots/*.vtp with particles.pvd and walls.pvd. Under MPI only the root
-// writes, from the run's state gathered there (Simulation::gather).
+// The files of a run folder: series.csv and species.csv grow by appending a row
+// at a time; collisions.csv, particles/*.csv, histograms/*.csv, snapshots/*.vtp
+// with particles.pvd and walls.pvd are each rewritten atomically when they change.
+// Under MPI only the root writes, from the run's state gathered there (Simulation::gather).
 #pragma once
 #include <filesystem>
 #include <string>
 
+#include "io/append_file.hpp"
 #include "io/vtk.hpp"
 #include "run/simulation.hpp"
 
@@ -13,13 +14,15 @@ namespace tribo {
 
 class RunOutputs {
  public:
-  RunOutputs(std::filesystem::path dir, const Simulation &sim);
+  // `fresh`: series.csv and species.csv are begun anew; else load() takes them up.
+  RunOutputs(std::filesystem::path dir, const Simulation &sim, bool fresh);
   // One row of series.csv and species.csv, and collisions.csv anew; returns the observables.
   Observables series_row(const Simulation &sim, const RunState &st);
   void particles_csv(const Simulation &sim, const RunState &st);
   void snapshot(const Simulation &sim, const RunState &st);
-  // What the files hold so far and the counters, for checkpoints.
-  void save(ByteWriter &w) const;
+  // How long the appended files are (put on disk first) and the counters, for
+  // checkpoints; load() cuts the files back to those lengths.
+  void save(ByteWriter &w);
   void load(ByteReader &r);
 
  private:
@@ -28,7 +31,7 @@ class RunOutputs {
   void histogram(const Simulation &sim, const RunState &st, int index);
 
   std::filesystem::path dir_;
-  std::string series_, species_;
+  AppendFile series_, species_;
   int csv_count_ = 0, snapshot_count_ = 0;
   PvdCollection particles_pvd_, walls_pvd_, field_pvd_;
 };

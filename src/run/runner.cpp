@@ -176,7 +176,7 @@ void on_root(const Comm &comm, Fn &&fn) {
 
 // Collective; the root writes the file.
 void write_run_checkpoint(const std::filesystem::path &dir, const Scenario &sc, const Simulation &sim,
-                          const RunOutputs *out, bool warned_field) {
+                          RunOutputs *out, bool warned_field) {
   // the root streams its payload into the file as the state is gathered
   std::optional<CheckpointFile> file;
   if (sim.comm().root()) file.emplace(dir / "checkpoint.bin");
@@ -341,7 +341,7 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
     }
     // before settling: an unwritable folder fails at once
     std::optional<RunOutputs> out;
-    on_root(comm, [&] { out.emplace(opt.out, *sim); });
+    on_root(comm, [&] { out.emplace(opt.out, *sim, true); });
     const auto t_settle = std::chrono::steady_clock::now();
     if (sc.settle > 0) sim->settle(sc.settle);
     rec.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_settle).count();
@@ -377,7 +377,7 @@ int resume_run(const std::filesystem::path &dir, const RunOptions &options) {
   Simulation sim(sc, r);
   std::optional<RunOutputs> out;
   on_root(comm, [&] {
-    out.emplace(dir, sim);
+    out.emplace(dir, sim, false);
     out->load(r);
     if (!r.done()) throw Error("the checkpoint has data past its end (damaged file)");
   });

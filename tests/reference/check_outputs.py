@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """Runs the bundled example briefly, on 1 and on 2 threads, and checks the run
 folder: every file a real VTK reader (python3-vtk9) can read, the series and
-particle CSVs consistent, and the two runs identical byte for byte."""
+particle CSVs consistent, and the two runs identical byte for byte; and that
+series.csv and species.csv grow by appending (the bytes written per row do not
+grow with the rows, counted as /proc/self/io's wchar, not timed)."""
 import csv
 import filecmp
 import json
@@ -85,5 +87,18 @@ with tempfile.TemporaryDirectory() as tmp:
     # 1 thread and 2 threads: the same files, byte for byte
     for rel in ["series.csv", "particles/000000.csv", "particles/000002.csv", "snapshots/particles_000002.vtp"]:
         check(filecmp.cmp(os.path.join(a, rel), os.path.join(b, rel), shallow=False), f"{rel} identical on 1 and 2 threads")
+
+    # a row every step of a bed of 6: what the run writes per row is the same for 300 and 3000 rows
+    def written(rows):
+        before = int(open("/proc/self/io").read().split("wchar: ")[1].split()[0])
+        subprocess.run([exe, "run", scenario, "--out", os.path.join(tmp, f"rows_{rows}"), "--quiet", "--threads", "1",
+                        "--set", "species.0.count=6", "--set", "placement.settle=0.0", "--set", "simulation.dt=1e-6",
+                        "--set", f"simulation.duration={rows * 1e-6}", "--set", "output.series_every=1e-6",
+                        "--set", "output.snapshot_every=0.0", "--set", "output.particles_csv_every=0.0",
+                        "--set", "output.checkpoint_every=0.0"], check=True)
+        after = int(open("/proc/self/io").read().split("wchar: ")[1].split()[0])  # (with the child's, once reaped)
+        return (after - before) / rows
+    few, many = written(300), written(3000)
+    check(many < 1.2 * few, f"bytes written per row: {few:.0f} for 300 rows, {many:.0f} for 3000 (appended, not rewritten)")
 
 check.finish()

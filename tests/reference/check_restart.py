@@ -6,6 +6,8 @@
 - so does a run done in three pieces, resumed once with a stop of its own (what
   bench/compare_peers.sh's SEGMENTS does), whose run.json counts each piece's steps;
 - so does a real process stopped by SIGTERM at an arbitrary step;
+- so does a run whose series.csv and species.csv got rows after the checkpoint: resume
+  cuts them back to the checkpoint's length (and refuses files shorter than that);
 - a damaged, truncated or foreign checkpoint is refused with a message, exit code 2."""
 import filecmp
 import json
@@ -70,6 +72,21 @@ with tempfile.TemporaryDirectory() as tmp:
           f"three pieces: resumed and stopped again at step 2700, run.json counts {piece['steps']} steps (wants 1200)")
     subprocess.run([exe, "resume", thirds, "--quiet", "--threads", "2"], check=True)
     same(whole, thirds, "run + resume with a stop + resume")
+
+    # rows appended after the checkpoint (as by a run killed outright) are cut off on resume
+    cut = os.path.join(tmp, "cut")
+    r = subprocess.run([exe, "run", scenario, "--out", cut, "--quiet", "--threads", "2", "--checkpoint-at-step", "2700"] + small)
+    for name in ("series.csv", "species.csv"):
+        with open(os.path.join(cut, name), "a") as f:
+            f.write("0.99,written after the checkpoint\n" * 3)
+    subprocess.run([exe, "resume", cut, "--quiet"], check=True)
+    same(whole, cut, "rows after the checkpoint cut off on resume")
+    shutil.rmtree(cut)
+    r = subprocess.run([exe, "run", scenario, "--out", cut, "--quiet", "--threads", "2", "--checkpoint-at-step", "2700"] + small)
+    with open(os.path.join(cut, "series.csv"), "r+") as f:
+        f.truncate(100)
+    r = subprocess.run([exe, "resume", cut, "--quiet"], capture_output=True, text=True)
+    check(r.returncode == 2 and "fewer than" in r.stderr, f"a series.csv shorter than the checkpoint's is refused: {r.stderr.strip()[:120]}")
 
     p = subprocess.Popen([exe, "run", scenario, "--out", killed, "--quiet", "--threads", "2"] + small)
     marker = os.path.join(killed, "particles", "000001.csv")
