@@ -14,6 +14,16 @@
 #include "scenario/scenario.hpp"
 #include "scenario/schema_doc.hpp"
 
+namespace {
+// a step: 0 or more (CLI's own range check would print its bound, DBL_MAX, in full)
+const CLI::Validator step_number(
+    [](std::string &text) {
+      std::int64_t v = 0;
+      return CLI::detail::lexical_cast(text, v) && v >= 0 ? std::string() : "a step number must be 0 or more, not " + text;
+    },
+    "STEP>=0");
+}  // namespace
+
 int main(int argc, char **argv) {
   // under mpirun or srun every rank runs this program; alone it is one process
   tribo::MpiSession mpi(argc, argv);
@@ -37,7 +47,8 @@ int main(int argc, char **argv) {
   run->add_option("--threads", opt.threads, "OpenMP threads (default: the scenario's, else all cores)")->check(CLI::Range(1, 4096));
   run->add_flag("--quiet,-q", opt.quiet, "No set-up report and no progress line");
   run->add_option("--checkpoint-at-step", opt.checkpoint_at_step,
-                  "Stop after this step with a checkpoint, as SIGTERM would (for tests and schedulers)");
+                  "Stop after this step with a checkpoint, as SIGTERM would (for tests and schedulers)")
+      ->check(step_number);
 
   auto *resume = app.add_subcommand("resume", "Continue a run from its checkpoint (after a signal, a crash or a stop)");
   std::string resume_dir;
@@ -45,7 +56,8 @@ int main(int argc, char **argv) {
   resume->add_option("--threads", opt.threads, "OpenMP threads")->check(CLI::Range(1, 4096));
   resume->add_flag("--quiet,-q", opt.quiet, "No progress line");
   resume->add_option("--checkpoint-at-step", opt.checkpoint_at_step,
-                     "Stop again after this step (counted from the run's start) with a checkpoint");
+                     "Stop again after this step (counted from the run's start) with a checkpoint")
+      ->check(step_number);
 
   auto *schema = app.add_subcommand("schema", "Print the scenario reference (docs/scenario.md) as Markdown");
 
@@ -54,7 +66,13 @@ int main(int argc, char **argv) {
                                           "energies) and write its summary.json");
   plot->add_option("run", run_dir, "Run folder")->required();
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError &e) {
+    // --help and --version end well; every other command-line error is a usage error
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
   try {
     if (schema->parsed()) {
       std::fputs(tribo::schema_markdown().c_str(), stdout);

@@ -32,6 +32,9 @@ add_test(NAME paper_case_shortened
 add_test(NAME checkpoint_restart
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_restart.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/scenario.toml)
+add_test(NAME run_folder_and_messages
+         COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_run_folder.py $<TARGET_FILE:tribodem>
+                 ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/scenario.toml)
 add_test(NAME field_grid_vti
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_field_grid.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/with_electrodes.toml)
@@ -46,4 +49,5 @@ if(TRIBODEM_MPI)
 endif()
 
 set_tests_properties(cli_outputs_and_vtk cli_bad_scenarios paper_case_shortened checkpoint_restart field_grid_vti
+                     run_folder_and_messages
                      PROPERTIES ENVIRONMENT "${TRIBODEM_TEST_ENV}")

@@ -97,6 +97,14 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
   write_file_atomically(dir / "run.json", out);
 }
 
+// "N ns per particle-step", or why there is no such figure
+std::string speed_text(const RunRecord &r) {
+  if (r.particles <= 0) return "no particles";
+  if (r.steps <= 0) return "no steps";
+  return fmt::format("{:.4g} ns per particle-step",
+                     r.wall_s * 1e9 / (static_cast<double>(r.particles) * static_cast<double>(r.steps)));
+}
+
 std::string duration_text(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
   if (s < 60) return fmt::format("{:.0f}s", s);
@@ -296,9 +304,8 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
   std::filesystem::remove(opt.out / "checkpoint.bin", ec);  // a finished run needs none
   std::filesystem::remove(opt.out / "checkpoint.bin.prev", ec);
   if (!opt.quiet)
-    std::fprintf(stderr, "done: %lld steps in %.3g s, %.4g ns per particle-step%s; outputs in %s\n",
-                 static_cast<long long>(rec.steps), rec.wall_s,
-                 rec.steps ? rec.wall_s * 1e9 / (static_cast<double>(rec.particles) * static_cast<double>(rec.steps)) : 0.0,
+    std::fprintf(stderr, "done: %lld steps in %.3g s, %s%s; outputs in %s\n", static_cast<long long>(rec.steps),
+                 rec.wall_s, speed_text(rec).c_str(),
                  comm.parallel() ? fmt::format(" on {} ranks (load imbalance {:.3f})", comm.size(), sim.decomposition().imbalance()).c_str() : "",
                  opt.out.c_str());
   return 0;
