@@ -42,7 +42,9 @@ int main(int argc, char **argv) {
   std::string out_dir;
   auto *run = app.add_subcommand("run", "Run a scenario into a run folder");
   run->add_option("scenario", scenario_file, "Scenario file (TOML)")->required();
-  run->add_option("--out", out_dir, "Run folder (created)")->required();
+  run->add_option("--out", out_dir, "Run folder (created; it must be empty unless --overwrite)")->required();
+  run->add_flag("--overwrite", opt.overwrite,
+                "Replace the run in a non-empty run folder: removes only the files tribodem writes there");
   run->add_option("--set", sets, "Override a key: --set simulation.duration=0.5");
   run->add_option("--threads", opt.threads, "OpenMP threads (default: the scenario's, else all cores)")->check(CLI::Range(1, 4096));
   run->add_flag("--quiet,-q", opt.quiet, "No set-up report and no progress line");

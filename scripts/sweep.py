@@ -49,7 +49,8 @@ def split_values(text):
 
 def run_one(args, index, value):
     out = os.path.join(args.out, str(index))
-    cmd = [args.tribodem, "run", args.scenario, "--out", out, "--quiet", "--threads", "1",
+    # --overwrite: a sweep run again replaces its own runs
+    cmd = [args.tribodem, "run", args.scenario, "--out", out, "--quiet", "--overwrite", "--threads", "1",
            "--set", f"{args.key}={value}"] + sum((["--set", s] for s in args.set), [])
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:

@@ -36,7 +36,7 @@ echo "case,n,ranks,threads,rep,ns_per_particle_step,wall_s,exchange_s,rebuild_s,
 bed20k=$rundir/bed_20000/particles/000000.csv
 if [[ ! -s $bed20k ]]; then
     echo "== settling the 20000 bed" >&2
-    "$tribodem" run bench/bed/scenario.toml --out "$rundir/bed_20000" --quiet \
+    "$tribodem" run bench/bed/scenario.toml --out "$rundir/bed_20000" --quiet --overwrite \
         --set "species.0.count=20000" --set "container.size=[0.2,0.08,0.15]"
 fi
 bed200k=$rundir/bed_200000.csv

@@ -17,6 +17,7 @@
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
 #include "run/outputs.hpp"
+#include "run/run_folder.hpp"
 #include "run/simulation.hpp"
 
 namespace tribo {
@@ -53,6 +54,13 @@ struct RunRecord {
   int threads = 1;
 };
 
+std::string resolved_text(const Scenario &sc);
+
+// the hash of the resolved scenario the run began with: a checkpoint of another run has another
+std::string scenario_hash(const Scenario &sc) {
+  return fnv1a_text(resolved_text(sc));
+}
+
 // on the root only: the other ranks' share of the run is in the root's figures
 void write_run_json(const std::filesystem::path &dir, const Simulation *sim, const Scenario &sc, const RunRecord &r) {
   if (!Comm::world().root()) return;
@@ -65,7 +73,8 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
   std::string out = "{\n";
   fmt::format_to(std::back_inserter(out), "  \"program\": \"tribodem\",\n  \"version\": \"{}\",\n", TRIBODEM_VERSION);
   fmt::format_to(std::back_inserter(out), "  \"status\": {},\n  \"message\": {},\n", json_string(r.status), json_string(r.message));
-  fmt::format_to(std::back_inserter(out), "  \"scenario_file\": {},\n", json_string(sc.source_file));
+  fmt::format_to(std::back_inserter(out), "  \"scenario_file\": {},\n  \"scenario_fnv1a\": \"{}\",\n",
+                 json_string(sc.source_file), scenario_hash(sc));
   fmt::format_to(std::back_inserter(out),
                  "  \"machine\": {{\"hostname\": {}, \"cpu\": {}, \"hardware_threads\": {}}},\n",
                  json_string(host), json_string(cpu_model()), std::thread::hardware_concurrency());
@@ -323,19 +332,32 @@ int set_threads(const Scenario &sc, const RunOptions &opt) {
 
 }  // namespace
 
-int run_scenario(const Scenario &sc, const RunOptions &opt) {
-  const Comm &comm = Comm::world();
-  RunRecord rec;
-  rec.threads = set_threads(sc, opt);
-  on_root(comm, [&] {
+namespace {
+
+// The folder made, locked and empty (or emptied, with --overwrite), on the root.
+void open_run_folder(const Scenario &sc, const RunOptions &opt, std::optional<RunFolderLock> &lock) {
+  on_root(Comm::world(), [&] {
     std::error_code ec;
     std::filesystem::create_directories(opt.out, ec);
     if (ec || !std::filesystem::is_directory(opt.out))
       throw Error(fmt::format("cannot create the run folder '{}': {}", opt.out.string(), ec ? ec.message() : "not a folder"));
+    lock.emplace(opt.out);
+    prepare_run_folder(opt.out, opt.overwrite);
     write_file_atomically(opt.out / "scenario.resolved.toml", resolved_text(sc));
   });
+}
+
+}  // namespace
+
+int run_scenario(const Scenario &sc, const RunOptions &opt) {
+  const Comm &comm = Comm::world();
+  RunRecord rec;
+  rec.threads = set_threads(sc, opt);
+  std::optional<RunFolderLock> lock;  // held to the end of the process's part in the run
+  open_run_folder(sc, opt, lock);
   std::unique_ptr<Simulation> sim;
   try {
+    write_run_json(opt.out, nullptr, sc, rec);  // "running": a crash leaves that, and the scenario's hash
     sim = std::make_unique<Simulation>(sc);
     rec.particles = comm.sum(static_cast<std::int64_t>(sim->owned()));
     if (!opt.quiet && comm.root()) {
@@ -368,16 +390,20 @@ int resume_run(const std::filesystem::path &dir, const RunOptions &options) {
   const Comm &comm = Comm::world();
   RunOptions opt = options;
   opt.out = dir;
-  const std::filesystem::path file = dir / "scenario.resolved.toml";
-  const Scenario sc = load_scenario(file);
+  std::optional<RunFolderLock> lock;
+  on_root(comm, [&] {
+    if (!std::filesystem::is_directory(dir)) throw Error(fmt::format("no run folder '{}'", dir.string()));
+    lock.emplace(dir);
+  });
   // the root reads the file and every rank takes its part (on any rank count)
   std::vector<unsigned char> payload;
-  on_root(comm, [&] { payload = read_checkpoint(dir / "checkpoint.bin"); });
+  on_root(comm, [&] { payload = read_run_checkpoint(dir); });
   comm.broadcast(payload);
+  const std::filesystem::path file = dir / "scenario.resolved.toml";
+  const Scenario sc = load_scenario(file);
   ByteReader r(payload.data(), payload.size(), fmt::format("checkpoint '{}'", (dir / "checkpoint.bin").string()));
-  if (r.string() != resolved_text(sc))
-    throw Error("the run folder's scenario.resolved.toml is not the scenario of its checkpoint: it was edited",
-                SourcePlace{file.string()});
+  const std::string checkpoint_text = r.string();
+  if (checkpoint_text != resolved_text(sc)) throw scenario_mismatch(dir, checkpoint_text);
   const bool warned = r.value<bool>();
   RunRecord rec;
   rec.threads = set_threads(sc, opt);

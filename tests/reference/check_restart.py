@@ -6,8 +6,8 @@
 - so does a run done in three pieces, resumed once with a stop of its own (what
   bench/compare_peers.sh's SEGMENTS does), whose run.json counts each piece's steps;
 - so does a real process stopped by SIGTERM at an arbitrary step;
-- so does a run whose series.csv and species.csv got rows after the checkpoint: resume
-  cuts them back to the checkpoint's length (and refuses files shorter than that);
+- so does a run whose checkpoint.bin is damaged or missing, from checkpoint.bin.prev,
+  cutting series.csv and species.csv back to that checkpoint's length;
 - a damaged, truncated or foreign checkpoint is refused with a message, exit code 2."""
 import filecmp
 import json
@@ -73,6 +73,25 @@ with tempfile.TemporaryDirectory() as tmp:
     subprocess.run([exe, "resume", thirds, "--quiet", "--threads", "2"], check=True)
     same(whole, thirds, "run + resume with a stop + resume")
 
+    # checkpoint.bin damaged or missing: resume goes on from checkpoint.bin.prev, saying so, and cuts
+    # series.csv and species.csv back to that checkpoint's rows (the rows after it are written again)
+    for damage in ("flipped", "missing"):
+        d = os.path.join(tmp, "prev_" + damage)
+        r = subprocess.run([exe, "run", scenario, "--out", d, "--quiet", "--threads", "2", "--checkpoint-at-step", "1500"] + small)
+        r2 = subprocess.run([exe, "resume", d, "--quiet", "--checkpoint-at-step", "2700"])
+        rows = open(os.path.join(d, "series.csv")).read().count("\n")
+        ck = os.path.join(d, "checkpoint.bin")
+        if damage == "missing":
+            os.remove(ck)
+        else:
+            data = bytearray(open(ck, "rb").read())
+            data[-50] ^= 0x55
+            open(ck, "wb").write(bytes(data))
+        r3 = subprocess.run([exe, "resume", d, "--quiet"], capture_output=True, text=True)
+        check(r.returncode == 0 and r2.returncode == 0 and r3.returncode == 0 and "checkpoint.bin.prev" in r3.stderr,
+              f"checkpoint.bin {damage}: resumed from checkpoint.bin.prev, said on stderr: {r3.stderr.strip()[:160]}")
+        same(whole, d, f"checkpoint.bin {damage}, series.csv {rows} lines long, resumed from the one before")
+
     # rows appended after the checkpoint (as by a run killed outright) are cut off on resume
     cut = os.path.join(tmp, "cut")
     r = subprocess.run([exe, "run", scenario, "--out", cut, "--quiet", "--threads", "2", "--checkpoint-at-step", "2700"] + small)
@@ -132,7 +151,7 @@ with tempfile.TemporaryDirectory() as tmp:
     d = os.path.join(tmp, "blocked")
     os.makedirs(d)
     open(os.path.join(d, "snapshots"), "w").write("x")
-    r = subprocess.run([exe, "run", scenario, "--out", d, "--quiet"] + small, capture_output=True, text=True)
+    r = subprocess.run([exe, "run", scenario, "--out", d, "--quiet", "--overwrite"] + small, capture_output=True, text=True)
     check(r.returncode == 2 and "cannot create" in r.stderr and '"failed"' in open(os.path.join(d, "run.json")).read(),
           f"unwritable output: {r.stderr.strip()[:90]}; run.json says failed")
 

@@ -1,10 +1,17 @@
 #!/usr/bin/python3
-"""The messages of run and resume:
+"""The run folder and the messages of run and resume:
+- a second process in a locked run folder is refused, naming the holder's pid (exit 2);
+- a new run into a non-empty folder is refused; --overwrite clears tribodem's files only;
+- resume: a completed run, a checkpoint that is a folder, one of another run, an edited
+  scenario.resolved.toml each get a clear message, exit code 2;
 - command-line errors exit 2, --help 0; a run of no particles ends with a sane line."""
+import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
+import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from checks import Checks  # noqa: E402
@@ -22,10 +29,72 @@ def run(args, **kw):
     return subprocess.run([exe] + args, capture_output=True, text=True, **kw)
 
 
+def status(d):
+    return json.load(open(os.path.join(d, "run.json")))
+
+
+def wait_for(path, p, seconds=60):
+    deadline = time.time() + seconds
+    while not os.path.exists(path) and time.time() < deadline and p.poll() is None:
+        time.sleep(0.01)
+
+
 with tempfile.TemporaryDirectory() as tmp:
+    # while a run settles, its folder is locked
+    sig = os.path.join(tmp, "signalled")
+    p = subprocess.Popen([exe, "run", scenario, "--out", sig, "--quiet", "--threads", "1", "--set", "placement.settle=20.0"]
+                         + small, stderr=subprocess.PIPE, text=True)
+    wait_for(os.path.join(sig, "run.json"), p)
+    time.sleep(0.3)
+    second = run(["run", scenario, "--out", sig, "--quiet", "--overwrite"] + small)
+    check(second.returncode == 2 and f"pid {p.pid}" in second.stderr,
+          f"a second run into a folder in use is refused: {second.stderr.strip()[:150]}")
+    second = run(["resume", sig, "--quiet"])
+    check(second.returncode == 2 and f"pid {p.pid}" in second.stderr,
+          f"a resume of a folder in use is refused: {second.stderr.strip()[:150]}")
+    p.kill()
+    p.wait()
+
+    # a completed run is not resumed; a non-empty folder is refused, or cleared of tribodem's files only
+    used = os.path.join(tmp, "used")
+    r = run(["run", scenario, "--out", used, "--quiet", "--set", "placement.settle=0.003"] + small)
+    r = run(["resume", used, "--quiet"])
+    check(r.returncode == 2 and "is completed (run.json status completed); nothing to resume" in r.stderr,
+          f"resume of a completed run: {r.stderr.strip()[:140]}")
+    r = run(["run", scenario, "--out", used, "--quiet"] + small)
+    check(r.returncode == 2 and "not empty" in r.stderr and "--overwrite" in r.stderr,
+          f"a new run into a used folder is refused: {r.stderr.strip()[:120]}")
+    open(os.path.join(used, "notes.txt"), "w").write("mine\n")
+    open(os.path.join(used, "particles", "mine.csv"), "w").write("mine\n")
+    os.makedirs(os.path.join(used, "analysis"))
+    r = run(["run", scenario, "--out", used, "--quiet", "--overwrite", "--set", "simulation.duration=0.0005",
+             "--set", "output.particles_csv_every=0.0005", "--set", "placement.settle=0.0"] + small[:6])
+    left = sorted(os.listdir(os.path.join(used, "particles")))
+    check(r.returncode == 0 and os.path.exists(os.path.join(used, "notes.txt")) and left == ["000000.csv", "000001.csv", "mine.csv"]
+          and os.path.isdir(os.path.join(used, "analysis")) and status(used)["steps"] < 1000,
+          f"--overwrite keeps the user's files, removes the old run's: particles/ holds {left} {r.stderr.strip()[:200]}")
+
+    # resume: clear messages
+    a, b = os.path.join(tmp, "a"), os.path.join(tmp, "b")
+    check(run(["run", scenario, "--out", a, "--quiet", "--checkpoint-at-step", "100"] + small).returncode == 0 and
+          run(["run", scenario, "--out", b, "--quiet", "--checkpoint-at-step", "100", "--set", "contact.restitution=0.5"]
+              + small).returncode == 0, "two runs stopped at a checkpoint")
+    shutil.copy(os.path.join(b, "checkpoint.bin"), os.path.join(a, "checkpoint.bin"))
+    r = run(["resume", a, "--quiet"])
+    check(r.returncode == 2 and "belongs to another run" in r.stderr, f"a checkpoint of another run: {r.stderr.strip()[:140]}")
+    toml = open(os.path.join(b, "scenario.resolved.toml")).read()
+    open(os.path.join(b, "scenario.resolved.toml"), "w").write(toml.replace("restitution = 0.5", "restitution = 0.6"))
+    r = run(["resume", b, "--quiet"])
+    check(r.returncode == 2 and "was edited" in r.stderr, f"an edited scenario.resolved.toml: {r.stderr.strip()[:140]}")
+    os.remove(os.path.join(b, "checkpoint.bin"))
+    os.remove(os.path.join(b, "checkpoint.bin.prev"))
+    os.makedirs(os.path.join(b, "checkpoint.bin"))
+    r = run(["resume", b, "--quiet"])
+    check(r.returncode == 2 and "is a folder" in r.stderr, f"a checkpoint that is a folder: {r.stderr.strip()[:140]}")
+
     # the command line
     for args, code in ((["run", scenario, "--out", os.path.join(tmp, "x"), "--no-such-flag"], 2), (["run"], 2),
-                       ([], 2), (["resume", tmp, "--checkpoint-at-step", "-5"], 2),
+                       ([], 2), (["resume", a, "--checkpoint-at-step", "-5"], 2),
                        (["run", scenario, "--out", os.path.join(tmp, "x"), "--checkpoint-at-step", "-1"], 2),
                        (["--help"], 0), (["run", "--help"], 0), (["--version"], 0)):
         r = run(args)
