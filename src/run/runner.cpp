@@ -52,7 +52,12 @@ struct RunRecord {
   std::int64_t steps = 0, particles = 0, migrations = 0, ghosts = 0;  // ghosts: on all ranks, at the end
   StepTimes times;  // the slowest rank's of each
   int threads = 1;
+  std::optional<SettleReport> settling;
 };
+
+const char *settle_end_name(SettleReport::End e) {
+  return e == SettleReport::End::AtRest ? "at rest" : e == SettleReport::End::MaxTime ? "maximum time" : "interrupted";
+}
 
 std::string resolved_text(const Scenario &sc);
 
@@ -96,6 +101,13 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
                      "  \"mesh\": {{\"cutoff_m\": {:.6g}, \"alpha_per_m\": {:.6g}, \"spacing_m\": {:.6g}, \"nodes\": [{}, {}, {}]}},\n",
                      m->cutoff, m->alpha, m->spacing, m->nodes[0], m->nodes[1], m->nodes[2]);
   }
+  if (const auto &st = r.settling)
+    fmt::format_to(std::back_inserter(out),
+                   "  \"settling\": {{\"ended\": \"{}\", \"time_s\": {:.6g}, \"max_time_s\": {:.6g}, "
+                   "\"kinetic_energy_per_grain_J\": {:.6g}, \"kinetic_energy_per_mgd\": {:.6g}, "
+                   "\"rest_energy_per_mgd\": {:.6g}, \"rest_threshold_J\": {:.6g}}},\n",
+                   settle_end_name(st->end), st->time, sc.settle, st->energy, st->energy_ratio, sc.settle_rest_energy,
+                   st->threshold);
   fmt::format_to(std::back_inserter(out),
                  "  \"settle_wall_time_s\": {:.6g},\n  \"wall_time_s\": {:.6g},\n  \"ns_per_particle_step\": {:.6g},\n",
                  r.settle_wall_s, r.wall_s, ns);
@@ -137,7 +149,7 @@ std::string describe_setup(const Scenario &sc) {
     fmt::format_to(std::back_inserter(out), "vibration     Gamma = {:.3g}, peak speed {:.3g} m/s\n", motion.gamma(sc.gravity),
                    motion.peak_speed());
   const double steps = sc.steps ? static_cast<double>(*sc.steps) : std::ceil(sc.duration / ts.dt);
-  fmt::format_to(std::back_inserter(out), "steps         {:.0f} (+ {:.0f} settling)\n", steps, std::ceil(sc.settle / ts.dt));
+  fmt::format_to(std::back_inserter(out), "steps         {:.0f} (+ at most {:.0f} settling)\n", steps, std::ceil(sc.settle / ts.dt));
   for (const auto &w : ts.warnings) fmt::format_to(std::back_inserter(out), "warning: {}\n", w);
   return out;
 }
@@ -147,7 +159,8 @@ namespace {
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int sig) { g_signal = sig; }
 
-// SIGINT and SIGTERM ask the loop to stop at the end of the step, after a checkpoint.
+// SIGINT and SIGTERM ask the loop to stop at the end of the step, after a checkpoint
+// (or settling to stop, without one). Installed first thing in run and resume.
 class SignalGuard {
  public:
   SignalGuard() {
@@ -252,7 +265,6 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
     // a blow-up later still leaves a good state to go back to
     if (sc.checkpoint_every > 0) write_run_checkpoint(opt.out, sc, sim, out, warned_field);
   }
-  SignalGuard signals;
   const std::int64_t first = sim.steps_done() + 1;
   const StepTimes t_start = sim.times();  // (settling is not counted)
   const auto t0 = std::chrono::steady_clock::now();
@@ -347,9 +359,35 @@ void open_run_folder(const Scenario &sc, const RunOptions &opt, std::optional<Ru
   });
 }
 
+void report_settling(const Scenario &sc, const SettleReport &st, const RunOptions &opt) {
+  if (opt.quiet || !Comm::world().root()) return;
+  const std::string energy = fmt::format("kinetic energy {:.3g} J per grain, {:.3g} m g d", st.energy, st.energy_ratio);
+  if (st.end == SettleReport::End::AtRest)
+    std::fprintf(stderr, "settled       at rest after %.4g s (%s, below %.3g m g d = %.3g J for %.3g s)\n", st.time,
+                 energy.c_str(), sc.settle_rest_energy, st.threshold, sc.settle_window);
+  else if (st.end == SettleReport::End::MaxTime)
+    std::fprintf(stderr, "settling      stopped at the maximum %.4g s, %s (%s)\n", sc.settle,
+                 sc.settle_rest_energy > 0 ? "still moving" : "as asked (settle_rest_energy = 0)", energy.c_str());
+}
+
+// A signal while settling: no state to continue from before time zero, so the run
+// ends with a word in run.json and on stderr. Returns the exit code.
+int interrupted_settling(const Scenario &sc, const Simulation &sim, RunRecord &rec, const RunOptions &opt) {
+  const int sig = g_signal ? static_cast<int>(g_signal) : SIGTERM;
+  rec.status = "interrupted";
+  rec.message = fmt::format("stopped by signal {} while settling ({:.4g} s of at most {:.4g} s), before time zero: "
+                            "there is no checkpoint to resume from; start again with `tribodem run {} --out {} "
+                            "--overwrite`",
+                            sig, rec.settling->time, sc.settle, sc.source_file, opt.out.string());
+  write_run_json(opt.out, &sim, sc, rec);
+  if (Comm::world().root()) std::fprintf(stderr, "%s\n", rec.message.c_str());
+  return 128 + sig;
+}
+
 }  // namespace
 
 int run_scenario(const Scenario &sc, const RunOptions &opt) {
+  SignalGuard signals;  // first: a signal from here on ends the run with a word, never silently
   const Comm &comm = Comm::world();
   RunRecord rec;
   rec.threads = set_threads(sc, opt);
@@ -372,8 +410,13 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
     std::optional<RunOutputs> out;
     on_root(comm, [&] { out.emplace(opt.out, *sim, true); });
     const auto t_settle = std::chrono::steady_clock::now();
-    if (sc.settle > 0) sim->settle(sc.settle);
-    rec.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_settle).count();
+    if (sc.settle > 0) {
+      rec.settling = sim->settle(SettleCriteria{sc.settle, sc.settle_rest_energy, sc.settle_window},
+                                 [] { return g_signal != 0; });
+      rec.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_settle).count();
+      if (rec.settling->end == SettleReport::End::Interrupted) return interrupted_settling(sc, *sim, rec, opt);
+      report_settling(sc, *rec.settling, opt);
+    }
     return advance(sc, *sim, out ? &*out : nullptr, rec, opt, false, true);
   } catch (const Error &e) {
     rec.status = "failed";
@@ -387,6 +430,7 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
 }
 
 int resume_run(const std::filesystem::path &dir, const RunOptions &options) {
+  SignalGuard signals;
   const Comm &comm = Comm::world();
   RunOptions opt = options;
   opt.out = dir;

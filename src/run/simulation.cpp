@@ -723,26 +723,6 @@ void Simulation::check_charge_conservation(const RunState &st) const {
   comm_.agree(problem ? &*problem : nullptr);
 }
 
-void Simulation::settle(double duration) {
-  // the bed comes to rest with the container still and no charge exchanged
-  container_moving_ = false;
-  contacts_.set_charging(false);
-  const double t0 = time_;
-  update_walls();
-  const auto n = static_cast<std::int64_t>(std::ceil(duration / dt_ - 1e-9));
-  for (std::int64_t s = 0; s < n; ++s) step(s + 1 < n);
-  const auto problem = particle_problem();
-  comm_.agree(problem ? &*problem : nullptr);
-  time_ = t0;
-  steps_ = 0;
-  balanced_at_ = 0;
-  container_moving_ = true;
-  contacts_.set_charging(true);
-  contacts_.reset_collisions();  // count from time zero
-  update_walls();
-  compute_forces(false);
-}
-
 Observables Simulation::observe(const RunState &st) const {
   const Particles &p = st.particles;
   const std::size_t nw = walls_.size();

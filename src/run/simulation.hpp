@@ -3,6 +3,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -49,6 +50,24 @@ struct Observables {
   double field_energy = 0;                // J, of the charges in each other's and the images' field
 };
 
+// When settling ends: at rest, or at the latest after max_time (s). At rest: the mean over
+// the grains of each one's kinetic energy (translational and rotational) in units of its own
+// m g d stays below rest_energy at every check (each tenth of the window) for a whole window (s).
+struct SettleCriteria {
+  double max_time = 0;
+  double rest_energy = 0;  // 0: settle for max_time
+  double window = 0;
+};
+
+struct SettleReport {
+  enum class End { AtRest, MaxTime, Interrupted };
+  End end = End::MaxTime;
+  double time = 0;           // s settled
+  double energy_ratio = 0;   // the mean kinetic energy per grain in units of its m g d, at the last check
+  double energy = 0;         // J, the mean kinetic energy per grain then
+  double threshold = 0;      // J, rest_energy times the grains' mean m g d
+};
+
 // The whole run as the outputs see it: every rank's particles gathered on the
 // root in id order (elsewhere empty), with their wall contacts and the counts.
 struct RunState {
@@ -78,8 +97,11 @@ class Simulation {
   // two steps: ahead() is true and gather() and save() refuse.
   void step(bool next_follows = false);
   bool ahead() const { return ahead_; }
-  // Lets the bed settle with the container at rest for `duration` (time stays 0).
-  void settle(double duration);
+  // Lets the bed settle with the container at rest, until at rest or for max_time
+  // (time stays 0), no charge exchanged. Collective. `stop` is asked after each step
+  // (a signal): then it ends at once, ahead() maybe true, the state fit for no checkpoint.
+  SettleReport settle(const SettleCriteria &c, const std::function<bool()> &stop = {});
+  void settle(double duration) { settle(SettleCriteria{duration, 0, 0}); }
 
   double time() const { return time_; }
   double dt() const { return dt_; }
@@ -132,6 +154,8 @@ class Simulation {
   // `drift_next` (with `kick`): then the next step's first half kick and drift too.
   void compute_forces(bool kick, bool drift_next = false);
   std::optional<Error> particle_problem() const;
+  // The settling check's figures now: sets energy_ratio, energy and threshold (m g d from |g|, else 9.81)
+  void settle_energy(SettleReport &r, double rest_energy) const;
   void relax_charges();
   std::optional<Error> charge_problem() const;
   bool runaway(std::size_t i) const;  // particle i's charge is past what a grain can hold

@@ -157,6 +157,8 @@ Scenario build(Validated v, const std::string &file) {
     sc.from_csv = p;
   }
   sc.settle = num(pl, "settle");
+  sc.settle_rest_energy = num(pl, "settle_rest_energy");
+  sc.settle_window = num(pl, "settle_window");
   sc.initial_speed = num(pl, "initial_speed");
 
   const auto &ch = sub(r, "charging");

@@ -136,7 +136,9 @@ struct Scenario {
 
   // placement
   std::filesystem::path from_csv;
-  double settle = 0, initial_speed = 0;
+  double settle = 0, initial_speed = 0;  // settle: the longest settling time (s)
+  double settle_rest_energy = 1e-5;      // at rest below this mean kinetic energy per m g d
+  double settle_window = 0.02;           // s, for this long
 
   // output
   double series_every = 0.01, snapshot_every = 0.1, particles_csv_every = 0.1;

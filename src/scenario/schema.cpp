@@ -131,7 +131,15 @@ const KeySpec kSchema[] = {
      "and stay the particles' ids in every output; inside, the particles are numbered slice by slice like "
      "placed ones (what the threads share and how far neighbours lie in memory depend on it)."},
     {"placement.settle", K::Quantity, "time", "0.0", false, 0, 1e4, "",
-     "Time to let the bed settle, container at rest, before time zero."},
+     "Longest time to let the bed settle, container at rest and no charge exchanged, before time zero "
+     "(0: no settling). Settling ends earlier once the bed is at rest (settle_rest_energy); the run "
+     "prints how it ended and run.json records it under \"settling\"."},
+    {"placement.settle_rest_energy", K::Quantity, "dimensionless", "1e-5", false, 0, 1, "",
+     "The bed is at rest when the grains' mean kinetic energy (translational and rotational), each in units "
+     "of its own m g d (weight times diameter; g = 9.81 m/s^2 without gravity), stays below this for "
+     "settle_window. 1e-5 is a speed of about 0.8 mm/s for 3 mm grains. 0: settle for the whole settle time."},
+    {"placement.settle_window", K::Quantity, "time", "0.02", false, 1e-6, 10, "",
+     "How long the bed must stay at rest to count as settled (checked every tenth of it)."},
     {"placement.initial_speed", K::Quantity, "velocity", "0.0", false, 0, 1e3, "",
      "Each velocity component is drawn uniformly in [-v, v]."},
     // charging

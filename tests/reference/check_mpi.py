@@ -7,6 +7,7 @@
   periodic bed over an insulating floor (the mesh's open uniform mode, summed
   over every rank's charges) and one over a grounded floor in a tall box (the
   mesh's grid following the highest grain).
+- Settling that ends at rest ends at the same step, with the same bed, on 1 and 3 ranks.
 - Particles, walls and ground hold the charge they started with (series.csv).
 - A checkpoint written on 2 ranks resumes on 3 (and on 1) to the same files.
 - A collision whose particle crosses from one rank's region to the other's
@@ -77,6 +78,17 @@ with tempfile.TemporaryDirectory() as tmp:
           f"run.json: {info.get('ranks')} ranks, load imbalance {info.get('load_imbalance')}")
     same(d[1], d[2], "1 and 2 ranks")
     same(d[1], d[3], "1 and 3 ranks")
+    # settling that ends at rest (by a sum of fixed-point shares) ends at the same step on any rank count
+    rest = ["--set", 'species.0.mass="0.5 g"', "--set", 'species.1.mass="0.5 g"', "--set", "container.size=[0.02, 0.02, 0.04]",
+            "--set", "simulation.duration=0.0002", "--set", "placement.settle=1.0", "--set", "placement.settle_window=0.002",
+            "--set", "placement.settle_rest_energy=0.001", "--set", "output.particles_csv_every=0.001"]
+    r1, r3 = os.path.join(tmp, "rest1"), os.path.join(tmp, "rest3")
+    check(run(1, ["run", pa_pc, "--out", r1] + rest) == 0 and run(3, ["run", pa_pc, "--out", r3] + rest) == 0,
+          "a bed settling to rest runs on 1 and 3 ranks")
+    s1, s3 = (json.load(open(os.path.join(d, "run.json"))).get("settling", {}) for d in (r1, r3))
+    check(s1.get("ended") == "at rest" and s1 == s3, f"settled at rest after the same time on 1 and 3 ranks: {s1.get('time_s')}, {s3.get('time_s')}")
+    first = [filecmp.cmp(os.path.join(r1, "particles", "000000.csv"), os.path.join(r3, "particles", "000000.csv"), shallow=False)]
+    check(all(first), "the bed settled to rest is the same at time zero on 1 and 3 ranks")
     hybrid = os.path.join(tmp, "hybrid")
     check(run(2, ["run", pa_pc, "--out", hybrid] + small, threads=2) == 0, "2 ranks of 2 threads run")
     same(d[1], hybrid, "1 rank and 2 ranks x 2 threads")

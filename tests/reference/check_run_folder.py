@@ -1,5 +1,9 @@
 #!/usr/bin/python3
-"""The run folder and the messages of run and resume:
+"""The run folder, settling, and the messages of run and resume:
+- settling ends at rest (kinetic-energy criterion) or at its maximum time, and says which,
+  on stderr and in run.json;
+- a signal while settling ends the run with exit code 128 + signal, a message and run.json
+  "interrupted"; resume then says to start again with --overwrite;
 - a second process in a locked run folder is refused, naming the holder's pid (exit 2);
 - a new run into a non-empty folder is refused; --overwrite clears tribodem's files only;
 - resume: a completed run, a checkpoint that is a folder, one of another run, an edited
@@ -8,6 +12,7 @@
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -40,7 +45,7 @@ def wait_for(path, p, seconds=60):
 
 
 with tempfile.TemporaryDirectory() as tmp:
-    # while a run settles, its folder is locked
+    # while a run settles, its folder is locked; a signal then ends it with a word
     sig = os.path.join(tmp, "signalled")
     p = subprocess.Popen([exe, "run", scenario, "--out", sig, "--quiet", "--threads", "1", "--set", "placement.settle=20.0"]
                          + small, stderr=subprocess.PIPE, text=True)
@@ -52,8 +57,29 @@ with tempfile.TemporaryDirectory() as tmp:
     second = run(["resume", sig, "--quiet"])
     check(second.returncode == 2 and f"pid {p.pid}" in second.stderr,
           f"a resume of a folder in use is refused: {second.stderr.strip()[:150]}")
-    p.kill()
-    p.wait()
+    p.send_signal(signal.SIGINT)
+    err = p.communicate(timeout=60)[1]
+    js = status(sig)
+    check(p.returncode == 128 + signal.SIGINT and "while settling" in err and js["status"] == "interrupted"
+          and "--overwrite" in js["message"],
+          f"SIGINT while settling: exit {p.returncode}, run.json {js['status']}: {js['message'][:120]}")
+    r = run(["resume", sig, "--quiet"])
+    check(r.returncode == 2 and "no checkpoint" in r.stderr and "--overwrite" in r.stderr,
+          f"resume after an interrupted settling: {r.stderr.strip()[:160]}")
+
+    # settling: at rest before its maximum time, or stopped at it
+    rest = os.path.join(tmp, "rest")
+    r = run(["run", scenario, "--out", rest, "--threads", "2", "--set", "placement.settle=1.0"] + small)
+    st = status(rest).get("settling", {}) if r.returncode == 0 else {}
+    check(r.returncode == 0 and "settled       at rest after" in r.stderr and st.get("ended") == "at rest"
+          and st["time_s"] < 1.0 and st["kinetic_energy_per_mgd"] < st["rest_energy_per_mgd"] == 1e-5,
+          f"a small bed settles to rest: {[l for l in r.stderr.splitlines() if 'settl' in l]}, run.json {st}")
+    short = os.path.join(tmp, "short")
+    r = run(["run", scenario, "--out", short, "--set", "placement.settle=0.003"] + small)
+    st = status(short).get("settling", {}) if r.returncode == 0 else {}
+    check(r.returncode == 0 and "stopped at the maximum 0.003 s, still moving" in r.stderr
+          and st.get("ended") == "maximum time" and st["kinetic_energy_per_mgd"] > 1e-5,
+          f"settling past its maximum time says so: {[l for l in r.stderr.splitlines() if 'settl' in l]}")
 
     # a completed run is not resumed; a non-empty folder is refused, or cleared of tribodem's files only
     used = os.path.join(tmp, "used")
@@ -76,9 +102,10 @@ with tempfile.TemporaryDirectory() as tmp:
 
     # resume: clear messages
     a, b = os.path.join(tmp, "a"), os.path.join(tmp, "b")
-    check(run(["run", scenario, "--out", a, "--quiet", "--checkpoint-at-step", "100"] + small).returncode == 0 and
+    quick = small + ["--set", "placement.settle=0.003"]
+    check(run(["run", scenario, "--out", a, "--quiet", "--checkpoint-at-step", "100"] + quick).returncode == 0 and
           run(["run", scenario, "--out", b, "--quiet", "--checkpoint-at-step", "100", "--set", "contact.restitution=0.5"]
-              + small).returncode == 0, "two runs stopped at a checkpoint")
+              + quick).returncode == 0, "two runs stopped at a checkpoint")
     shutil.copy(os.path.join(b, "checkpoint.bin"), os.path.join(a, "checkpoint.bin"))
     r = run(["resume", a, "--quiet"])
     check(r.returncode == 2 and "belongs to another run" in r.stderr, f"a checkpoint of another run: {r.stderr.strip()[:140]}")
@@ -100,7 +127,8 @@ with tempfile.TemporaryDirectory() as tmp:
         r = run(args)
         check(r.returncode == code, f"tribodem {' '.join(args[-2:])}: exit {r.returncode} (wants {code})")
     none = os.path.join(tmp, "none")
-    r = run(["run", scenario, "--out", none] + small + ["--set", 'species.0.mass="0 g"', "--set", 'species.1.mass="0 g"'])
+    r = run(["run", scenario, "--out", none] + small + ["--set", 'species.0.mass="0 g"', "--set", 'species.1.mass="0 g"',
+                                                        "--set", "placement.settle=0.0"])
     done = [l for l in r.stderr.splitlines() if l.startswith("done")]
     check(r.returncode == 0 and done and "inf" not in done[0] and "no particles" in done[0], f"no particles: {done}")
 
