@@ -90,9 +90,7 @@ void clear_run_folder(const std::filesystem::path &dir) {
   }
 }
 
-}  // namespace
-
-void prepare_run_folder(const std::filesystem::path &dir, bool overwrite) {
+void check_or_clear(const std::filesystem::path &dir, bool overwrite) {
   std::vector<std::string> found;
   for (const auto &e : std::filesystem::directory_iterator(dir))
     if (e.path().filename() != ".lock") found.push_back(e.path().filename().string());
@@ -104,6 +102,16 @@ void prepare_run_folder(const std::filesystem::path &dir, bool overwrite) {
                             dir.string(), found.front(), found.size() > 1 ? fmt::format(" and {} more", found.size() - 1) : ""));
   }
   clear_run_folder(dir);
+}
+
+}  // namespace
+
+void prepare_run_folder(const std::filesystem::path &dir, bool overwrite) {
+  try {
+    check_or_clear(dir, overwrite);
+  } catch (const std::filesystem::filesystem_error &e) {  // (an unreadable folder: an Error, exit 2)
+    throw Error(fmt::format("cannot look into the run folder '{}': {}", dir.string(), e.code().message()));
+  }
 }
 
 std::string fnv1a_text(const std::string &text) {
