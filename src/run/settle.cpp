@@ -11,7 +11,9 @@ namespace {
 // each grain's share in fixed point, so that the sum (and with it when settling
 // ends) is the same on any thread or rank count
 constexpr double kRatioUnit = 1e-9;
-constexpr double kRatioCap = 1e6;  // a grain flying at the start counts as this many m g d at most
+// a grain flying at the start counts as this many m g d at most (and the sum of
+// 1e7 grains' shares stays within 64 bits)
+constexpr double kRatioCap = 100;
 }  // namespace
 
 void Simulation::settle_energy(SettleReport &r, double rest_energy) const {
@@ -24,7 +26,8 @@ void Simulation::settle_energy(SettleReport &r, double rest_energy) const {
     const auto i = static_cast<std::size_t>(ii);
     const double ke = 0.5 * p_.mass[i] * norm2(p_.v[i]) + 0.5 * p_.inertia(i) * norm2(p_.w[i]);
     const double ref = p_.mass[i] * g * 2 * p_.radius[i];
-    units += std::llround(std::min(ke / ref, kRatioCap) / kRatioUnit);
+    const double ratio = ke / ref;
+    units += std::llround((ratio < kRatioCap ? ratio : kRatioCap) / kRatioUnit);  // (NaN: the cap)
     energy += ke;
     mgd += ref;
   }

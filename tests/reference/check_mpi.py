@@ -86,7 +86,8 @@ with tempfile.TemporaryDirectory() as tmp:
     check(run(1, ["run", pa_pc, "--out", r1] + rest) == 0 and run(3, ["run", pa_pc, "--out", r3] + rest) == 0,
           "a bed settling to rest runs on 1 and 3 ranks")
     s1, s3 = (json.load(open(os.path.join(d, "run.json"))).get("settling", {}) for d in (r1, r3))
-    check(s1.get("ended") == "at rest" and s1 == s3, f"settled at rest after the same time on 1 and 3 ranks: {s1.get('time_s')}, {s3.get('time_s')}")
+    exact = ("ended", "time_s", "kinetic_energy_per_mgd")  # (the figures in J are summed in floating point)
+    check(s1.get("ended") == "at rest" and all(s1.get(k) == s3.get(k) for k in exact), f"settled at rest after the same time on 1 and 3 ranks: {s1.get('time_s')}, {s3.get('time_s')}")
     first = [filecmp.cmp(os.path.join(r1, "particles", "000000.csv"), os.path.join(r3, "particles", "000000.csv"), shallow=False)]
     check(all(first), "the bed settled to rest is the same at time zero on 1 and 3 ranks")
     hybrid = os.path.join(tmp, "hybrid")
