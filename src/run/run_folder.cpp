@@ -168,7 +168,11 @@ std::vector<unsigned char> read_run_checkpoint(const std::filesystem::path &dir)
     } catch (const Error &) {
       throw e;  // (the newer one's problem is the one to tell)
     }
-    std::fprintf(stderr, "warning: %s\nwarning: resuming from the checkpoint before it, %s\n", e.what(), prev.c_str());
+    // the good one takes the damaged one's place: else the next checkpoint would make the damaged one .prev
+    std::error_code moved;
+    std::filesystem::rename(prev, file, moved);
+    std::fprintf(stderr, "warning: %s\nwarning: resuming from the checkpoint before it, %s%s\n", e.what(), prev.c_str(),
+                 moved ? "" : " (now checkpoint.bin)");
     return payload;
   }
 }

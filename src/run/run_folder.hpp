@@ -30,7 +30,7 @@ class RunFolderLock {
 void prepare_run_folder(const std::filesystem::path &dir, bool overwrite);
 
 // The checkpoint's payload; from checkpoint.bin.prev, said on stderr, when
-// checkpoint.bin is damaged or missing. Without either, Error says why from run.json
+// checkpoint.bin is damaged or missing (.prev then replaces it). Without either, Error says why from run.json
 // (a completed run, one stopped before its first checkpoint).
 std::vector<unsigned char> read_run_checkpoint(const std::filesystem::path &dir);
 

@@ -87,8 +87,12 @@ with tempfile.TemporaryDirectory() as tmp:
             data = bytearray(open(ck, "rb").read())
             data[-50] ^= 0x55
             open(ck, "wb").write(bytes(data))
-        r3 = subprocess.run([exe, "resume", d, "--quiet"], capture_output=True, text=True)
-        check(r.returncode == 0 and r2.returncode == 0 and r3.returncode == 0 and "checkpoint.bin.prev" in r3.stderr,
+        r3 = subprocess.run([exe, "resume", d, "--quiet", "--checkpoint-at-step", "2000"], capture_output=True, text=True)
+        # the good one took the damaged one's place, so the checkpoint at 2000 kept it as .prev
+        os.remove(ck)
+        r4 = subprocess.run([exe, "resume", d, "--quiet"], capture_output=True, text=True)
+        check(r.returncode == 0 and r2.returncode == 0 and r3.returncode == 0 and "checkpoint.bin.prev" in r3.stderr
+              and r4.returncode == 0 and "checkpoint.bin.prev" in r4.stderr,
               f"checkpoint.bin {damage}: resumed from checkpoint.bin.prev, said on stderr: {r3.stderr.strip()[:160]}")
         same(whole, d, f"checkpoint.bin {damage}, series.csv {rows} lines long, resumed from the one before")
 
