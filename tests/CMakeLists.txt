@@ -13,7 +13,7 @@ endfunction()
 
 tribodem_test(unit_tests unit/test_units.cpp unit/test_scenario.cpp unit/test_restitution.cpp unit/test_neighbor.cpp unit/test_placement.cpp
               unit/test_pair_batch.cpp unit/test_checkpoint_file.cpp unit/test_bspline.cpp unit/test_range_steal.cpp
-              unit/test_prefetch_choice.cpp unit/test_contact_field.cpp)
+              unit/test_prefetch_choice.cpp unit/test_contact_field.cpp unit/test_run_folder.cpp)
 tribodem_test(physics_tests physics/test_collision.cpp physics/test_friction.cpp physics/test_vibration.cpp
               physics/test_conservation.cpp physics/test_determinism.cpp physics/test_charging.cpp physics/test_instability.cpp physics/test_field.cpp physics/test_mesh.cpp
               physics/test_electrodes.cpp physics/test_bed_file.cpp)
@@ -32,6 +32,9 @@ add_test(NAME paper_case_shortened
 add_test(NAME checkpoint_restart
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_restart.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/scenario.toml)
+add_test(NAME run_folder_and_messages
+         COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_run_folder.py $<TARGET_FILE:tribodem>
+                 ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/scenario.toml)
 add_test(NAME field_grid_vti
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_field_grid.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/with_electrodes.toml)
@@ -46,4 +49,5 @@ if(TRIBODEM_MPI)
 endif()
 
 set_tests_properties(cli_outputs_and_vtk cli_bad_scenarios paper_case_shortened checkpoint_restart field_grid_vti
+                     run_folder_and_messages
                      PROPERTIES ENVIRONMENT "${TRIBODEM_TEST_ENV}")

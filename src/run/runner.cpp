@@ -17,6 +17,7 @@
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
 #include "run/outputs.hpp"
+#include "run/run_folder.hpp"
 #include "run/simulation.hpp"
 
 namespace tribo {
@@ -51,7 +52,19 @@ struct RunRecord {
   std::int64_t steps = 0, particles = 0, migrations = 0, ghosts = 0;  // ghosts: on all ranks, at the end
   StepTimes times;  // the slowest rank's of each
   int threads = 1;
+  std::optional<SettleReport> settling;
 };
+
+const char *settle_end_name(SettleReport::End e) {
+  return e == SettleReport::End::AtRest ? "at rest" : e == SettleReport::End::MaxTime ? "maximum time" : "interrupted";
+}
+
+std::string resolved_text(const Scenario &sc);
+
+// the hash of the resolved scenario the run began with: a checkpoint of another run has another
+std::string scenario_hash(const Scenario &sc) {
+  return fnv1a_text(resolved_text(sc));
+}
 
 // on the root only: the other ranks' share of the run is in the root's figures
 void write_run_json(const std::filesystem::path &dir, const Simulation *sim, const Scenario &sc, const RunRecord &r) {
@@ -65,7 +78,8 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
   std::string out = "{\n";
   fmt::format_to(std::back_inserter(out), "  \"program\": \"tribodem\",\n  \"version\": \"{}\",\n", TRIBODEM_VERSION);
   fmt::format_to(std::back_inserter(out), "  \"status\": {},\n  \"message\": {},\n", json_string(r.status), json_string(r.message));
-  fmt::format_to(std::back_inserter(out), "  \"scenario_file\": {},\n", json_string(sc.source_file));
+  fmt::format_to(std::back_inserter(out), "  \"scenario_file\": {},\n  \"scenario_fnv1a\": \"{}\",\n",
+                 json_string(sc.source_file), scenario_hash(sc));
   fmt::format_to(std::back_inserter(out),
                  "  \"machine\": {{\"hostname\": {}, \"cpu\": {}, \"hardware_threads\": {}}},\n",
                  json_string(host), json_string(cpu_model()), std::thread::hardware_concurrency());
@@ -87,6 +101,13 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
                      "  \"mesh\": {{\"cutoff_m\": {:.6g}, \"alpha_per_m\": {:.6g}, \"spacing_m\": {:.6g}, \"nodes\": [{}, {}, {}]}},\n",
                      m->cutoff, m->alpha, m->spacing, m->nodes[0], m->nodes[1], m->nodes[2]);
   }
+  if (const auto &st = r.settling)
+    fmt::format_to(std::back_inserter(out),
+                   "  \"settling\": {{\"ended\": \"{}\", \"time_s\": {:.6g}, \"max_time_s\": {:.6g}, "
+                   "\"kinetic_energy_per_grain_J\": {:.6g}, \"kinetic_energy_per_mgd\": {:.6g}, "
+                   "\"rest_energy_per_mgd\": {:.6g}, \"rest_threshold_J\": {:.6g}}},\n",
+                   settle_end_name(st->end), st->time, sc.settle, st->energy, st->energy_ratio, sc.settle_rest_energy,
+                   st->threshold);
   fmt::format_to(std::back_inserter(out),
                  "  \"settle_wall_time_s\": {:.6g},\n  \"wall_time_s\": {:.6g},\n  \"ns_per_particle_step\": {:.6g},\n",
                  r.settle_wall_s, r.wall_s, ns);
@@ -95,6 +116,14 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
                  r.times.exchange, r.times.rebuild, r.times.field);
   out += "  \"resolved_scenario\": " + resolved.str() + "\n}\n";
   write_file_atomically(dir / "run.json", out);
+}
+
+// "N ns per particle-step", or why there is no such figure
+std::string speed_text(const RunRecord &r) {
+  if (r.particles <= 0) return "no particles";
+  if (r.steps <= 0) return "no steps";
+  return fmt::format("{:.4g} ns per particle-step",
+                     r.wall_s * 1e9 / (static_cast<double>(r.particles) * static_cast<double>(r.steps)));
 }
 
 std::string duration_text(double s) {
@@ -120,7 +149,7 @@ std::string describe_setup(const Scenario &sc) {
     fmt::format_to(std::back_inserter(out), "vibration     Gamma = {:.3g}, peak speed {:.3g} m/s\n", motion.gamma(sc.gravity),
                    motion.peak_speed());
   const double steps = sc.steps ? static_cast<double>(*sc.steps) : std::ceil(sc.duration / ts.dt);
-  fmt::format_to(std::back_inserter(out), "steps         {:.0f} (+ {:.0f} settling)\n", steps, std::ceil(sc.settle / ts.dt));
+  fmt::format_to(std::back_inserter(out), "steps         {:.0f} (+ at most {:.0f} settling)\n", steps, std::ceil(sc.settle / ts.dt));
   for (const auto &w : ts.warnings) fmt::format_to(std::back_inserter(out), "warning: {}\n", w);
   return out;
 }
@@ -130,7 +159,8 @@ namespace {
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int sig) { g_signal = sig; }
 
-// SIGINT and SIGTERM ask the loop to stop at the end of the step, after a checkpoint.
+// SIGINT and SIGTERM ask the loop to stop at the end of the step, after a checkpoint
+// (or settling to stop, without one). Installed first thing in run and resume.
 class SignalGuard {
  public:
   SignalGuard() {
@@ -176,7 +206,7 @@ void on_root(const Comm &comm, Fn &&fn) {
 
 // Collective; the root writes the file.
 void write_run_checkpoint(const std::filesystem::path &dir, const Scenario &sc, const Simulation &sim,
-                          const RunOutputs *out, bool warned_field) {
+                          RunOutputs *out, bool warned_field) {
   // the root streams its payload into the file as the state is gathered
   std::optional<CheckpointFile> file;
   if (sim.comm().root()) file.emplace(dir / "checkpoint.bin");
@@ -235,7 +265,6 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
     // a blow-up later still leaves a good state to go back to
     if (sc.checkpoint_every > 0) write_run_checkpoint(opt.out, sc, sim, out, warned_field);
   }
-  SignalGuard signals;
   const std::int64_t first = sim.steps_done() + 1;
   const StepTimes t_start = sim.times();  // (settling is not counted)
   const auto t0 = std::chrono::steady_clock::now();
@@ -296,9 +325,8 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
   std::filesystem::remove(opt.out / "checkpoint.bin", ec);  // a finished run needs none
   std::filesystem::remove(opt.out / "checkpoint.bin.prev", ec);
   if (!opt.quiet)
-    std::fprintf(stderr, "done: %lld steps in %.3g s, %.4g ns per particle-step%s; outputs in %s\n",
-                 static_cast<long long>(rec.steps), rec.wall_s,
-                 rec.steps ? rec.wall_s * 1e9 / (static_cast<double>(rec.particles) * static_cast<double>(rec.steps)) : 0.0,
+    std::fprintf(stderr, "done: %lld steps in %.3g s, %s%s; outputs in %s\n", static_cast<long long>(rec.steps),
+                 rec.wall_s, speed_text(rec).c_str(),
                  comm.parallel() ? fmt::format(" on {} ranks (load imbalance {:.3f})", comm.size(), sim.decomposition().imbalance()).c_str() : "",
                  opt.out.c_str());
   return 0;
@@ -316,19 +344,58 @@ int set_threads(const Scenario &sc, const RunOptions &opt) {
 
 }  // namespace
 
-int run_scenario(const Scenario &sc, const RunOptions &opt) {
-  const Comm &comm = Comm::world();
-  RunRecord rec;
-  rec.threads = set_threads(sc, opt);
-  on_root(comm, [&] {
+namespace {
+
+// The folder made, locked and empty (or emptied, with --overwrite), on the root.
+void open_run_folder(const Scenario &sc, const RunOptions &opt, std::optional<RunFolderLock> &lock) {
+  on_root(Comm::world(), [&] {
     std::error_code ec;
     std::filesystem::create_directories(opt.out, ec);
     if (ec || !std::filesystem::is_directory(opt.out))
       throw Error(fmt::format("cannot create the run folder '{}': {}", opt.out.string(), ec ? ec.message() : "not a folder"));
+    lock.emplace(opt.out);
+    prepare_run_folder(opt.out, opt.overwrite);
     write_file_atomically(opt.out / "scenario.resolved.toml", resolved_text(sc));
   });
+}
+
+void report_settling(const Scenario &sc, const SettleReport &st, const RunOptions &opt) {
+  if (opt.quiet || !Comm::world().root()) return;
+  const std::string energy = fmt::format("kinetic energy {:.3g} J per grain, {:.3g} m g d", st.energy, st.energy_ratio);
+  if (st.end == SettleReport::End::AtRest)
+    std::fprintf(stderr, "settled       at rest after %.4g s (%s, below %.3g m g d = %.3g J for %.3g s)\n", st.time,
+                 energy.c_str(), sc.settle_rest_energy, st.threshold, sc.settle_window);
+  else if (st.end == SettleReport::End::MaxTime)
+    std::fprintf(stderr, "settling      stopped at the maximum %.4g s, %s (%s)\n", sc.settle,
+                 sc.settle_rest_energy > 0 ? "still moving" : "as asked (settle_rest_energy = 0)", energy.c_str());
+}
+
+// A signal while settling: no state to continue from before time zero, so the run
+// ends with a word in run.json and on stderr. Returns the exit code.
+int interrupted_settling(const Scenario &sc, const Simulation &sim, RunRecord &rec, const RunOptions &opt) {
+  const int sig = g_signal ? static_cast<int>(g_signal) : SIGTERM;
+  rec.status = "interrupted";
+  rec.message = fmt::format("stopped by signal {} while settling ({:.4g} s of at most {:.4g} s), before time zero: "
+                            "there is no checkpoint to resume from; start again with `tribodem run {} --out {} "
+                            "--overwrite`",
+                            sig, rec.settling->time, sc.settle, sc.source_file, opt.out.string());
+  write_run_json(opt.out, &sim, sc, rec);
+  if (Comm::world().root()) std::fprintf(stderr, "%s\n", rec.message.c_str());
+  return 128 + sig;
+}
+
+}  // namespace
+
+int run_scenario(const Scenario &sc, const RunOptions &opt) {
+  SignalGuard signals;  // first: a signal from here on ends the run with a word, never silently
+  const Comm &comm = Comm::world();
+  RunRecord rec;
+  rec.threads = set_threads(sc, opt);
+  std::optional<RunFolderLock> lock;  // held to the end of the process's part in the run
+  open_run_folder(sc, opt, lock);
   std::unique_ptr<Simulation> sim;
   try {
+    write_run_json(opt.out, nullptr, sc, rec);  // "running": a crash leaves that, and the scenario's hash
     sim = std::make_unique<Simulation>(sc);
     rec.particles = comm.sum(static_cast<std::int64_t>(sim->owned()));
     if (!opt.quiet && comm.root()) {
@@ -342,10 +409,15 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
     }
     // before settling: an unwritable folder fails at once
     std::optional<RunOutputs> out;
-    on_root(comm, [&] { out.emplace(opt.out, *sim); });
+    on_root(comm, [&] { out.emplace(opt.out, *sim, true); });
     const auto t_settle = std::chrono::steady_clock::now();
-    if (sc.settle > 0) sim->settle(sc.settle);
-    rec.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_settle).count();
+    if (sc.settle > 0) {
+      rec.settling = sim->settle(SettleCriteria{sc.settle, sc.settle_rest_energy, sc.settle_window},
+                                 [] { return g_signal != 0; });
+      rec.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_settle).count();
+      if (rec.settling->end == SettleReport::End::Interrupted) return interrupted_settling(sc, *sim, rec, opt);
+      report_settling(sc, *rec.settling, opt);
+    }
     return advance(sc, *sim, out ? &*out : nullptr, rec, opt, false, true);
   } catch (const Error &e) {
     rec.status = "failed";
@@ -359,26 +431,31 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
 }
 
 int resume_run(const std::filesystem::path &dir, const RunOptions &options) {
+  SignalGuard signals;
   const Comm &comm = Comm::world();
   RunOptions opt = options;
   opt.out = dir;
-  const std::filesystem::path file = dir / "scenario.resolved.toml";
-  const Scenario sc = load_scenario(file);
+  std::optional<RunFolderLock> lock;
+  on_root(comm, [&] {
+    if (!std::filesystem::is_directory(dir)) throw Error(fmt::format("no run folder '{}'", dir.string()));
+    lock.emplace(dir);
+  });
   // the root reads the file and every rank takes its part (on any rank count)
   std::vector<unsigned char> payload;
-  on_root(comm, [&] { payload = read_checkpoint(dir / "checkpoint.bin"); });
+  on_root(comm, [&] { payload = read_run_checkpoint(dir); });
   comm.broadcast(payload);
+  const std::filesystem::path file = dir / "scenario.resolved.toml";
+  const Scenario sc = load_scenario(file);
   ByteReader r(payload.data(), payload.size(), fmt::format("checkpoint '{}'", (dir / "checkpoint.bin").string()));
-  if (r.string() != resolved_text(sc))
-    throw Error("the run folder's scenario.resolved.toml is not the scenario of its checkpoint: it was edited",
-                SourcePlace{file.string()});
+  const std::string checkpoint_text = r.string();
+  if (checkpoint_text != resolved_text(sc)) throw scenario_mismatch(dir, checkpoint_text);
   const bool warned = r.value<bool>();
   RunRecord rec;
   rec.threads = set_threads(sc, opt);
   Simulation sim(sc, r);
   std::optional<RunOutputs> out;
   on_root(comm, [&] {
-    out.emplace(dir, sim);
+    out.emplace(dir, sim, false);
     out->load(r);
     if (!r.done()) throw Error("the checkpoint has data past its end (damaged file)");
   });
