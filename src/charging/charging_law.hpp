@@ -1,4 +1,4 @@
-// Contact charging, seed equations 1 and 2 (model.md section 2):
+// Contact charging, seed equations 1 and 2 (docs/model.md section 3):
 //   sigma_ij = eps0 / (delta_c e) (Phi_i - Phi_j - e delta_c E_ij . n_ij)
 //   dq_i = -dA_ij sigma_ij,   dq_j = +dA_ij sigma_ij
 // With V = Phi / e in volts: dq_i = -dA eps0/delta_c (V_i - V_j - delta_c E.n).

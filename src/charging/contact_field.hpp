@@ -1,4 +1,4 @@
-// The field of the other charges at a contact point (model.md, "The field at a
+// The field of the other charges at a contact point (docs/model.md section 4, "The field at a
 // contact"): every charge but the two touching bodies', and every image, taken
 // from the field solver's values at the grains' centres. The touching grains'
 // own charges are added by the callers, exactly, at the contact point.

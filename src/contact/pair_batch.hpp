@@ -75,7 +75,7 @@ struct alignas(64) PairBatch {
   }
 };
 
-// The law at every contact of the batch (model.md section 1): forces, torques,
+// The law at every contact of the batch (docs/model.md section 1): forces, torques,
 // the new elongations, and the contact areas (pair_batch.cpp).
 void pair_forces_hertz_mindlin(PairBatch &b, double dt);
 void pair_forces_linear(PairBatch &b, double dt);
@@ -87,7 +87,7 @@ struct BatchCharging {
   bool local_field = false;     // the external field is in ex, ey, ez
   bool particle_field = false;  // the particles' own field is in pex, pey, pez
 };
-// The charge exchanged at every contact of the batch (model.md section 2), after
+// The charge exchanged at every contact of the batch (docs/model.md section 3), after
 // the law has filled the normals, overlaps and areas: dq, the bits of ChargingLaw
 // at one contact (tests/unit/test_pair_batch.cpp).
 void pair_charges(PairBatch &b, const BatchCharging &c);

@@ -1,5 +1,5 @@
 // Effective constants of one pair of materials, computed once at set-up
-// (model.md section 1): E*, G*, the calibrated damping alpha, friction.
+// (docs/model.md section 1): E*, G*, the calibrated damping alpha, friction.
 #pragma once
 #include <vector>
 

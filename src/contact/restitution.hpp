@@ -1,5 +1,5 @@
 // Calibration of the damping coefficient alpha so that one collision of the
-// contact law shows exactly the requested restitution (model.md section 1).
+// contact law shows exactly the requested restitution (docs/model.md section 1).
 //
 // With overlap delta = L x and time t = T tau, both laws reduce to
 //   x'' = -max(0, x^p + alpha x^q x'),   x(0) = 0, x'(0) = 1,

@@ -2,7 +2,7 @@
 // (constant, sine, ramp), and the external field they and the uniform field
 // make. The field is linear in the potentials: it is solved once per unit
 // potential on each electrode face (the other faces grounded, insulating or
-// periodic; UnitFaceField) and scaled (model.md section 3).
+// periodic; UnitFaceField) and scaled (docs/model.md section 5).
 #pragma once
 #include <memory>
 #include <string>

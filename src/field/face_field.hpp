@@ -2,7 +2,7 @@
 // grounded (phi = 0), insulating (no normal field) or periodic: Laplace's
 // equation solved by separation of variables (a double Fourier series across
 // the face, sinh / cosh along its normal), tabulated once on a grid and
-// interpolated. Electrodes scale it by their potential (model.md section 3).
+// interpolated. Electrodes scale it by their potential (docs/model.md section 5).
 #pragma once
 #include <vector>
 

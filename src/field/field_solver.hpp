@@ -1,4 +1,4 @@
-// The field of the granules' own charges (model.md section 3), behind one
+// The field of the granules' own charges (docs/model.md section 5), behind one
 // interface that the force loop and the charging law both use: it fills, for
 // every particle, the field at its centre from all other charges and from the
 // images in conducting planes (its own image included; its own charge not).

@@ -1,4 +1,4 @@
-// Particle-particle particle-mesh field (model.md section 3, solver "mesh").
+// Particle-particle particle-mesh field (docs/model.md section 5, solver "mesh").
 //
 // Split 1/r = erf(alpha r)/r + erfc(alpha r)/r. The smooth part: each charge is
 // spread on a grid as a Gaussian of variance s^2 = 1/(4 alpha^2) and the field

@@ -1,4 +1,4 @@
-// Velocity Verlet (model.md section 1): half kick v += F/m dt/2, w += T/I dt/2,
+// Velocity Verlet (docs/model.md section 2): half kick v += F/m dt/2, w += T/I dt/2,
 // drift x += v dt, forces, half kick.
 #pragma once
 #include <cstdint>

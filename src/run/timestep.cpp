@@ -81,7 +81,7 @@ void softened_warnings(const Scenario &sc, std::vector<std::string> &warnings) {
   if (!sc.charging.enabled) return;
   for (const auto &m : sc.materials) {
     if (m.mechanical_youngs_modulus >= m.youngs_modulus) continue;
-    // measured on the bundled PA/PC bed, two seeds each (docs/model-notes.md, "Softened-modulus correction")
+    // measured on the bundled PA/PC bed, two seeds each (docs/model.md section 3, "Softened-modulus correction")
     warnings.push_back(fmt::format(
         "material '{}' is softened {:.3g} times (mechanical_youngs_modulus) with charging on: the area correction "
         "is exact for one impact, but a softened bed collides less often. At E/100 the bundled PA/PC bed has 0.39 "

@@ -1,4 +1,4 @@
-// The time step and its checks (model.md section 1): the Rayleigh time
+// The time step and its checks (docs/model.md section 2): the Rayleigh time
 //   T_R = pi R_min sqrt(rho / G) / (0.1631 nu + 0.8766)
 // and the Hertz contact time at the largest expected impact speed
 //   t_c = 2.87 (m*^2 / (R* E*^2 v))^(1/5).

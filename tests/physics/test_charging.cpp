@@ -1,4 +1,4 @@
-// model.md section 5, checks 4 to 6: the charge one collision exchanges, the
+// docs/model.md section 9, checks 4 to 6: the charge one collision exchanges, the
 // saturation of repeated collisions, conservation; plus the field term, the
 // transfer rules, the softened-modulus correction and the wall accounts.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// model.md section 5, checks 1 and 2: a head-on collision of two equal spheres
+// docs/model.md section 9, checks 1 and 2: a head-on collision of two equal spheres
 // against Hertz theory, and the restitution the calibrated damping gives.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// model.md section 5, check 2: momentum is conserved where no wall acts, and
+// docs/model.md section 9, check 2: momentum is conserved where no wall acts, and
 // elastic frictionless collisions conserve energy.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// model.md section 3, electrodes on any face: the tabulated unit-potential
+// docs/model.md section 5, electrodes on any face: the tabulated unit-potential
 // field of a face against closed forms (a strip beside grounded faces; the
 // centre of a cube at one sixth of the potential of one face), superposition
 // (all six faces at V leave no field), the layouts with no face refused, and a

@@ -1,4 +1,4 @@
-// model.md section 5, checks 7 and 8, and the field at contacts: parallel-plate
+// docs/model.md section 9, checks 7 and 8, and the field at contacts: parallel-plate
 // electrodes, the image force of a grounded plane, two grounded plates against
 // their image series, Newton's third law of the direct sum, and a third
 // particle's field changing what a contact exchanges.

@@ -1,4 +1,4 @@
-// model.md section 5, check 3: a sphere sliding on a plane with friction mu
+// docs/model.md section 9, check 3: a sphere sliding on a plane with friction mu
 // starts rolling after t = 2 v0 / (7 mu g) at 5/7 v0.
 #include <gtest/gtest.h>
 

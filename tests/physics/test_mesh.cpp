@@ -1,4 +1,4 @@
-// model.md section 5, check 9 and check 8 for the mesh solver: the mesh field
+// docs/model.md section 9, check 9 and check 8 for the mesh solver: the mesh field
 // against the direct sum (with the same conducting faces) on a charged bed,
 // and the image force of a grounded floor.
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Hertz normal force with speed-independent restitution, Mindlin tangential
 // spring with history and Coulomb cap, optional constant rolling torque.
-// model.md section 1:
+// docs/model.md section 1:
 //   F_n = 4/3 E* sqrt(R*) delta^3/2 - eta_n delta^1/4 (v.n),  eta_n = alpha sqrt(m* 4/3 E* sqrt(R*))
 //   k_t = 8 G* sqrt(R* delta),  F_t = -k_t xi - eta_t v_t,  eta_t = alpha sqrt(m* k_t),  |F_t| <= mu F_n
 #pragma once
