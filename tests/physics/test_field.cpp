@@ -266,3 +266,17 @@ TEST(Field, DirectImagesAtDefaultSettingsInABoxWithOppositeGroundedFaces) {
   const std::string report = Simulation(parse_scenario(grounded_box(), "t"), std::move(p)).field_report(1);
   EXPECT_NE(report.find("extrapolated (chosen)"), std::string::npos) << report;
 }
+
+TEST(Field, NoImageFallsOnTheChargeItself) {
+  // A walk of ten reflections in a box's faces comes back to the charge, with round-off: that
+  // must be seen as the charge, whatever rounding boundary lies between the two. This point,
+  // a grain of a settled bed, lies 1e-17 m either side of a half nanometre from its walk's end.
+  const std::vector<ConductingPlane> box{{{0, 0, 0}, {1, 0, 0}}, {{0.05, 0, 0}, {-1, 0, 0}}, {{0, 0, 0}, {0, 1, 0}},
+                                         {{0, 0.05, 0}, {0, -1, 0}}, {{0, 0, 0}, {0, 0, 1}}};
+  const Vec3 x{0.012413112899314611, 0.0029334644999999674, 0.0015139931789637455};
+  const auto images = images_of(x, box, 16);
+  double nearest = 1e300;
+  for (const auto &im : images) nearest = std::min(nearest, norm(im.x - x));
+  EXPECT_NEAR(nearest, 2 * 0.0015139931789637455, 1e-12);  // the floor's image
+  EXPECT_EQ(images.size(), 1025u);  // (as many as for a point in general position)
+}
