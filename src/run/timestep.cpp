@@ -74,7 +74,28 @@ TimeStepReport choose_time_step(const Scenario &sc, const ContainerMotion &motio
                                        "(dt <= {:.3g} s) resolves it well",
                                        rep.expected_speed, rep.contact_time, ratio_c, by_contact));
   softened_warnings(sc, rep.warnings);
+  series_aliasing_warnings(sc, rep.warnings);
   return rep;
+}
+
+void series_aliasing_warnings(const Scenario &sc, std::vector<std::string> &warnings) {
+  if (sc.series_every <= 0) return;
+  for (const auto &v : sc.container.vibration) {
+    if (v.frequency <= 0 || v.amplitude == 0) continue;
+    const double period = 1.0 / v.frequency, r = sc.series_every / period;
+    // series_every = (p/q) periods samples only q phases of the vibration, however long the run
+    for (int q = 1; q <= 4; ++q) {
+      const double p = std::round(r * q);
+      if (p < 1 || std::abs(r * q - p) > 1e-6 * r * q) continue;
+      const std::string what = q == 1 ? (p == 1 ? "equals" : fmt::format("is {:g} times", p))
+                                      : (p == 1 ? fmt::format("is 1/{} of", q) : fmt::format("is {:g}/{} of", p, q));
+      warnings.push_back(fmt::format(
+          "output.series_every = {:.3g} s {} the vibration period {:.3g} s ({:g} Hz): series.csv then samples only "
+          "{} phase{} of the cycle and the bed height and energy alias; an interval such as {:.3g} s samples every phase",
+          sc.series_every, what, period, v.frequency, q, q == 1 ? "" : "s", 0.35 * period));
+      break;
+    }
+  }
 }
 
 void softened_warnings(const Scenario &sc, std::vector<std::string> &warnings) {

@@ -29,5 +29,8 @@ double hertz_contact_time(double m_star, double r_star, double e_star, double sp
 TimeStepReport choose_time_step(const Scenario &sc, const ContainerMotion &motion);
 // With charging on, one warning for each material whose mechanical modulus is softened.
 void softened_warnings(const Scenario &sc, std::vector<std::string> &warnings);
+// One warning for each container vibration whose period output.series_every samples at only
+// 1 to 4 phases: an exact multiple of the period, or p/q of it with q <= 4 (half, a third...).
+void series_aliasing_warnings(const Scenario &sc, std::vector<std::string> &warnings);
 
 }  // namespace tribo

@@ -151,7 +151,7 @@ struct Scenario {
   double settle_window = 0.02;           // s, for this long
 
   // output
-  double series_every = 0.01, snapshot_every = 0.1, particles_csv_every = 0.1;
+  double series_every = 0.007, snapshot_every = 0.1, particles_csv_every = 0.1;
   int histogram_bins = 40;
   double checkpoint_every = 600;  // s of wall-clock time
 

@@ -195,8 +195,9 @@ const KeySpec kSchema[] = {
     {"field.uniform", K::Vector, "electric field", "[0.0, 0.0, 0.0]", false, -1e9, 1e9, "",
      "A uniform external field; it acts on every charge (q E) and at every contact."},
     // output
-    {"output.series_every", K::Quantity, "time", "0.01", false, 0, 1e7, "",
-     "Interval of series.csv rows (0: none)."},
+    {"output.series_every", K::Quantity, "time", "0.007", false, 0, 1e7, "",
+     "Interval of series.csv rows (0: none). Not a multiple or a small fraction of a vibration period, "
+     "or the rows alias: check warns of it."},
     {"output.snapshot_every", K::Quantity, "time", "0.1", false, 0, 1e7, "",
      "Interval of ParaView snapshots (0: none)."},
     {"output.particles_csv_every", K::Quantity, "time", "0.1", false, 0, 1e7, "",

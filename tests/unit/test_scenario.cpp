@@ -77,7 +77,7 @@ TEST(Scenario, LoadsWithUnitsAndDefaults) {
   EXPECT_NEAR(sc.species[0].radius.max, 1.8e-3, 1e-15);
   // the resolved table holds every key, in SI
   EXPECT_DOUBLE_EQ(sc.resolved["contact"]["restitution"].value<double>().value(), 0.8);
-  EXPECT_DOUBLE_EQ(sc.resolved["output"]["series_every"].value<double>().value(), 0.01);
+  EXPECT_DOUBLE_EQ(sc.resolved["output"]["series_every"].value<double>().value(), 0.007);
 }
 
 TEST(Scenario, OverridesFromTheCommandLine) {
@@ -193,4 +193,35 @@ TEST(Scenario, ASoftenedModulusWithChargingIsWarnedOf) {
   EXPECT_NE(charged[0].find("'PA' is softened 100 times"), std::string::npos) << charged[0];
   EXPECT_TRUE(warnings(soft).empty());                                  // no charging: nothing to warn of
   EXPECT_TRUE(warnings(std::string(kGood) + "[charging]\nenabled = true\n").empty());  // the real modulus
+}
+
+TEST(Scenario, ASeriesIntervalThatAliasesTheVibrationIsWarnedOf) {
+  const auto warnings = [](const std::string &every) {
+    const Scenario sc = parse_scenario(std::string(kGood) + "[output]\nseries_every = \"" + every + "\"\n", "s.toml");
+    std::vector<std::string> w;
+    series_aliasing_warnings(sc, w);
+    return w;
+  };
+  // 50 Hz: a 20 ms period
+  const auto half = warnings("10 ms");
+  ASSERT_EQ(half.size(), 1u);
+  EXPECT_NE(half[0].find("is 1/2 of the vibration period"), std::string::npos) << half[0];
+  EXPECT_NE(half[0].find("only 2 phases"), std::string::npos) << half[0];
+  const auto twice = warnings("40 ms");
+  ASSERT_EQ(twice.size(), 1u);
+  EXPECT_NE(twice[0].find("is 2 times the vibration period"), std::string::npos) << twice[0];
+  EXPECT_EQ(warnings("20 ms").size(), 1u);
+  EXPECT_EQ(warnings("5 ms").size(), 1u);    // a quarter: 4 phases
+  const auto three_quarters = warnings("15 ms");
+  ASSERT_EQ(three_quarters.size(), 1u);
+  EXPECT_NE(three_quarters[0].find("is 3/4 of"), std::string::npos) << three_quarters[0];
+  EXPECT_TRUE(warnings("8 ms").empty());     // 2/5: 5 phases
+  EXPECT_TRUE(warnings("7 ms").empty());     // 7/20: 20 phases
+  EXPECT_TRUE(warnings("2 ms").empty());     // a tenth: 10 phases a period resolve it
+  EXPECT_TRUE(warnings("3 ms").empty());
+  // the default samples every phase of the bundled 50 Hz
+  const Scenario sc = parse_scenario(kGood, "s.toml");
+  std::vector<std::string> w;
+  series_aliasing_warnings(sc, w);
+  EXPECT_TRUE(w.empty());
 }
