@@ -20,8 +20,22 @@ tribodem_test(physics_tests physics/test_collision.cpp physics/test_friction.cpp
 
 # The whole program: outputs read back by a real VTK reader, and bad scenarios named by line.
 find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+# The VTK readers: python3-vtk9's (in Debian's python3) or ParaView's pvpython, whichever is here
+# (the two packages conflict); scripts/install-deps installs python3-vtk9 only when neither is.
+execute_process(COMMAND ${DEBIAN_PYTHON} -c "import vtkmodules.vtkIOXML" RESULT_VARIABLE TRIBODEM_NO_VTK9
+                OUTPUT_QUIET ERROR_QUIET)
+find_program(PVPYTHON pvpython)
+if(NOT TRIBODEM_NO_VTK9)
+  set(VTK_PYTHON ${DEBIAN_PYTHON})
+elseif(PVPYTHON)
+  set(VTK_PYTHON ${PVPYTHON})
+else()
+  message(WARNING "no VTK for Python (python3-vtk9 or ParaView's pvpython): cli_outputs_and_vtk and field_grid_vti "
+                  "will fail; scripts/install-deps installs python3-vtk9")
+  set(VTK_PYTHON ${DEBIAN_PYTHON})
+endif()
 add_test(NAME cli_outputs_and_vtk
-         COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_outputs.py $<TARGET_FILE:tribodem>
+         COMMAND ${VTK_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_outputs.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/vibrated_bed/scenario.toml)
 add_test(NAME cli_bad_scenarios
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_bad_scenarios.py $<TARGET_FILE:tribodem>
@@ -36,7 +50,7 @@ add_test(NAME run_folder_and_messages
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_run_folder.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/scenario.toml)
 add_test(NAME field_grid_vti
-         COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_field_grid.py $<TARGET_FILE:tribodem>
+         COMMAND ${VTK_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_field_grid.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/with_electrodes.toml)
 
 # Domain decomposition: the same files on 1, 2 and 3 ranks, restarts across rank counts.

@@ -10,11 +10,9 @@ import subprocess
 import sys
 import tempfile
 
-import vtk
-from vtk.util.numpy_support import vtk_to_numpy
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from checks import Checks  # noqa: E402
+from vtk_python import vtk, vtk_to_numpy  # noqa: E402  (python3-vtk9's or ParaView's)
 
 exe, scenario = sys.argv[1], sys.argv[2]
 check = Checks()

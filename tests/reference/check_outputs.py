@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Runs the bundled example briefly, on 1 and on 2 threads, and checks the run
-folder: every file a real VTK reader (python3-vtk9) can read, the series and
+folder: every file a real VTK reader (python3-vtk9's or ParaView's) can read, the series and
 particle CSVs consistent, and the two runs identical byte for byte; and that
 series.csv and species.csv grow by appending (the bytes written per row do not
 grow with the rows, counted as /proc/self/io's wchar, not timed)."""
@@ -12,11 +12,9 @@ import subprocess
 import sys
 import tempfile
 
-import vtk
-from vtk.util.numpy_support import vtk_to_numpy
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from checks import Checks  # noqa: E402
+from vtk_python import vtk, vtk_to_numpy  # noqa: E402  (python3-vtk9's or ParaView's)
 
 exe, scenario = sys.argv[1], sys.argv[2]
 check = Checks()
