@@ -263,8 +263,9 @@ class Run:
         return numbered + ([final] if os.path.exists(final) else [])
 
     def particle_time(self, path, rows):
-        if rows and "time_s" in rows[0]:
-            return finite(rows[0]["time_s"])
+        key = column(rows, "time") if rows else None
+        if key is not None:
+            return finite(rows[0][key])
         name = os.path.basename(path)
         if name == "final.csv":
             return finite(self.meta.get("simulated_time_s"))
@@ -275,14 +276,28 @@ class Run:
             return None
 
 
+def column(rows, name, units=("m", "C", "kg", "s")):
+    """The column called name, or name with its SI unit (x_m, charge_C, mass_kg); None if absent."""
+    for key in (name,) + tuple(f"{name}_{u}" for u in units):
+        if key in rows[0]:
+            return key
+    return None
+
+
 def particle_arrays(run, path):
     rows = read_csv(path)
     if not rows:
         return None
-    d = {k: np.array([float(r[k]) for r in rows]) for k in ("x", "y", "z", "radius", "charge")}
+    d = {}
+    for k in ("x", "y", "z", "radius", "charge"):
+        key = column(rows, k)
+        if key is None:
+            raise KeyError(f"no column {k}")
+        d[k] = np.array([float(r[key]) for r in rows])
     d["species"] = np.array([r["species"] for r in rows])
-    if "mass" in rows[0]:
-        d["mass"] = np.array([float(r["mass"]) for r in rows])
+    mass = column(rows, "mass")
+    if mass is not None:
+        d["mass"] = np.array([float(r[mass]) for r in rows])
     else:
         dens = run.density_of_species()
         rho = np.array([dens.get(s) or np.nan for s in d["species"]], float)
@@ -585,6 +600,9 @@ def main(path):
                 snaps.append((p, d))
         except (OSError, KeyError, ValueError) as e:
             run.missing.append(f"{os.path.relpath(p, path)} unreadable ({e.__class__.__name__}: {e})")
+    # final.csv may repeat the last numbered CSV's time: keep one of each time
+    snaps = [s for k, s in enumerate(snaps) if k + 1 == len(snaps) or s[1]["time"] is None
+             or s[1]["time"] != snaps[k + 1][1]["time"]]
     if snaps:
         pnames = names + [s for s in dict.fromkeys(snaps[-1][1]["species"]) if s not in names]
         for out, fn, args in (("histograms_q_over_m.png", plot_q_over_m_histograms, (run, pnames, [d for _, d in snaps])),
