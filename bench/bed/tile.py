@@ -16,6 +16,9 @@ if len(sys.argv) not in (5, 7):
 src, dst, tx_n, ty_n = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 lines = [l for l in open(src) if not l.startswith("#")]
 head, rows = lines[0], [l.rstrip("\n").split(",") for l in lines[1:]]
+# by name: a run's particle CSV opens with time_s, a hand-made bed may not
+col = {name: k for k, name in enumerate(head.rstrip("\n").split(","))}
+ID, X, Y, Z = col["id"], col["x"], col["y"], col["z"]
 n = len(rows)
 chunk, group = (int(sys.argv[5]), int(sys.argv[6])) if len(sys.argv) == 7 else (n, 1)
 if tx_n % group:
@@ -27,15 +30,15 @@ for ty in range(ty_n):
             for tx in range(g0, g0 + group):
                 for r in rows[c0:c0 + chunk]:
                     out = list(r)
-                    out[1] = repr(float(r[1]) + 0.2 * tx)
-                    out[2] = repr(float(r[2]) + 0.08 * ty)
+                    out[X] = repr(float(r[X]) + 0.2 * tx)
+                    out[Y] = repr(float(r[Y]) + 0.08 * ty)
                     tiled.append(out)
 if len(sys.argv) == 5:
-    slow, fast = (1, 2) if 0.2 * tx_n >= 0.08 * ty_n else (2, 1)
+    slow, fast = (X, Y) if 0.2 * tx_n >= 0.08 * ty_n else (2, 1)
     cell = lambda v: math.floor(float(v) / 0.003)
-    tiled.sort(key=lambda r: (cell(r[slow]), cell(r[3]), float(r[fast])))
+    tiled.sort(key=lambda r: (cell(r[slow]), cell(r[Z]), float(r[fast])))
 with open(dst, "w") as f:
     f.write(head)
     for k, out in enumerate(tiled):
-        out[0] = str(k)
+        out[ID] = str(k)
         f.write(",".join(out) + "\n")

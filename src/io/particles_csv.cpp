@@ -20,12 +20,12 @@ namespace {
 constexpr std::uintmax_t kMaxCsvBytes = std::uintmax_t{1} << 40;
 }  // namespace
 
-std::string particles_csv(const Particles &p, const Scenario &sc) {
-  std::string out = "id,x,y,z,vx,vy,vz,wx,wy,wz,radius,species,charge\n";
+std::string particles_csv(const Particles &p, const Scenario &sc, double time) {
+  std::string out = "time_s,id,x,y,z,vx,vy,vz,wx,wy,wz,radius,species,charge\n";
   out.reserve(out.size() + p.size() * 200);
   for (std::size_t i = 0; i < p.size(); ++i) {
-    fmt::format_to(std::back_inserter(out), "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{:.17g}\n",
-                   p.label[i], p.x[i].x, p.x[i].y, p.x[i].z, p.v[i].x, p.v[i].y, p.v[i].z, p.w[i].x, p.w[i].y,
+    fmt::format_to(std::back_inserter(out), "{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{:.17g}\n",
+                   time, p.label[i], p.x[i].x, p.x[i].y, p.x[i].z, p.v[i].x, p.v[i].y, p.v[i].z, p.w[i].x, p.w[i].y,
                    p.w[i].z, p.radius[i], sc.species[static_cast<std::size_t>(p.species[i])].name, p.charge[i]);
   }
   return out;
@@ -77,7 +77,7 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
   static const char *kRequired[] = {"id", "x", "y", "z", "vx", "vy", "vz", "radius", "species"};
   for (const char *name : kRequired)
     if (!col.count(name))
-      throw Error(fmt::format("the header lacks column '{}' (wants id,x,y,z,vx,vy,vz[,wx,wy,wz],radius,species[,charge])", name),
+      throw Error(fmt::format("the header lacks column '{}' (wants [time_s,]id,x,y,z,vx,vy,vz[,wx,wy,wz],radius,species[,charge]; others are ignored)", name),
                   SourcePlace{fname, 1, 0});
   Particles p;
   std::vector<std::pair<std::int64_t, int>> seen;  // (id, row): checked once all are read

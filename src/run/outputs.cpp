@@ -20,10 +20,9 @@ RunOutputs::RunOutputs(std::filesystem::path dir, const Simulation &sim, bool fr
       throw Error(fmt::format("cannot create '{}': {}", (dir_ / sub).string(), ec ? ec.message() : "not a folder"));
   }
   if (!fresh) return;
-  const auto &sc = sim.scenario();
-  const std::string note = fmt::format("# tribodem {}; charging {}, speedup {:g} (every exchanged charge is multiplied by it)\n",
-                                       TRIBODEM_VERSION, sc.charging.enabled ? "on" : "off", sc.charging.speedup);
-  std::string head = note + "time_s,ke_translational_J,ke_rotational_J,com_height_m,top_height_m,contacts_particle,"
+  // every CSV opens with its header (pandas.read_csv(path) as is); the version,
+  // charging and its speedup are in run.json
+  std::string head = "time_s,ke_translational_J,ke_rotational_J,com_height_m,top_height_m,contacts_particle,"
                             "contacts_wall,container_offset_z_m";
   for (const auto &w : sim.walls()) head += fmt::format(",force_{}_N", w.name);
   head += ",particle_charge_C";
@@ -31,7 +30,7 @@ RunOutputs::RunOutputs(std::filesystem::path dir, const Simulation &sim, bool fr
   head += ",charge_to_ground_C,max_surface_field_V_per_m\n";
   series_.create(dir_ / "series.csv", head);
   species_.create(dir_ / "species.csv",
-                  note + "time_s,species,count,mean_charge_C,charge_to_mass_nC_per_g,std_charge_C,min_charge_C,max_charge_C\n");
+                  "time_s,species,count,mean_charge_C,charge_to_mass_nC_per_g,std_charge_C,min_charge_C,max_charge_C\n");
 }
 
 Observables RunOutputs::series_row(const Simulation &sim, const RunState &st) {
@@ -83,8 +82,8 @@ void RunOutputs::collisions(const Simulation &sim, const RunState &st) {
   std::vector<double> count(sc.species.size(), 0.0);
   for (int s : st.particles.species) count[static_cast<std::size_t>(s)] += 1;
   const double t = sim.time();
+  // collisions since time zero, by pair type; rates are per particle of each side per second
   std::string out =
-      "# collisions since time zero, by pair type; rates are per particle of each side per second\n"
       "pair,first,second,collisions,rate_first_per_s,rate_second_per_s,mean_peak_contact_area_m2\n";
   auto rate = [&](std::int64_t n, double particles, double share) {
     return (t > 0 && particles > 0) ? share * static_cast<double>(n) / (particles * t) : 0.0;
@@ -135,17 +134,17 @@ void RunOutputs::histogram(const Simulation &sim, const RunState &st, int index)
     const int b = std::clamp(static_cast<int>((p.charge[i] - lo) / width), 0, bins - 1);
     ++counts[static_cast<std::size_t>(p.species[i] * bins + b)];
   }
-  std::string out = fmt::format("# charge histogram at t = {:.9g} s\nspecies,bin_low_C,bin_high_C,count\n", sim.time());
+  std::string out = "time_s,species,bin_low_C,bin_high_C,count\n";
   for (std::size_t s = 0; s < sc.species.size(); ++s)
     for (int b = 0; b < bins; ++b)
-      fmt::format_to(std::back_inserter(out), "{},{:.9g},{:.9g},{}\n", sc.species[s].name, lo + b * width,
+      fmt::format_to(std::back_inserter(out), "{:.9g},{},{:.9g},{:.9g},{}\n", sim.time(), sc.species[s].name, lo + b * width,
                      lo + (b + 1) * width, counts[s * static_cast<std::size_t>(bins) + static_cast<std::size_t>(b)]);
   write_file_atomically(dir_ / "histograms" / fmt::format("{:06d}.csv", index), out);
 }
 
 void RunOutputs::particles_csv(const Simulation &sim, const RunState &st) {
   write_file_atomically(dir_ / "particles" / fmt::format("{:06d}.csv", csv_count_++),
-                        tribo::particles_csv(st.particles, sim.scenario()));
+                        tribo::particles_csv(st.particles, sim.scenario(), sim.time()));
 }
 
 void RunOutputs::snapshot(const Simulation &sim, const RunState &st) {

@@ -126,7 +126,8 @@ const KeySpec kSchema[] = {
     {"placement.region", K::Choice, "", "\"container\"", false, 0, 0, "container",
      "Where particles are placed: the container, filled from the floor up."},
     {"placement.from_csv", K::String, "", "", false, 0, 0, "",
-     "Load particles from a CSV (id,x,y,z,vx,vy,vz,radius,species,charge; wx,wy,wz optional) "
+     "Load particles from a CSV (id,x,y,z,vx,vy,vz,radius,species,charge; wx,wy,wz optional, other columns "
+     "such as a run's time_s ignored) "
      "instead of placing them; the species column is an index or a name. The ids may come in any order "
      "and stay the particles' ids in every output; inside, the particles are numbered slice by slice like "
      "placed ones (what the threads share and how far neighbours lie in memory depend on it)."},

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Runs the bundled example briefly, on 1 and on 2 threads, and checks the run
-folder: every file a real VTK reader (python3-vtk9) can read, the series and
+folder: every file a real VTK reader (python3-vtk9) can read, every CSV one that
+pandas.read_csv reads as it is (its first line the header), the series and
 particle CSVs consistent, and the two runs identical byte for byte; and that
 series.csv and species.csv grow by appending (the bytes written per row do not
 grow with the rows, counted as /proc/self/io's wchar, not timed)."""
@@ -12,6 +13,7 @@ import subprocess
 import sys
 import tempfile
 
+import pandas
 import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
@@ -59,7 +61,41 @@ with tempfile.TemporaryDirectory() as tmp:
     check(len(rows) == 400, "400 rows in particles/000002.csv")
     check(abs(float(rows[7]["x"]) - pts[7][0]) < 1e-15 and abs(float(rows[7]["z"]) - pts[7][2]) < 1e-15,
           "CSV and VTK positions agree")
-    check(set(rows[0].keys()) == set("id,x,y,z,vx,vy,vz,wx,wy,wz,radius,species,charge".split(",")), "CSV columns")
+    check(list(rows[0].keys()) == "time_s,id,x,y,z,vx,vy,vz,wx,wy,wz,radius,species,charge".split(","), "CSV columns")
+    check(all(abs(float(r["time_s"]) - 0.004) < 1e-12 for r in rows), "particles/000002.csv: time_s is 0.004 s")
+
+    # every CSV reads with pandas.read_csv(path) as it is: its first line is its header
+    species_cols = "time_s,species,count,mean_charge_C,charge_to_mass_nC_per_g,std_charge_C,min_charge_C,max_charge_C"
+    expected = {"species.csv": species_cols.split(","),
+                "collisions.csv": "pair,first,second,collisions,rate_first_per_s,rate_second_per_s,"
+                                  "mean_peak_contact_area_m2".split(",")}
+    csvs = ["series.csv", "species.csv", "collisions.csv"]
+    for sub in ["particles", "histograms"]:
+        csvs += sorted(os.path.join(sub, f) for f in os.listdir(os.path.join(a, sub)) if f.endswith(".csv"))
+    for rel in csvs:
+        frame = pandas.read_csv(os.path.join(a, rel))
+        cols = list(frame.columns)
+        if rel.startswith("particles"):
+            want = "time_s,id,x,y,z,vx,vy,vz,wx,wy,wz,radius,species,charge".split(",")
+        elif rel.startswith("histograms"):
+            want = "time_s,species,bin_low_C,bin_high_C,count".split(",")
+        elif rel == "series.csv":
+            want = cols if cols[:2] == ["time_s", "ke_translational_J"] and "force_z-_N" in cols else ["time_s, ..."]
+        else:
+            want = expected[rel]
+        check(cols == want, f"pandas.read_csv({rel}): columns {cols[:4]}..., want {want[:4]}...")
+        check(len(frame) > 0 and not frame.isna().all(axis=None), f"pandas.read_csv({rel}): rows with values")
+
+    # a run's particle CSV, time_s column and all, is a bed for another run (placement.from_csv)
+    chain = os.path.join(tmp, "chain")
+    subprocess.run([exe, "run", scenario, "--out", chain, "--quiet", "--threads", "1",
+                    "--set", f'placement.from_csv="{os.path.join(a, "particles", "000002.csv")}"',
+                    "--set", "placement.settle=0.0", "--set", "simulation.dt=1e-6", "--set", "simulation.duration=1e-5",
+                    "--set", "output.snapshot_every=0.0", "--set", "output.particles_csv_every=1.0"], check=True)
+    first = pandas.read_csv(os.path.join(chain, "particles", "000000.csv"))
+    check(len(first) == 400 and sorted(first["id"]) == sorted(pandas.read_csv(os.path.join(a, "particles", "000002.csv"))["id"]),
+          "placement.from_csv reads a run's particle CSV (its time_s ignored)")
+
 
     walls = sorted(f for f in os.listdir(os.path.join(a, "snapshots")) if f.startswith("walls_"))
     reader.SetFileName(os.path.join(a, "snapshots", walls[-1]))
