@@ -147,6 +147,18 @@ void RunOutputs::particles_csv(const Simulation &sim, const RunState &st) {
                         tribo::particles_csv(st.particles, sim.scenario(), sim.time()));
 }
 
+std::string RunOutputs::latest_particles_csv() const {
+  return csv_count_ ? fmt::format("particles/{:06d}.csv", csv_count_ - 1) : std::string();
+}
+
+std::string RunOutputs::latest_particles_vtp() const {
+  return snapshot_count_ ? fmt::format("snapshots/particles_{:06d}.vtp", snapshot_count_ - 1) : std::string();
+}
+
+std::string RunOutputs::latest_walls_vtp() const {
+  return snapshot_count_ ? fmt::format("snapshots/walls_{:06d}.vtp", snapshot_count_ - 1) : std::string();
+}
+
 void RunOutputs::snapshot(const Simulation &sim, const RunState &st) {
   const std::string pname = fmt::format("snapshots/particles_{:06d}.vtp", snapshot_count_);
   const std::string wname = fmt::format("snapshots/walls_{:06d}.vtp", snapshot_count_);

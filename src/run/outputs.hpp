@@ -24,6 +24,10 @@ class RunOutputs {
   // checkpoints; load() cuts the files back to those lengths.
   void save(ByteWriter &w);
   void load(ByteReader &r);
+  // The run-folder paths of the latest particles CSV and snapshots ("" before the first).
+  std::string latest_particles_csv() const;
+  std::string latest_particles_vtp() const;
+  std::string latest_walls_vtp() const;
 
  private:
   void species_rows(const Simulation &sim, const RunState &st);

@@ -16,6 +16,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
+#include "io/json.hpp"
 #include "run/outputs.hpp"
 #include "run/run_folder.hpp"
 #include "run/simulation.hpp"
@@ -36,16 +37,6 @@ std::string cpu_model() {
   return "unknown";
 }
 
-std::string json_string(const std::string &s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') { out += '\\'; out += c; }
-    else if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", static_cast<int>(c));
-    else out += c;
-  }
-  return out + "\"";
-}
-
 struct RunRecord {
   std::string status = "running", message;
   double wall_s = 0, settle_wall_s = 0;
@@ -53,6 +44,7 @@ struct RunRecord {
   StepTimes times;  // the slowest rank's of each
   int threads = 1;
   std::optional<SettleReport> settling;
+  std::string final_csv, final_vtp, final_walls;  // the final state's files, once the run is completed
 };
 
 const char *settle_end_name(SettleReport::End e) {
@@ -87,33 +79,39 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
                  r.threads, Comm::world().size(), static_cast<std::int64_t>(n), r.steps);
   if (sim && Comm::world().parallel())
     fmt::format_to(std::back_inserter(out), "  \"load_imbalance\": {:.4g},\n  \"migrations\": {},\n  \"ghosts\": {},\n",
-                   sim->decomposition().imbalance(), r.migrations, r.ghosts);
+                   JsonNumber{sim->decomposition().imbalance()}, r.migrations, r.ghosts);
   if (sim) {
     const auto &ts = sim->timestep_report();
     fmt::format_to(std::back_inserter(out),
                    "  \"dt_s\": {:.9g},\n  \"rayleigh_time_s\": {:.9g},\n  \"contact_time_s\": {:.9g},\n"
                    "  \"gamma\": {:.6g},\n  \"simulated_time_s\": {:.9g},\n  \"neighbor_builds\": {},\n"
-                   "  \"charging\": {},\n  \"charging_speedup\": {:g},\n",
-                   sim->dt(), ts.rayleigh_time, ts.contact_time, sim->motion().gamma(sc.gravity), sim->time(),
-                   sim->neighbors().builds(), sc.charging.enabled ? "true" : "false", sc.charging.speedup);
+                   "  \"charging\": {},\n  \"charging_speedup\": {},\n",
+                   JsonNumber{sim->dt()}, JsonNumber{ts.rayleigh_time}, JsonNumber{ts.contact_time},
+                   JsonNumber{sim->motion().gamma(sc.gravity)}, JsonNumber{sim->time()}, sim->neighbors().builds(),
+                   sc.charging.enabled ? "true" : "false", JsonNumber{sc.charging.speedup});
     if (const auto &m = sim->mesh_parameters())
       fmt::format_to(std::back_inserter(out),
                      "  \"mesh\": {{\"cutoff_m\": {:.6g}, \"alpha_per_m\": {:.6g}, \"spacing_m\": {:.6g}, \"nodes\": [{}, {}, {}]}},\n",
-                     m->cutoff, m->alpha, m->spacing, m->nodes[0], m->nodes[1], m->nodes[2]);
+                     JsonNumber{m->cutoff}, JsonNumber{m->alpha}, JsonNumber{m->spacing}, m->nodes[0], m->nodes[1], m->nodes[2]);
   }
   if (const auto &st = r.settling)
     fmt::format_to(std::back_inserter(out),
                    "  \"settling\": {{\"ended\": \"{}\", \"time_s\": {:.6g}, \"max_time_s\": {:.6g}, "
                    "\"kinetic_energy_per_grain_J\": {:.6g}, \"kinetic_energy_per_mgd\": {:.6g}, "
                    "\"rest_energy_per_mgd\": {:.6g}, \"rest_threshold_J\": {:.6g}}},\n",
-                   settle_end_name(st->end), st->time, sc.settle, st->energy, st->energy_ratio, sc.settle_rest_energy,
-                   st->threshold);
+                   settle_end_name(st->end), JsonNumber{st->time}, JsonNumber{sc.settle}, JsonNumber{st->energy},
+                   JsonNumber{st->energy_ratio}, JsonNumber{sc.settle_rest_energy}, JsonNumber{st->threshold});
+  if (!r.final_csv.empty() && sim)
+    fmt::format_to(std::back_inserter(out),
+                   "  \"final_state\": {{\"time_s\": {:.9g}, \"particles_csv\": {}, \"particles_vtp\": {}, "
+                   "\"walls_vtp\": {}}},\n",
+                   JsonNumber{sim->time()}, json_string(r.final_csv), json_string(r.final_vtp), json_string(r.final_walls));
   fmt::format_to(std::back_inserter(out),
                  "  \"settle_wall_time_s\": {:.6g},\n  \"wall_time_s\": {:.6g},\n  \"ns_per_particle_step\": {:.6g},\n",
-                 r.settle_wall_s, r.wall_s, ns);
+                 JsonNumber{r.settle_wall_s}, JsonNumber{r.wall_s}, JsonNumber{ns});
   fmt::format_to(std::back_inserter(out),
                  "  \"time_split_s\": {{\"exchange\": {:.6g}, \"rebuild\": {:.6g}, \"field\": {:.6g}}},\n",
-                 r.times.exchange, r.times.rebuild, r.times.field);
+                 JsonNumber{r.times.exchange}, JsonNumber{r.times.rebuild}, JsonNumber{r.times.field});
   out += "  \"resolved_scenario\": " + resolved.str() + "\n}\n";
   write_file_atomically(dir / "run.json", out);
 }
@@ -183,9 +181,7 @@ class SignalGuard {
 };
 
 std::string resolved_text(const Scenario &sc) {
-  std::ostringstream resolved;
-  resolved << sc.resolved;
-  return "# The scenario as run: every key, SI units, defaults filled.\n" + resolved.str() + "\n";
+  return "# The scenario as run: every key, SI units, defaults filled.\n" + resolved_toml(sc) + "\n";
 }
 
 // What only the root does (writing files), made collective: when it fails there,
@@ -238,7 +234,9 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
     bool any() const { return series || csv || snap; }
   };
   auto due_at = [&](std::int64_t s, bool last) {
-    return Due{k_series && (s % k_series == 0 || last), k_csv && s % k_csv == 0, k_snap && s % k_snap == 0};
+    // the final state is always written, whatever the intervals say
+    return Due{k_series && (s % k_series == 0 || last), last || (k_csv && s % k_csv == 0),
+               last || (k_snap && s % k_snap == 0)};
   };
   auto outputs = [&](std::int64_t s, bool last) {
     const Due due = due_at(s, last);  // (plain names: clang does not capture structured bindings)
@@ -261,7 +259,7 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
     });
   };
   if (fresh) {
-    outputs(0, false);
+    outputs(0, total <= 0);
     // a blow-up later still leaves a good state to go back to
     if (sc.checkpoint_every > 0) write_run_checkpoint(opt.out, sc, sim, out, warned_field);
   }
@@ -319,6 +317,11 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
   }
   finish(std::max(total, first - 1));
   rec.status = "completed";
+  if (out) {
+    rec.final_csv = out->latest_particles_csv();
+    rec.final_vtp = out->latest_particles_vtp();
+    rec.final_walls = out->latest_walls_vtp();
+  }
   write_run_json(opt.out, &sim, sc, rec);
   if (!comm.root()) return 0;
   std::error_code ec;

@@ -28,8 +28,9 @@ with tempfile.TemporaryDirectory() as out:
                     "--set", 'species.1.initial_charge="-20 pC"',
                     "--set", "output.snapshot_every=0.001", "--set", "output.series_every=0.001"], check=True)
     files = sorted(f for f in os.listdir(os.path.join(out, "snapshots")) if f.startswith("field_"))
-    check(len(files) == 3, f"3 field snapshots ({len(files)})")
-    check(open(os.path.join(out, "field.pvd")).read().count("<DataSet") == 3, "field.pvd lists them")
+    # every 1 ms of 2667 steps of 0.75 us: steps 0, 1333, 2666, and the final state at step 2667
+    check(len(files) == 4, f"4 field snapshots ({len(files)})")
+    check(open(os.path.join(out, "field.pvd")).read().count("<DataSet") == 4, "field.pvd lists them")
     r = vtk.vtkXMLImageDataReader()
     r.SetFileName(os.path.join(out, "snapshots", files[0]))
     r.Update()

@@ -2,7 +2,8 @@
 """Runs the bundled example briefly, on 1 and on 2 threads, and checks the run
 folder: every file a real VTK reader (python3-vtk9) can read, every CSV one that
 pandas.read_csv reads as it is (its first line the header), the series and
-particle CSVs consistent, and the two runs identical byte for byte; and that
+particle CSVs consistent, the final state always written, run.json strict JSON,
+and the two runs identical byte for byte; and that
 series.csv and species.csv grow by appending (the bytes written per row do not
 grow with the rows, counted as /proc/self/io's wchar, not timed)."""
 import csv
@@ -115,8 +116,13 @@ with tempfile.TemporaryDirectory() as tmp:
         series = list(csv.DictReader(line for line in f if not line.startswith("#")))
     check(len(series) == 5, f"5 series rows, got {len(series)}")
     check("time_s" in series[0] and "force_z-_N" in series[0], "series columns with units")
+    def strict(name):
+        raise ValueError(f"run.json holds {name}: not JSON")
     with open(os.path.join(a, "run.json")) as f:
-        meta = json.load(f)
+        meta = json.load(f, parse_constant=strict)
+    final = meta.get("final_state", {})
+    check(final.get("particles_csv") == "particles/000002.csv" and final.get("time_s") == 0.004
+          and final.get("particles_vtp") == "snapshots/particles_000002.vtp", f"run.json names the final state: {final}")
     check(meta["status"] == "completed" and meta["ns_per_particle_step"] > 0, "run.json completed with a speed")
     check(meta["resolved_scenario"]["simulation"]["duration"] == 0.004, "run.json holds the resolved scenario")
 
@@ -136,5 +142,14 @@ with tempfile.TemporaryDirectory() as tmp:
         return (after - before) / rows
     few, many = written(300), written(3000)
     check(many < 1.2 * few, f"bytes written per row: {few:.0f} for 300 rows, {many:.0f} for 3000 (appended, not rewritten)")
+    # the final state is written whatever the intervals say (here: never)
+    last = os.path.join(tmp, "rows_300")
+    check(sorted(os.listdir(os.path.join(last, "particles"))) == ["000000.csv"], "the final particles CSV, only")
+    check(sorted(f for f in os.listdir(os.path.join(last, "snapshots")) if f.endswith(".vtp"))
+          == ["particles_000000.vtp", "walls_000000.vtp"], "the final snapshot, only")
+    frame = pandas.read_csv(os.path.join(last, "particles", "000000.csv"))
+    check(len(frame) == 6 and abs(frame["time_s"] - 3e-4).max() < 1e-12, "the final particles CSV at t = 0.0003 s")
+    with open(os.path.join(last, "run.json")) as f:
+        check(json.load(f)["final_state"]["particles_csv"] == "particles/000000.csv", "run.json: the final CSV")
 
 check.finish()

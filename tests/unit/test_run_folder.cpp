@@ -4,10 +4,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <unistd.h>
 
 #include "core/error.hpp"
+#include "io/json.hpp"
 #include "run/run_folder.hpp"
 
 namespace tribo {
@@ -59,3 +61,13 @@ TEST(RunFolder, ANonEmptyFolderIsRefusedAndOverwriteClearsOnlyTribodemsFiles) {
 
 }  // namespace
 }  // namespace tribo
+
+// run.json is strict JSON: a figure that is not finite is null, never NaN or inf
+TEST(RunJson, NumbersThatAreNotFiniteAreNull) {
+  EXPECT_EQ(fmt::format("{:.6g}", tribo::JsonNumber{1.0 / 3.0}), "0.333333");
+  EXPECT_EQ(fmt::format("{}", tribo::JsonNumber{0.8}), "0.8");
+  EXPECT_EQ(fmt::format("{:.6g}", tribo::JsonNumber{std::numeric_limits<double>::quiet_NaN()}), "null");
+  EXPECT_EQ(fmt::format("{:.9g}", tribo::JsonNumber{std::numeric_limits<double>::infinity()}), "null");
+  EXPECT_EQ(fmt::format("{}", tribo::JsonNumber{-std::numeric_limits<double>::infinity()}), "null");
+  EXPECT_EQ(tribo::json_string("a\"b\\c\n"), "\"a\\\"b\\\\c\\u000a\"");
+}

@@ -143,13 +143,26 @@ TEST(Scenario, TheResolvedScenarioLoadsBackToItself) {
                            "examples/pa_pc_vibrated_bed/with_electrodes.toml", "examples/vibrated_bed/scenario.toml",
                            "bench/bed/vibrate.toml"}) {
     const Scenario a = load_scenario(std::string(TRIBODEM_SOURCE_DIR) + "/" + file);
-    std::ostringstream text;
-    text << a.resolved;
-    const Scenario b = parse_scenario(text.str(), "resolved.toml");
-    std::ostringstream again;
-    again << b.resolved;
-    EXPECT_EQ(text.str(), again.str()) << file;
+    const std::string text = resolved_toml(a);
+    const Scenario b = parse_scenario(text, "resolved.toml");
+    EXPECT_EQ(text, resolved_toml(b)) << file;
+    // the same doubles, bit for bit: toml++'s own text prints every digit
+    std::ostringstream full_a, full_b;
+    full_a << a.resolved;
+    full_b << b.resolved;
+    EXPECT_EQ(full_a.str(), full_b.str()) << file;
   }
+}
+
+TEST(Scenario, TheResolvedScenarioPrintsShortestNumbers) {
+  const Scenario sc = load_scenario(std::string(TRIBODEM_SOURCE_DIR) + "/examples/vibrated_bed/scenario.toml",
+                                    {"simulation.dt=1e-6", "simulation.duration=0.1"});
+  const std::string text = resolved_toml(sc);
+  EXPECT_NE(text.find("restitution = 0.8\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("duration = 0.1\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("youngs_modulus = 2700000000.0\n"), std::string::npos) << text;  // a float still
+  EXPECT_EQ(text.find("000000000000"), std::string::npos) << text;  // no 0.80000000000000004
+  EXPECT_EQ(text.find("999999999999"), std::string::npos) << text;
 }
 
 TEST(Scenario, EchoedKeysAndValuesStayShort) {
