@@ -48,6 +48,19 @@ void data_array(std::string &out, const char *type, const char *name, int compon
                  type, name, components, encode(v));
 }
 
+// A String array in ASCII, as VTK's own writer puts it: each string's bytes as
+// numbers, each string ended by a 0.
+void string_array(std::string &out, const char *name, const std::vector<std::string> &v) {
+  fmt::format_to(std::back_inserter(out),
+                 "        <DataArray type=\"String\" Name=\"{}\" NumberOfTuples=\"{}\" format=\"ascii\">\n         ", name,
+                 v.size());
+  for (const auto &text : v) {
+    for (char c : text) fmt::format_to(std::back_inserter(out), " {}", static_cast<int>(static_cast<unsigned char>(c)));
+    out += " 0";
+  }
+  out += "\n        </DataArray>\n";
+}
+
 std::vector<double> flatten(const std::vector<Vec3> &v) {
   std::vector<double> out;
   out.reserve(3 * v.size());
@@ -61,9 +74,13 @@ const char *kHeader =
 
 }  // namespace
 
-std::string particles_vtp(const Particles &p) {
+std::string particles_vtp(const Particles &p, const std::vector<std::string> &species_names) {
   const std::size_t n = p.size();
   std::string out = kHeader;
+  // the names that the point array "species" numbers, from 0
+  out += "    <FieldData>\n";
+  string_array(out, "species_names", species_names);
+  out += "    </FieldData>\n";
   fmt::format_to(std::back_inserter(out),
                  "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" "
                  "NumberOfPolys=\"0\">\n      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n", n, n);
@@ -72,6 +89,9 @@ std::string particles_vtp(const Particles &p) {
   data_array(out, "Float64", "angular_velocity", 3, flatten(p.w));
   data_array(out, "Int32", "species", 1, p.species);
   data_array(out, "Float64", "charge", 1, p.charge);
+  std::vector<double> q_over_m(n);
+  for (std::size_t i = 0; i < n; ++i) q_over_m[i] = p.mass[i] > 0 ? p.charge[i] / p.mass[i] : 0.0;
+  data_array(out, "Float64", "charge_to_mass_C_per_kg", 1, q_over_m);
   data_array(out, "Int64", "id", 1, p.label);  // (the file's own id for a bed read from one)
   out += "      </PointData>\n      <Points>\n";
   data_array(out, "Float64", "Points", 3, flatten(p.x));
@@ -85,7 +105,7 @@ std::string particles_vtp(const Particles &p) {
 }
 
 std::string walls_vtp(const std::vector<Wall> &walls, const std::vector<Vec3> &points, Vec3 box_lo, Vec3 box_size,
-                      double extent) {
+                      double extent, const std::vector<double> &charges) {
   std::vector<Vec3> corners;
   for (std::size_t w = 0; w < walls.size(); ++w) {
     const Vec3 n = walls[w].normal;
@@ -118,6 +138,10 @@ std::string walls_vtp(const std::vector<Wall> &walls, const std::vector<Vec3> &p
   std::vector<std::int32_t> index(nw);
   for (std::size_t w = 0; w < nw; ++w) index[w] = static_cast<std::int32_t>(w);
   data_array(out, "Int32", "wall", 1, index);
+  std::vector<std::string> names(nw);
+  for (std::size_t w = 0; w < nw; ++w) names[w] = walls[w].name;
+  string_array(out, "name", names);
+  data_array(out, "Float64", "charge", 1, charges);  // C, taken from the particles so far
   out += "      </CellData>\n      <Points>\n";
   data_array(out, "Float64", "Points", 3, flatten(corners));
   out += "      </Points>\n      <Polys>\n";

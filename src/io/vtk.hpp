@@ -13,10 +13,13 @@
 
 namespace tribo {
 
-std::string particles_vtp(const Particles &p);
-// Each wall drawn as a rectangle: container faces span the box, free planes a square of `extent`.
+// The points carry radius, velocity, angular velocity, species (an index into the
+// field data "species_names"), charge, charge over mass (C/kg) and id.
+std::string particles_vtp(const Particles &p, const std::vector<std::string> &species_names);
+// Each wall drawn as a rectangle: container faces span the box, free planes a square of `extent`;
+// the cells carry the wall's index, name and the charge it took (`charges`, C).
 std::string walls_vtp(const std::vector<Wall> &walls, const std::vector<Vec3> &points, Vec3 box_lo, Vec3 box_size,
-                      double extent);
+                      double extent, const std::vector<double> &charges);
 
 // The mesh solver's grid as VTK XML ImageData (.vti): the potential of the smoothed
 // charges, its field (central differences), and the external field at the nodes.

@@ -164,10 +164,12 @@ void RunOutputs::snapshot(const Simulation &sim, const RunState &st) {
   const std::string wname = fmt::format("snapshots/walls_{:06d}.vtp", snapshot_count_);
   histogram(sim, st, snapshot_count_);
   ++snapshot_count_;
-  write_file_atomically(dir_ / pname, particles_vtp(st.particles));
+  std::vector<std::string> names;
+  for (const auto &s : sim.scenario().species) names.push_back(s.name);
+  write_file_atomically(dir_ / pname, particles_vtp(st.particles, names));
   const auto &c = sim.scenario().container;
   write_file_atomically(dir_ / wname, walls_vtp(sim.walls(), sim.wall_points(), c.origin, c.size,
-                                                std::max({c.size.x, c.size.y, c.size.z})));
+                                                std::max({c.size.x, c.size.y, c.size.z}), sim.wall_charges(st)));
   particles_pvd_.add(sim.time(), pname);
   walls_pvd_.add(sim.time(), wname);
   GridView grid;

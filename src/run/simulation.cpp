@@ -763,6 +763,12 @@ double wall_charge_of(const RunState &st, std::size_t nw, std::size_t w) {
 }
 }  // namespace
 
+std::vector<double> Simulation::wall_charges(const RunState &st) const {
+  std::vector<double> out;
+  for (std::size_t w = 0; w < walls_.size(); ++w) out.push_back(wall_charge_of(st, walls_.size(), w) + 0.0);
+  return out;
+}
+
 double Simulation::total_charge(const RunState &st) const {
   const Particles &p = st.particles;
   double sum = 0;

@@ -127,6 +127,7 @@ class Simulation {
   const Scenario &scenario() const { return sc_; }
   const PairTable &pair_table() const { return pairs_; }
   Observables observe(const RunState &state) const;  // on the root
+  std::vector<double> wall_charges(const RunState &state) const;  // C, taken by each wall so far; on the root
   Observables observe() const { return observe(gather()); }  // collective; on one rank, everything
   const ContactForces &contacts() const { return contacts_; }
   ContactForces &contacts() { return contacts_; }  // (the tests pin the threads' split through it)

@@ -29,7 +29,8 @@ def run(out, threads):
     cmd = [exe, "run", scenario, "--out", out, "--quiet", "--threads", str(threads),
            "--set", "simulation.duration=0.004", "--set", "placement.settle=0.002", "--set", "simulation.dt=1e-6",
            "--set", "species.0.count=400", "--set", "output.snapshot_every=0.002",
-           "--set", "output.particles_csv_every=0.002", "--set", "output.series_every=0.001"]
+           "--set", "output.particles_csv_every=0.002", "--set", "output.series_every=0.001",
+           "--set", "species.0.initial_charge=1e-12"]
     subprocess.run(cmd, check=True)
 
 
@@ -51,6 +52,14 @@ with tempfile.TemporaryDirectory() as tmp:
         for field, comps in [("radius", 1), ("velocity", 3), ("species", 1), ("charge", 1), ("id", 1)]:
             arr = pd.GetArray(field)
             check(arr is not None and arr.GetNumberOfComponents() == comps, f"{name}: array {field}")
+        qm = vtk_to_numpy(pd.GetArray("charge_to_mass_C_per_kg")) if pd.GetArray("charge_to_mass_C_per_kg") else None
+        charge = vtk_to_numpy(pd.GetArray("charge"))
+        mass = 1140 * 4 / 3 * 3.141592653589793 * 1.5e-3 ** 3  # PA, 1.5 mm
+        check(qm is not None and abs(charge).min() > 0 and abs(qm - charge / mass).max() <= 1e-9 * abs(charge / mass).max(),
+              f"{name}: array charge_to_mass_C_per_kg is charge over mass")
+        names = poly.GetFieldData().GetAbstractArray("species_names")
+        check(names is not None and names.GetNumberOfValues() == 1 and names.GetValue(0) == "PA",
+              f"{name}: field data species_names = ['PA']")
         radius = vtk_to_numpy(pd.GetArray("radius"))
         check(abs(radius.min() - 1.5e-3) < 1e-12 and abs(radius.max() - 1.5e-3) < 1e-12, f"{name}: radius 1.5 mm")
     # the snapshot matches the particles CSV written at the same time
@@ -102,6 +111,11 @@ with tempfile.TemporaryDirectory() as tmp:
     reader.SetFileName(os.path.join(a, "snapshots", walls[-1]))
     reader.Update()
     check(reader.GetOutput().GetNumberOfCells() == 5, "5 walls (open top box)")
+    cd = reader.GetOutput().GetCellData()
+    wall_names = cd.GetAbstractArray("name")
+    check(wall_names is not None and [wall_names.GetValue(k) for k in range(5)] == ["x-", "x+", "y-", "y+", "z-"],
+          f"walls: cell data name, got {[wall_names.GetValue(k) for k in range(5)] if wall_names else None}")
+    check(cd.GetArray("charge") is not None and cd.GetArray("charge").GetNumberOfTuples() == 5, "walls: cell data charge")
 
     for pvd in ["particles.pvd", "walls.pvd"]:
         col = vtk.vtkXMLCollectionReader() if hasattr(vtk, "vtkXMLCollectionReader") else None
