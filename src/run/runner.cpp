@@ -18,6 +18,7 @@
 #include "io/checkpoint.hpp"
 #include "io/json.hpp"
 #include "run/outputs.hpp"
+#include "run/progress.hpp"
 #include "run/run_folder.hpp"
 #include "run/simulation.hpp"
 
@@ -124,13 +125,6 @@ std::string speed_text(const RunRecord &r) {
                      r.wall_s * 1e9 / (static_cast<double>(r.particles) * static_cast<double>(r.steps)));
 }
 
-std::string duration_text(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  if (s < 60) return fmt::format("{:.0f}s", s);
-  if (s < 3600) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
-  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
-}
-
 }  // namespace
 
 std::string describe_setup(const Scenario &sc) {
@@ -223,7 +217,6 @@ void write_run_checkpoint(const std::filesystem::path &dir, const Scenario &sc, 
 int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec, const RunOptions &opt,
             bool warned_field, bool fresh) {
   const Comm &comm = sim.comm();
-  const bool show = opt.progress && !opt.quiet && isatty(STDERR_FILENO) && comm.root();
   rec.particles = comm.sum(static_cast<std::int64_t>(sim.owned()));
   const std::int64_t total = sc.steps ? *sc.steps : static_cast<std::int64_t>(std::ceil(sc.duration / sim.dt() - 1e-9));
   const std::int64_t k_series = every_steps(sc.series_every, sim.dt());
@@ -266,7 +259,8 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
   const std::int64_t first = sim.steps_done() + 1;
   const StepTimes t_start = sim.times();  // (settling is not counted)
   const auto t0 = std::chrono::steady_clock::now();
-  auto last_print = t0, last_checkpoint = t0;
+  auto last_checkpoint = t0;
+  Progress progress(opt.progress && !opt.quiet, "run");
   const auto finish = [&](std::int64_t s) {
     rec.steps = s - first + 1;
     rec.migrations = comm.sum(sim.migrations());
@@ -274,7 +268,7 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
     rec.times = {comm.max(sim.times().exchange - t_start.exchange), comm.max(sim.times().rebuild - t_start.rebuild),
                  comm.max(sim.times().field - t_start.field)};
     rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (show) std::fputs("\n", stderr);
+    progress.end();
   };
   bool hold = false;  // a checkpoint or a stop waits for a step that leaves the state whole
   for (std::int64_t s = first; s <= total; ++s) {
@@ -283,6 +277,11 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
     sim.step(follows);
     hold = false;
     outputs(s, s == total);
+    if (progress.update(sim, s, total) && s < total) {  // run.json kept current, for `tribodem plot` on a running run
+      rec.steps = s - first + 1;
+      rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      on_root(comm, [&] { write_run_json(opt.out, &sim, sc, rec); });
+    }
     const bool asked = s == opt.checkpoint_at_step;
     const auto now = std::chrono::steady_clock::now();
     const bool due = sc.checkpoint_every > 0 && std::chrono::duration<double>(now - last_checkpoint).count() > sc.checkpoint_every;
@@ -306,13 +305,6 @@ int advance(const Scenario &sc, Simulation &sim, RunOutputs *out, RunRecord &rec
         if (!opt.quiet && comm.root()) std::fprintf(stderr, "%s\n", rec.message.c_str());
         return sig ? 128 + sig : 0;
       }
-    }
-    if (show && (s & 255) == 0 && now - last_print > std::chrono::milliseconds(500)) {
-      last_print = now;
-      const double el = std::chrono::duration<double>(now - t0).count();
-      const double rate = static_cast<double>(s - first + 1) / el;
-      std::fprintf(stderr, "\r  t = %.4g s / %.4g s   %.0f steps/s   ETA %s     ", sim.time(),
-                   static_cast<double>(total) * sim.dt(), rate, duration_text(static_cast<double>(total - s) / rate).c_str());
     }
   }
   finish(std::max(total, first - 1));
@@ -415,8 +407,13 @@ int run_scenario(const Scenario &sc, const RunOptions &opt) {
     on_root(comm, [&] { out.emplace(opt.out, *sim, true); });
     const auto t_settle = std::chrono::steady_clock::now();
     if (sc.settle > 0) {
+      Progress progress(opt.progress && !opt.quiet, "settling");
       rec.settling = sim->settle(SettleCriteria{sc.settle, sc.settle_rest_energy, sc.settle_window},
-                                 [] { return g_signal != 0; });
+                                 [] { return g_signal != 0; }, [&](std::int64_t s, std::int64_t n) {
+                                   if (progress.update(*sim, s, n))
+                                     on_root(comm, [&] { write_run_json(opt.out, sim.get(), sc, rec); });
+                                 });
+      progress.end();
       rec.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_settle).count();
       if (rec.settling->end == SettleReport::End::Interrupted) return interrupted_settling(sc, *sim, rec, opt);
       report_settling(sc, *rec.settling, opt);

@@ -43,7 +43,8 @@ void Simulation::settle_energy(SettleReport &r, double rest_energy) const {
   r.threshold = rest_energy * mgd / grains;
 }
 
-SettleReport Simulation::settle(const SettleCriteria &c, const std::function<bool()> &stop) {
+SettleReport Simulation::settle(const SettleCriteria &c, const std::function<bool()> &stop,
+                                const std::function<void(std::int64_t, std::int64_t)> &each_step) {
   container_moving_ = false;
   contacts_.set_charging(false);
   const double t0 = time_;
@@ -58,6 +59,7 @@ SettleReport Simulation::settle(const SettleCriteria &c, const std::function<boo
     ++s;
     const bool check = s % every == 0;
     step(s < n && !check);
+    if (each_step) each_step(s, n);
     const bool asked = stop && stop();
     if (comm_.parallel() ? comm_.any(asked) : asked) {
       report.end = SettleReport::End::Interrupted;

@@ -101,7 +101,9 @@ class Simulation {
   // Lets the bed settle with the container at rest, until at rest or for max_time
   // (time stays 0), no charge exchanged. Collective. `stop` is asked after each step
   // (a signal): then it ends at once, ahead() maybe true, the state fit for no checkpoint.
-  SettleReport settle(const SettleCriteria &c, const std::function<bool()> &stop = {});
+  // `each_step(s, n)`, if given, after each step s of at most n, on every rank.
+  SettleReport settle(const SettleCriteria &c, const std::function<bool()> &stop = {},
+                      const std::function<void(std::int64_t, std::int64_t)> &each_step = {});
   void settle(double duration) { settle(SettleCriteria{duration, 0, 0}); }
 
   double time() const { return time_; }

@@ -3,13 +3,14 @@
 folder: every file a real VTK reader (python3-vtk9) can read, every CSV one that
 pandas.read_csv reads as it is (its first line the header), the series and
 particle CSVs consistent, the final state always written, run.json strict JSON,
-and the two runs identical byte for byte; and that
+the progress lines on a pipe, and the two runs identical byte for byte; and that
 series.csv and species.csv grow by appending (the bytes written per row do not
 grow with the rows, counted as /proc/self/io's wchar, not timed)."""
 import csv
 import filecmp
 import json
 import os
+import pty
 import subprocess
 import sys
 import tempfile
@@ -165,5 +166,50 @@ with tempfile.TemporaryDirectory() as tmp:
     check(len(frame) == 6 and abs(frame["time_s"] - 3e-4).max() < 1e-12, "the final particles CSV at t = 0.0003 s")
     with open(os.path.join(last, "run.json")) as f:
         check(json.load(f)["final_state"]["particles_csv"] == "particles/000000.csv", "run.json: the final CSV")
+
+    # progress to a pipe: plain lines (no \r) every tenth, settling included, with q/m; run.json kept current
+    out = os.path.join(tmp, "progress")
+    proc = subprocess.Popen([exe, "run", scenario, "--out", out, "--threads", "1", "--set", "species.0.count=50",
+                             "--set", "placement.settle=0.01", "--set", "simulation.dt=1e-6",
+                             "--set", "simulation.duration=0.02", "--set", "output.snapshot_every=0.0",
+                             "--set", "output.particles_csv_every=0.0"], stderr=subprocess.PIPE, text=True)
+    lines, seen_running = [], None
+    for line in proc.stderr:
+        lines.append(line)
+        if line.startswith("run t = ") and "(50%)" in line and seen_running is None:
+            with open(os.path.join(out, "run.json")) as f:
+                seen_running = json.load(f)
+    check(proc.wait() == 0, "the run with progress lines ends well")
+    text = "".join(lines)
+    runs = [l for l in lines if l.startswith("run t = ")]
+    settles = [l for l in lines if l.startswith("settling t = ")]
+    check("\r" not in text, "no carriage return on a pipe")
+    check(len(runs) == 10 and "(100%)" in runs[-1], f"10 progress lines for the run, got {len(runs)}")
+    check(len(settles) >= 1, f"progress lines while settling, got {len(settles)}")
+    check(all("ETA" in l and "q/m PA " in l and "nC/g" in l for l in runs + settles), "progress: ETA and q/m per species")
+    check(seen_running is not None and seen_running["status"] == "running"
+          and seen_running.get("simulated_time_s", 0) > 0.007, "run.json kept current while running")
+
+    # progress on a terminal: a line rewritten in place (\r), with q/m
+    leader, follower = pty.openpty()
+    proc = subprocess.Popen([exe, "run", scenario, "--out", os.path.join(tmp, "tty"), "--threads", "1",
+                             "--set", "species.0.count=200", "--set", "placement.settle=0.0",
+                             "--set", "simulation.dt=1e-6", "--set", "simulation.duration=1.0",
+                             "--set", "output.snapshot_every=0.0", "--set", "output.particles_csv_every=0.0",
+                             "--set", "output.series_every=0.01"], stdout=follower, stderr=follower)
+    os.close(follower)
+    shown = b""
+    while True:
+        try:
+            chunk = os.read(leader, 4096)
+        except OSError:  # (the terminal closed with the run)
+            break
+        if not chunk:
+            break
+        shown += chunk
+    os.close(leader)
+    check(proc.wait() == 0, "the run on a terminal ends well")
+    check(b"\r  run t = " in shown and b"q/m PA " in shown, f"a \\r progress line with q/m on a terminal: {shown[-300:]!r}")
+    check(many < 1.2 * few, f"bytes written per row: {few:.0f} for 300 rows, {many:.0f} for 3000 (appended, not rewritten)")
 
 check.finish()
