@@ -1,6 +1,6 @@
 // A whole run into a run folder: set-up report, settling, the timed loop with
 // its outputs (series.csv, particles/*.csv, ParaView snapshots, run.json) and
-// the progress line.
+// the progress lines (progress.hpp).
 #pragma once
 #include <cstdint>
 #include <filesystem>
@@ -14,7 +14,7 @@ struct RunOptions {
   std::filesystem::path out;
   int threads = 0;       // 0: the scenario's choice
   bool quiet = false;
-  bool progress = true;  // only shown on a terminal anyway
+  bool progress = true;  // the progress lines on stderr (run.json is kept current either way)
   std::int64_t checkpoint_at_step = -1;  // stop after this step with a checkpoint, as a signal would
   bool overwrite = false;  // run: replace the run in a non-empty folder (only tribodem's files are removed)
 };
