@@ -92,6 +92,8 @@ std::string particles_vtp(const Particles &p, const std::vector<std::string> &sp
   std::vector<double> q_over_m(n);
   for (std::size_t i = 0; i < n; ++i) q_over_m[i] = p.mass[i] > 0 ? p.charge[i] / p.mass[i] : 0.0;
   data_array(out, "Float64", "charge_to_mass_C_per_kg", 1, q_over_m);
+  if (p.f.size() == n) data_array(out, "Float64", "force", 3, flatten(p.f));  // N, all it feels
+  if (p.efield.size() == n) data_array(out, "Float64", "field", 3, flatten(p.efield));  // V/m at the centre
   data_array(out, "Int64", "id", 1, p.label);  // (the file's own id for a bed read from one)
   out += "      </PointData>\n      <Points>\n";
   data_array(out, "Float64", "Points", 3, flatten(p.x));

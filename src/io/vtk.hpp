@@ -14,7 +14,8 @@
 namespace tribo {
 
 // The points carry radius, velocity, angular velocity, species (an index into the
-// field data "species_names"), charge, charge over mass (C/kg) and id.
+// field data "species_names"), charge, charge over mass (C/kg), force (N), the
+// field of the other charges and the images at the centre (V/m) and id.
 std::string particles_vtp(const Particles &p, const std::vector<std::string> &species_names);
 // Each wall drawn as a rectangle: container faces span the box, free planes a square of `extent`;
 // the cells carry the wall's index, name and the charge it took (`charges`, C).

@@ -50,7 +50,8 @@ with tempfile.TemporaryDirectory() as tmp:
         poly = reader.GetOutput()
         check(poly.GetNumberOfPoints() == 400, f"{name}: 400 points, got {poly.GetNumberOfPoints()}")
         pd = poly.GetPointData()
-        for field, comps in [("radius", 1), ("velocity", 3), ("species", 1), ("charge", 1), ("id", 1)]:
+        for field, comps in [("radius", 1), ("velocity", 3), ("species", 1), ("charge", 1), ("id", 1),
+                             ("charge_to_mass_C_per_kg", 1), ("force", 3), ("field", 3)]:
             arr = pd.GetArray(field)
             check(arr is not None and arr.GetNumberOfComponents() == comps, f"{name}: array {field}")
         qm = vtk_to_numpy(pd.GetArray("charge_to_mass_C_per_kg")) if pd.GetArray("charge_to_mass_C_per_kg") else None
