@@ -230,8 +230,16 @@ def fmt_time(t):
 
 
 def hist_time(path):
+    """The time of a histogram file: its time_s column (older files: a '# ... t = T s' line)."""
     with open(path) as f:
-        m = re.search(r"t = ([-0-9.eE+]+) s", f.readline())
+        first = f.readline()
+        if first.startswith("time_s,"):
+            row = f.readline().split(",")
+            try:
+                return float(row[0])
+            except ValueError:
+                return None
+    m = re.search(r"t = ([-0-9.eE+]+) s", first)
     return float(m.group(1)) if m else None
 
 
@@ -377,7 +385,8 @@ def histogram_panels(run, out, panels, names, xlabel, title):
     lo = min((e[:-1][c > 0].min() for _, h in panels for e, c in h.values() if np.any(c > 0)), default=-1)
     hi = max((e[1:][c > 0].max() for _, h in panels for e, c in h.values() if np.any(c > 0)), default=1)
     pad = 0.05 * (hi - lo) if hi > lo else 1.0
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.3 * len(panels), 3.4), sharey=True, squeeze=False)
+    # (at least 6.6 inches wide, so that the title fits over a single panel)
+    fig, axes = plt.subplots(1, len(panels), figsize=(max(6.6, 3.3 * len(panels)), 3.4), sharey=True, squeeze=False)
     for ax, (time, h) in zip(axes[0], panels):
         for i, name in enumerate(names):
             if name in h:
