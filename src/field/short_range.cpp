@@ -447,25 +447,10 @@ void ShortRangeField::add(const Particles &p, const std::vector<ConductingPlane>
     Vec3 field = sum_around(p.x[i]);
     // images across any subset of the conducting planes within r_c: with R that
     // reflection and L its linear part, the image R(x_j) acts at x_i along x_i - R(x_j) = L(R(x_i) - x_j)
-    int near[6];
-    int nnear = 0;
-    for (std::size_t k = 0; k < planes.size() && nnear < 6; ++k)
-      if (dot(p.x[i] - planes[k].point, planes[k].normal) < rc_) near[nnear++] = static_cast<int>(k);
-    for (int mask = 1; mask < (1 << nnear); ++mask) {
-      Vec3 y = p.x[i];
-      double sign = 1;
-      Vec3 flip{1, 1, 1};
-      for (int b = 0; b < nnear; ++b)
-        if (mask & (1 << b)) {
-          const auto &pl = planes[static_cast<std::size_t>(near[b])];
-          y = y - 2 * dot(y - pl.point, pl.normal) * pl.normal;
-          sign = -sign;
-          for (int k = 0; k < 3; ++k)
-            if (std::fabs(pl.normal[k]) > 0.5) flip[k] = -flip[k];
-        }
+    for_each_near_reflection(p.x[i], planes, [&](const Vec3 &y, double sign, const Vec3 &flip) {
       const Vec3 s = sum_around(y);
       field += sign * Vec3{flip.x * s.x, flip.y * s.y, flip.z * s.z};
-    }
+    });
     e[i] += field;
   });
 }

@@ -6,6 +6,7 @@
 // The cells lie on one lattice for every rank and the charges come in id order,
 // so a point's sum does not depend on which faraway charges a rank holds.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -48,6 +49,30 @@ class ShortRangeField {
   int cell_coord(int k, double x) const;
   Vec3 sum_around(const Vec3 &y) const;
   Sym3 gradient_around(const Vec3 &y) const;
+  // fn(y, sign, flip) for each reflection y of x across a subset of the conducting planes
+  // within r_c of it (the images' sources seen from x are the charges seen from y), with the
+  // image charges' sign and the axes the reflection turns over (flip_k = -1)
+  template <typename Fn>
+  void for_each_near_reflection(const Vec3 &x, const std::vector<ConductingPlane> &planes, Fn &&fn) const {
+    int near[6];
+    int nnear = 0;
+    for (std::size_t k = 0; k < planes.size() && nnear < 6; ++k)
+      if (dot(x - planes[k].point, planes[k].normal) < rc_) near[nnear++] = static_cast<int>(k);
+    for (int mask = 1; mask < (1 << nnear); ++mask) {
+      Vec3 y = x;
+      double sign = 1;
+      Vec3 flip{1, 1, 1};
+      for (int b = 0; b < nnear; ++b)
+        if (mask & (1 << b)) {
+          const auto &pl = planes[static_cast<std::size_t>(near[b])];
+          y = y - 2 * dot(y - pl.point, pl.normal) * pl.normal;
+          sign = -sign;
+          for (int k = 0; k < 3; ++k)
+            if (std::fabs(pl.normal[k]) > 0.5) flip[k] = -flip[k];
+        }
+      fn(y, sign, flip);
+    }
+  }
   double kernel(double r2) const;
   double kernel_slope(double r2) const;  // dK / d(r^2)
 

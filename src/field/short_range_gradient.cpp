@@ -54,26 +54,11 @@ void ShortRangeField::add_gradient(const std::vector<Vec3> &x, const std::vector
     Sym3 grad = gradient_around(x[i]);
     // the images across the conducting planes within r_c (as in add()): with L the reflection's
     // linear part, an image's gradient at x is L G(R x) L, each entry times flip_a flip_b
-    int near[6];
-    int nnear = 0;
-    for (std::size_t k = 0; k < planes.size() && nnear < 6; ++k)
-      if (dot(x[i] - planes[k].point, planes[k].normal) < rc_) near[nnear++] = static_cast<int>(k);
-    for (int mask = 1; mask < (1 << nnear); ++mask) {
-      Vec3 y = x[i];
-      double sign = 1;
-      Vec3 flip{1, 1, 1};
-      for (int b = 0; b < nnear; ++b)
-        if (mask & (1 << b)) {
-          const auto &pl = planes[static_cast<std::size_t>(near[b])];
-          y = y - 2 * dot(y - pl.point, pl.normal) * pl.normal;
-          sign = -sign;
-          for (int k = 0; k < 3; ++k)
-            if (std::fabs(pl.normal[k]) > 0.5) flip[k] = -flip[k];
-        }
+    for_each_near_reflection(x[i], planes, [&](const Vec3 &y, double sign, const Vec3 &flip) {
       const Sym3 s = gradient_around(y);
       grad += Sym3{sign * s.xx, sign * s.yy, sign * s.zz, sign * flip.x * flip.y * s.xy, sign * flip.x * flip.z * s.xz,
                    sign * flip.y * flip.z * s.yz};
-    }
+    });
     g[i] += Sym3{kCoulomb * grad.xx, kCoulomb * grad.yy, kCoulomb * grad.zz, kCoulomb * grad.xy, kCoulomb * grad.xz,
                  kCoulomb * grad.yz};
   });
