@@ -9,8 +9,7 @@
 # core, or the host's other guests), the most THREADS threads could reach on it.
 # Each pair also times a cache line's round trip between the first two CPUs (the micro-benchmarks'
 # BM_CoreToCoreRoundTrip, when built): a virtual machine's two CPUs sit near or far apart by the
-# minute, and the threads' speed-up at N = 20000 with it (on 2026-12-23: 1.90 with the round trip at
-# 166 ns, 1.76-1.84 at 294-362 ns).
+# minute, and the threads' speed-up at N = 20000 follows it (docs/performance.md).
 #
 # usage: bench/threads.sh [N ...]   (default 20000 200000)
 # env:   PAIRS=6 STEPS (default 3000 up to N = 20000, 400 above) THREADS=2 JOBS=0 RUNDIR=runs/size_sweep

@@ -80,10 +80,9 @@ static_assert(256 % kBlock == 0, "a block's pairs find their owner from its low 
 static_assert(kBlock == NeighborList::kRowRun, "a whole block's rows are one run of the list's");
 
 // Owned particles from which the pass may prefetch the partners of the next block (about 700 B a
-// particle-step: at 10000, 7 MB, past any core's own cache; at N = 2000 it gained nothing, 1.016).
-// Whether it does is timed (PrefetchChoice): on a host whose 32 MB last-level cache is shared with
-// other guests the state at N = 20000 came from memory, and prefetched took 0.84 of the time on one
-// thread (0.78-0.94) and 0.89 on two; on a quiet host it lost 2.5 % (2026-12-17) to 10 % (2026-12-23).
+// particle-step: at 10000, 7 MB, past any core's own cache; below that it gains nothing). Whether
+// it does is timed (PrefetchChoice): it wins where the state comes from memory and loses a little
+// where the state sits in a last-level cache (docs/performance.md has the figures).
 constexpr std::int64_t kPrefetchFrom = 10000;
 
 // Asks for the cache lines of [first, last) ahead of their use.

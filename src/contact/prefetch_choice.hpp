@@ -1,10 +1,8 @@
 // Whether the pair pass prefetches the next block's partners, chosen by timing the pass both ways.
 // Prefetching wins where the state streams from memory and loses where it sits in the last-level
-// cache, where the loop that asks for the lines is all it adds. On the AVX-512 host of 2026-12-23
-// the bench bed at N = 20000 (14 MB of state) ran a whole period in 0.89-0.92 of the time without
-// it on one thread and 0.90-0.92 on two, while at 200000 and 1e6 the first few hundred steps took
-// 1.02-1.04 and 1.14 times as long without; the host of 2026-12-19, whose cache other guests
-// shared, needed it at 20000 (0.84 of the time with it). A guest cannot see how much cache it has,
+// cache, where the loop that asks for the lines is all it adds; which one a bed of a given size
+// meets depends on the host and on what else shares its cache (docs/performance.md has the
+// measured figures). A guest cannot see how much cache it has,
 // so the pass is timed: in a trial, passes alternate with and without, so that both see the same
 // bed and the same minutes of the host, and the faster by the median is kept until the next trial.
 // Where the lines come from changes no result.
