@@ -72,7 +72,4 @@ inline double area_correction_factor(AreaCorrection c, double e_star_real, doubl
   return 1.0;
 }
 
-// Coulomb's constant 1 / (4 pi eps0).
-inline constexpr double kCoulomb = 1.0 / (4.0 * std::numbers::pi * kVacuumPermittivity);
-
 }  // namespace tribo

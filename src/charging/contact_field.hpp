@@ -69,4 +69,43 @@ inline double wall_contact_field_n(const CentreField &at_i, double qi, const Vec
   return e_n;
 }
 
+// The field the charging law sees along a contact's normal, from this step's parts: the external
+// field (electrodes and uniform field: one vector, or at each centre where it varies in space), the
+// touching bodies' own charges at the contact point, and the others' field (the solver's at the
+// centres, taken to the contact point above). The one place the pair and wall paths get it from.
+struct ContactFieldSources {
+  Vec3 e_uniform;                    // V/m, where the external field is the same everywhere
+  const Vec3 *e_local = nullptr;     // or at each centre
+  const Vec3 *efield = nullptr;      // the others' field at each centre (null: not used)
+  const Sym3 *gradient = nullptr;    // its gradient, where the solver gives it
+  const double *charge = nullptr;    // C, per particle
+
+  CentreField centre(std::size_t k) const { return CentreField{efield[k], gradient ? gradient + k : nullptr}; }
+  // the external field at a pair's contact: the mean of the two centres' where it varies
+  Vec3 external_at_pair(std::size_t i, std::size_t j) const {
+    return e_local ? 0.5 * (e_local[i] + e_local[j]) : e_uniform;
+  }
+  Vec3 external_at(std::size_t i) const { return e_local ? e_local[i] : e_uniform; }
+  // the others' field at the contact of i and j, d = x_i - x_j, the contact `li` from i's centre
+  Vec3 others_at_pair(std::size_t i, std::size_t j, const Vec3 &d, double li) const {
+    return pair_contact_field(centre(i), charge[i], centre(j), charge[j], d, li);
+  }
+  // Along the normal n (from j to i) at the contact of i and j, `li` and `lj` from the centres:
+  // the sum in the order the batch kernel takes it (contact/pair_batch.cpp), for the same bits.
+  double pair_normal(std::size_t i, std::size_t j, const Vec3 &d, const Vec3 &n, double li, double lj) const {
+    double e_n = dot(external_at_pair(i, j), n) + kCoulomb * (charge[j] / (lj * lj) - charge[i] / (li * li));
+    if (efield) e_n += dot(others_at_pair(i, j, d, li), n);
+    return e_n;
+  }
+  // Along a wall's normal n (into the box) at the contact of grain i, `dist` from the wall: its own
+  // charge at the contact point, doubled by its image in a grounded wall, and the others' there
+  // (`imaged`: the solver counts the grain's image in this wall, which its own term holds already).
+  double wall_normal(std::size_t i, const Vec3 &n, double dist, bool grounded, bool imaged) const {
+    const double own = kCoulomb * charge[i] / (dist * dist) * (grounded ? 2.0 : 1.0);
+    double e_n = dot(external_at(i), n) - own;
+    if (efield) e_n += wall_contact_field_n(centre(i), charge[i], n, dist, imaged);
+    return e_n;
+  }
+};
+
 }  // namespace tribo

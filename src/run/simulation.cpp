@@ -12,6 +12,7 @@
 #include "charging/charging_law.hpp"
 #include "core/constants.hpp"
 #include "core/parallel.hpp"
+#include "integrate/step_end.hpp"
 #include "integrate/verlet.hpp"
 #include "field/conductors.hpp"
 #include "field/image_order.hpp"
@@ -137,8 +138,9 @@ RunState Simulation::gather() const {
   for (std::size_t i = 0; i < n_owned_; ++i) mine[i] = i;
   std::vector<unsigned char> bytes;
   pack_particles(p_, mine, bytes);
-  const auto slot_bytes = reinterpret_cast<const unsigned char *>(contacts_.wall_slots_.data());
-  bytes.insert(bytes.end(), slot_bytes, slot_bytes + contacts_.wall_slots_.size() * sizeof(WallSlot));
+  std::vector<WallSlot> own_slots = contacts_.wall_slots();
+  const auto slot_bytes = reinterpret_cast<const unsigned char *>(own_slots.data());
+  bytes.insert(bytes.end(), slot_bytes, slot_bytes + own_slots.size() * sizeof(WallSlot));
   std::vector<std::int64_t> counts = contacts_.collisions().started;
   counts.insert(counts.end(), contacts_.collisions().ended.begin(), contacts_.collisions().ended.end());
   counts.insert(counts.end(), contacts_.collisions().peak_area_sum.begin(), contacts_.collisions().peak_area_sum.end());
@@ -149,7 +151,7 @@ RunState Simulation::gather() const {
   comm_.sum(counts);
   if (!comm_.parallel()) {
     st.particles = p_;
-    st.wall_slots = contacts_.wall_slots_;
+    st.wall_slots = std::move(own_slots);
   } else {
     // one message per rank: [particles][their wall slots]; a length prefix keeps them apart
     std::vector<unsigned char> framed;
@@ -192,7 +194,7 @@ void Simulation::save(ByteWriter &w) const {
   const bool alone = !comm_.parallel();
   const RunState st = alone ? RunState{} : gather();
   const Particles &particles = alone ? p_ : st.particles;
-  const std::vector<WallSlot> &slots = alone ? contacts_.wall_slots_ : st.wall_slots;
+  const std::vector<WallSlot> slots = alone ? contacts_.wall_slots() : st.wall_slots;
   const CollisionCounts &collisions = alone ? contacts_.collisions() : st.collisions;
   // every rank's contacts, one entry per pair, by (a, b). One process's list is
   // in that order already (rows in id order, each by partner id): streamed from it.
@@ -368,11 +370,11 @@ void Simulation::distribute(std::vector<PairContact> *contacts, bool rebalance) 
       }
   }
   const std::size_t nw = walls_.size();
-  std::vector<WallSlot> slots = std::move(contacts_.wall_slots_);
+  std::vector<WallSlot> slots = contacts_.wall_slots();
   std::vector<PairContact> none;
   exchange_.migrate(comm_, decomp_, p_, n_owned_, slots, nw, contacts ? *contacts : none);
   n_owned_ = p_.size();
-  contacts_.set_owned(n_owned_, std::move(slots));
+  contacts_.set_owned(n_owned_, slots);
   exchange_.make_ghosts(comm_, decomp_, domain_, p_, reach_);
   layout_ = CellLayout{};
   const Region &mine = decomp_.region(comm_.rank());
@@ -563,16 +565,23 @@ void Simulation::prepare_grid_output() {
   if (solver_) solver_->gather_grid();
 }
 
-void Simulation::compute_forces(bool kick, bool drift_next) {
+void Simulation::update_field_if_due() {
   // the field of the charges as they are before this step's exchange
   // (the far part every field.update_interval steps; the near part alone in between, when asked)
   const bool whole = steps_ % sc_.field_update_interval == 0;
   const bool near = !whole && sc_.short_range_interval > 0 && steps_ % sc_.short_range_interval == 0;
-  if (solver_ && (whole || near)) {
-    const auto t0 = std::chrono::steady_clock::now();
-    update_field(near);
-    times_.field += seconds_since(t0);
-  }
+  if (!solver_ || !(whole || near)) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  update_field(near);
+  times_.field += seconds_since(t0);
+}
+
+void Simulation::compute_forces(bool kick, bool drift_next) {
+  update_field_if_due();
+  contact_pass(kick, drift_next);
+}
+
+void Simulation::contact_pass(bool kick, bool drift_next) {
   // the electrodes' and the uniform field: one vector when it is the same everywhere, else at each centre
   const Vec3 e = external_.at({}, time_);
   const bool local = !external_.uniform();
@@ -583,54 +592,21 @@ void Simulation::compute_forces(bool kick, bool drift_next) {
     });
   }
   contacts_.set_external_field(e, local ? &external_at_ : nullptr);
-  // the body forces (gravity along -z, q E on each charge) and, in a step, the second
-  // half kick, on each block of particles as soon as its contact forces are final
-  const double g = sc_.gravity, dt = dt_;
-  const bool with_field = solver_ != nullptr;
-  // no field anywhere: q E is zero, and the charges need not be read (on a large bed, 8 B a particle)
-  const bool field_on_charges = with_field || local || norm2(e) != 0;
-  // the runaway test of each charge, once it is final, while it is in the cache (with relaxation
-  // the charges change after this: charge_problem() looks at them itself)
-  const bool check_charges = kick && sc_.charging.enabled && !relaxing_;
-  runaway_.store(kNoRunaway, std::memory_order_relaxed);
-  const ContactForces::BlockDone finish = [&](std::int64_t b, std::int64_t end, Vec3 *f, Vec3 *t) {
-    const double *mass = p_.mass.data(), *charge = p_.charge.data();
-    if (check_charges)
-      for (std::int64_t ii = b; ii < end; ++ii)
-        if (runaway(static_cast<std::size_t>(ii))) {
-          // the lowest such particle of all blocks, whichever thread finds it
-          std::int64_t seen = runaway_.load(std::memory_order_relaxed);
-          while (ii < seen && !runaway_.compare_exchange_weak(seen, ii, std::memory_order_relaxed)) {
-          }
-          break;
-        }
-    for (std::int64_t ii = b; ii < end; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      Vec3 fi = f[ii - b];
-      fi.z -= mass[i] * g;
-      if (field_on_charges) {
-        const Vec3 ext = local ? external_at_[i] : e;
-        fi += charge[i] * (with_field ? ext + p_.efield[i] : ext);
-      }
-      f[ii - b] = fi;
-    }
-    // the state keeps the forces unless the next step's first half kick spends them now
-    if (!(kick && drift_next) && f != p_.f.data() + b)
-      for (std::int64_t ii = b; ii < end; ++ii) {
-        p_.f[static_cast<std::size_t>(ii)] = f[ii - b];
-        p_.t[static_cast<std::size_t>(ii)] = t[ii - b];
-      }
-    if (!kick) return;
-    kick_block(p_, b, end, dt, true, drift_next, f, t);
-    if (!drift_next) return;
-    // the next step's rebuild test
-    bool moved = false;
-    for (std::int64_t ii = b; ii < end && !moved; ++ii)
-      moved = list_.moved_too_far(static_cast<std::size_t>(ii), p_.x[static_cast<std::size_t>(ii)]);
-    if (moved) moved_far_.store(true, std::memory_order_relaxed);
-  };
-  moved_far_.store(false, std::memory_order_relaxed);
-  const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_, &finish);
+  StepEndSetup end;
+  end.gravity = sc_.gravity;
+  end.dt = dt_;
+  end.kick = kick;
+  end.drift_next = kick && drift_next;
+  // the runaway test of each charge, once it is final (with relaxation the charges change after
+  // this: charge_problem() looks at them itself)
+  end.check_charges = kick && sc_.charging.enabled && !relaxing_;
+  end.external_uniform = e;
+  end.external_at = local ? &external_at_ : nullptr;
+  end.particle_field = solver_ != nullptr;
+  StepEnd step_end(p_, list_, end);
+  const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_, &step_end);
+  moved_far_ = step_end.moved_far();
+  runaway_ = step_end.first_runaway();
   const auto problem = contact_problem(stats);
   comm_.agree(problem ? &*problem : nullptr);
 }
@@ -676,61 +652,72 @@ std::optional<Error> Simulation::particle_problem() const {
   return std::nullopt;
 }
 
+// Velocity Verlet with the contact pass in its middle. When the caller promised another step at
+// once, the last step did this one's first half kick and drift, block by block (StepEnd).
 void Simulation::step(bool next_follows) {
-  bool moved;
-  if (ahead_) {  // the last step did the drift
-    moved = moved_far_.load(std::memory_order_relaxed) || !list_.fits(p_);
-    ahead_ = false;
-  } else {
-    kick_drift(p_, n_owned_, dt_);
-    moved = list_.needs_rebuild(p_, n_owned_);
-  }
+  const bool moved = kick_and_drift();  // 1. half kick and drift
   time_ += dt_;
-  update_walls();
+  update_walls();                       // 2. the walls where they stand now
+  refresh_or_rebuild(moved);            // 3. the ghosts, or the neighbour list and the ranks' regions
+  update_field_if_due();                // 4. the field of the charges
+  contact_pass(true, next_follows);     // 5. contact forces and charging, body forces, second half kick
+  if (relaxing_) relax_charges();       // 6. charge relaxation
+  check_charges();                      // 7. a runaway charge stops the run on every rank
+  ++steps_;
+  ahead_ = next_follows;
+}
+
+bool Simulation::kick_and_drift() {
+  if (ahead_) {  // the last step did the drift
+    ahead_ = false;
+    return moved_far_ || !list_.fits(p_);
+  }
+  kick_drift(p_, n_owned_, dt_);
+  return list_.needs_rebuild(p_, n_owned_);
+}
+
+void Simulation::refresh_or_rebuild(bool moved) {
   auto t0 = std::chrono::steady_clock::now();
   const bool rebuild = comm_.any(moved);
   times_.exchange += seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
-  if (rebuild) {
-    const auto problem = particle_problem();
-    comm_.agree(problem ? &*problem : nullptr);
-    // the histories by id, before the particles move between ranks (one process: they stay in the list)
-    std::vector<PairContact> contacts;
-    if (comm_.parallel()) contacts = list_.contacts(p_, n_owned_);
-    for (std::size_t i = 0; i < n_owned_; ++i) {
-      domain_.wrap(p_.x[i]);
-      p_.x_listed[i] = p_.x[i];
-    }
-    distribute(comm_.parallel() ? &contacts : nullptr, steps_ - balanced_at_ >= sc_.rebalance_every);
-    migrations_ += static_cast<std::int64_t>(exchange_.sent());
-    times_.rebuild += seconds_since(t0);
-  } else {
+  if (!rebuild) {
     exchange_.update_ghosts(comm_, p_);
     times_.exchange += seconds_since(t0);
+    return;
   }
-  compute_forces(true, next_follows);  // with the second half kick
-  if (relaxing_) relax_charges();
-  if (sc_.charging.enabled) {
-    const auto problem = charge_problem();
-    const auto t1 = std::chrono::steady_clock::now();
-    comm_.agree(problem ? &*problem : nullptr);
-    times_.exchange += seconds_since(t1);
+  const auto problem = particle_problem();
+  comm_.agree(problem ? &*problem : nullptr);
+  // the histories by id, before the particles move between ranks (one process: they stay in the list)
+  std::vector<PairContact> contacts;
+  if (comm_.parallel()) contacts = list_.contacts(p_, n_owned_);
+  for (std::size_t i = 0; i < n_owned_; ++i) {
+    domain_.wrap(p_.x[i]);
+    p_.x_listed[i] = p_.x[i];
   }
-  ++steps_;
-  ahead_ = next_follows;
+  distribute(comm_.parallel() ? &contacts : nullptr, steps_ - balanced_at_ >= sc_.rebalance_every);
+  migrations_ += static_cast<std::int64_t>(exchange_.sent());
+  times_.rebuild += seconds_since(t0);
+}
+
+void Simulation::check_charges() {
+  if (!sc_.charging.enabled) return;
+  const auto problem = charge_problem();
+  const auto t1 = std::chrono::steady_clock::now();
+  comm_.agree(problem ? &*problem : nullptr);
+  times_.exchange += seconds_since(t1);
 }
 
 bool Simulation::runaway(std::size_t i) const {
   // A grain whose own surface field passes 1 GV/m (300 times air breakdown) has a charge no
   // grain can hold: the exchange ran away.
-  return !(std::fabs(p_.charge[i]) * kCoulomb <= kRunawayField * p_.radius[i] * p_.radius[i]);
+  return runaway_charge(p_.charge[i], p_.radius[i]);
 }
 
 std::optional<Error> Simulation::charge_problem() const {
   std::int64_t bad = -1;
   if (!relaxing_) {  // found as the step's forces were finished
-    const std::int64_t first = runaway_.load(std::memory_order_relaxed);
-    if (first != kNoRunaway) bad = first;
+    if (runaway_ != StepEnd::kNone) bad = runaway_;
   } else {
     for (std::int64_t ii = 0; ii < static_cast<std::int64_t>(n_owned_) && bad < 0; ++ii)
       if (runaway(static_cast<std::size_t>(ii))) bad = ii;

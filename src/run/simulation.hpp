@@ -157,9 +157,16 @@ class Simulation {
   // histories from `contacts` (by id), or, where null, from the list as it is (one process: nothing migrates)
   void distribute(std::vector<PairContact> *contacts, bool rebalance);
   void update_walls();
-  // Forces, torques and charge exchange at the current positions; `kick`: then the second half kick.
+  // The field when due, then the contact pass; `kick`: then the second half kick.
   // `drift_next` (with `kick`): then the next step's first half kick and drift too.
   void compute_forces(bool kick, bool drift_next = false);
+  // the steps of step(), in order
+  bool kick_and_drift();  // true: a particle moved far enough for a new list
+  void refresh_or_rebuild(bool moved);
+  void update_field_if_due();
+  // the contact forces and charging at the current positions, each run of particles ended by StepEnd
+  void contact_pass(bool kick, bool drift_next);
+  void check_charges();
   std::optional<Error> particle_problem() const;
   // The settling check's figures now: sets energy_ratio, energy and threshold (m g d from |g|, else 9.81)
   void settle_energy(SettleReport &r, double rest_energy) const;
@@ -198,10 +205,9 @@ class Simulation {
   std::int64_t steps_ = 0;
   bool container_moving_ = true;
   bool ahead_ = false;               // the next step's drift is done (see step())
-  std::atomic<bool> moved_far_{false};  // and in it a particle moved far enough to need a new list
-  // the lowest owned particle whose charge ran away in the last step's forces (else kNoRunaway)
-  static constexpr std::int64_t kNoRunaway = std::numeric_limits<std::int64_t>::max();
-  std::atomic<std::int64_t> runaway_{kNoRunaway};
+  bool moved_far_ = false;           // and in it a particle moved far enough to need a new list
+  // the lowest owned particle whose charge ran away in the last step's forces (else StepEnd::kNone)
+  std::int64_t runaway_ = std::numeric_limits<std::int64_t>::max();
   double lost_below_ = 0, lost_above_ = 0;
   double lost_lo_[2] = {0, 0}, lost_hi_[2] = {0, 0};  // x and y
   bool relaxing_ = false;

@@ -70,8 +70,7 @@ std::vector<double> state_after(int threads, int steps, bool fused = false, std:
   omp_set_num_threads(threads);
   const Scenario sc = parse_scenario(text, "bed");
   Simulation sim(sc);
-  if (!cut.empty()) sim.contacts().pin_split(cut);
-  sim.contacts().take_over_in_tests(take_over);
+  sim.contacts().set_schedule_policy(SchedulePolicy{cut, take_over});
   for (int s = 0; s < steps; ++s) sim.step(fused && s + 1 < steps);
   if (builds) *builds = sim.neighbors().builds();
   if (taken) *taken = sim.contacts().ranges_taken_over();

@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "contact/prefetch_choice.hpp"
+#include "schedule/prefetch_choice.hpp"
 
 using namespace tribo;
 

@@ -6,7 +6,7 @@
 #include <thread>
 #include <vector>
 
-#include "contact/range_steal.hpp"
+#include "schedule/range_steal.hpp"
 
 using namespace tribo;
 
