@@ -50,10 +50,9 @@ skin = 3e-4
 
 // A bed that has fallen and come to rest enough to have its contacts.
 struct Bed {
-  Scenario sc;
   std::unique_ptr<Simulation> sim;
-  explicit Bed(int n) : sc(parse_scenario(bed_scenario(n), "bench")) {
-    sim = std::make_unique<Simulation>(sc);
+  const Scenario &sc;  // the simulation's
+  explicit Bed(int n) : sim(std::make_unique<Simulation>(parse_scenario(bed_scenario(n), "bench"))), sc(sim->scenario()) {
     sim->settle(0.03);
   }
 };

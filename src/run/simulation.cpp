@@ -65,29 +65,31 @@ std::pair<std::size_t, std::size_t> block_of(const Comm &comm, std::size_t n) {
 
 }  // namespace
 
-Simulation::Simulation(const Scenario &sc) : sc_(sc) {
+Simulation::Simulation(Scenario sc) : sc_(std::move(sc)) {
   try {
-    Rng rng(sc.seed);
-    if (sc.from_csv.empty()) {
-      p_ = place_particles(sc, rng);
+    Rng rng(sc_.seed);
+    if (sc_.from_csv.empty()) {
+      p_ = place_particles(sc_, rng);
     } else {
-      p_ = read_particles_csv(sc, sc.from_csv);
-      number_by_slices(p_, sc.container);
+      p_ = read_particles_csv(sc_, sc_.from_csv);
+      number_by_slices(p_, sc_.container);
     }
     init(true, {}, {});
   } catch (const std::bad_alloc &) {
     // the estimate passed the limits the process can see, yet memory ran out
-    const double n = !p_.empty() ? static_cast<double>(p_.size()) : expected_particles(sc);
+    const double n = !p_.empty() ? static_cast<double>(p_.size()) : expected_particles(sc_);
     throw Error(fmt::format("out of memory while setting up the particles: {} (the estimate is low for this "
                             "scenario, or other processes hold the memory)",
                             memory_need(n)),
-                sc.place_of(sc.from_csv.empty() ? "species" : "placement.from_csv"));
+                sc_.place_of(sc_.from_csv.empty() ? "species" : "placement.from_csv"));
   }
 }
 
-Simulation::Simulation(const Scenario &sc, Particles particles) : sc_(sc), p_(std::move(particles)) { init(true, {}, {}); }
+Simulation::Simulation(Scenario sc, Particles particles) : sc_(std::move(sc)), p_(std::move(particles)) {
+  init(true, {}, {});
+}
 
-Simulation::Simulation(const Scenario &sc, ByteReader &r) : sc_(sc) {
+Simulation::Simulation(Scenario sc, ByteReader &r) : sc_(std::move(sc)) {
   time_ = r.value<double>();
   steps_ = r.value<std::int64_t>();
   balanced_at_ = r.value<std::int64_t>();
@@ -98,8 +100,8 @@ Simulation::Simulation(const Scenario &sc, ByteReader &r) : sc_(sc) {
   bool ok = true;
   p_.for_each_field([&](auto &a) { ok = ok && a.size() == n; });
   for (std::size_t i = 0; ok && i < p_.size(); ++i)
-    ok = p_.species[i] >= 0 && static_cast<std::size_t>(p_.species[i]) < sc.species.size() && p_.material[i] >= 0 &&
-         static_cast<std::size_t>(p_.material[i]) < sc.materials.size() && p_.radius[i] > 0 && p_.radius[i] <= 1 &&
+    ok = p_.species[i] >= 0 && static_cast<std::size_t>(p_.species[i]) < sc_.species.size() && p_.material[i] >= 0 &&
+         static_cast<std::size_t>(p_.material[i]) < sc_.materials.size() && p_.radius[i] > 0 && p_.radius[i] <= 1 &&
          p_.mass[i] > 0 && std::isfinite(p_.mass[i]) &&
          std::isfinite(p_.charge[i]) && std::isfinite(p_.work_function[i]) && std::isfinite(p_.charge_sent_to_ground[i]) &&
          std::isfinite(p_.x_listed[i].x + p_.x_listed[i].y + p_.x_listed[i].z) && (i == 0 || p_.id[i - 1] < p_.id[i]);
@@ -113,7 +115,7 @@ Simulation::Simulation(const Scenario &sc, ByteReader &r) : sc_(sc) {
          (k == 0 || contacts[k - 1].a < contacts[k].a || (contacts[k - 1].a == contacts[k].a && contacts[k - 1].b < contacts[k].b));
   std::vector<WallSlot> slots;
   r.vector(slots);
-  ok = ok && builds >= 0 && slots.size() == n * make_walls(sc).size();
+  ok = ok && builds >= 0 && slots.size() == n * make_walls(sc_).size();
   for (std::size_t k = 0; ok && k < slots.size(); ++k)
     ok = slots[k].h.plausible() && std::isfinite(slots[k].charge) &&
          std::isfinite(slots[k].force.x + slots[k].force.y + slots[k].force.z);

@@ -83,11 +83,18 @@ struct RunState {
 // them). Every call below that says "collective" must be made on every rank.
 class Simulation {
  public:
+  // The scenario is taken by value and kept, read-only: a Simulation stands alone whatever
+  // becomes of the caller's (a temporary, or a Python object a binding lets go of), and no
+  // one changes it under a run. A shared pointer would save one copy, small beside the
+  // particles, at the price of a second owner to keep in step with.
   // Places the particles (or loads them from the scenario's CSV).
-  explicit Simulation(const Scenario &sc);
-  Simulation(const Scenario &sc, Particles particles);
+  explicit Simulation(Scenario sc);
+  Simulation(Scenario sc, Particles particles);
   // Continues from a checkpoint's payload, as written by save(), on any rank count.
-  Simulation(const Scenario &sc, ByteReader &checkpoint);
+  Simulation(Scenario sc, ByteReader &checkpoint);
+  // Not copied or moved: the contact loops hold callbacks into this object.
+  Simulation(const Simulation &) = delete;
+  Simulation &operator=(const Simulation &) = delete;
   // Collective; the root's writer gets the payload.
   void save(ByteWriter &w) const;
 
@@ -173,7 +180,7 @@ class Simulation {
   void follow_particles_top();
   void collect_charges(std::vector<std::size_t> &owned, std::vector<std::size_t> &local);
 
-  const Scenario &sc_;
+  const Scenario sc_;  // first: the members after it are made from it
   const Comm &comm_ = Comm::world();
   Particles p_;
   std::size_t n_owned_ = 0;

@@ -138,7 +138,7 @@ TEST(BedFile, TheSameGrainsUnderOtherIdsInAnotherOrderGiveTheSameBits) {
   const auto plain_csv = write_bed("plain.csv", lattice, box_sc, in_order, same);
   const auto shuffled_csv = write_bed("shuffled.csv", lattice, box_sc, shuffled, scrambled);
 
-  const Scenario plain_sc = from_file(plain_csv), shuffled_sc = from_file(shuffled_csv);  // (a run keeps a reference)
+  const Scenario plain_sc = from_file(plain_csv), shuffled_sc = from_file(shuffled_csv);
   Simulation a(plain_sc), b(shuffled_sc);
   // read in: each grain where the file put it, under the file's id (the charges exchanged as the
   // first contacts open are not the file's)

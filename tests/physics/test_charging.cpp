@@ -238,8 +238,7 @@ speedup = 1000.0
 
 std::vector<double> charges_after(int threads, Simulation **keep = nullptr) {
   omp_set_num_threads(threads);
-  static Scenario sc = parse_scenario(kMixedBed, "bed");
-  auto *sim = new Simulation(sc);
+  auto *sim = new Simulation(parse_scenario(kMixedBed, "bed"));
   for (int s = 0; s < 8000; ++s) sim->step();
   std::vector<double> q = sim->particles().charge;
   for (std::size_t w = 0; w < sim->walls().size(); ++w) q.push_back(sim->contacts().wall_charge(w));

@@ -281,13 +281,12 @@ TEST(Mesh, ShortRangePartRefreshedBetweenWholeRefreshes) {
   auto run = [](int every, int near) {
     const std::string extra = "update_interval = " + std::to_string(every) +
                               "\nshort_range_interval = " + std::to_string(near) + "\n[placement]\ninitial_speed = \"5 m/s\"\n";
-    auto sc = std::make_unique<Scenario>(parse_scenario(charged_box("mesh", extra, 600, true), "t"));
-    auto sim = std::make_unique<Simulation>(*sc);
+    auto sim = std::make_unique<Simulation>(parse_scenario(charged_box("mesh", extra, 600, true), "t"));
     for (int s = 0; s < 39; ++s) sim->step();  // step 39: no whole refresh since step 0 unless every = 1
-    return std::make_pair(std::move(sc), std::move(sim));
+    return sim;
   };
   const auto whole = run(1, 0), near = run(40, 1), stale = run(40, 0);
-  const Particles &a = whole.second->particles(), &b = near.second->particles(), &c = stale.second->particles();
+  const Particles &a = whole->particles(), &b = near->particles(), &c = stale->particles();
   std::vector<Vec3> near_a, near_b;
   for (std::size_t i = 0; i < a.size(); ++i) {
     near_a.push_back(a.efield[i] - a.efield_far[i]);
