@@ -81,6 +81,9 @@ struct RunState {
 // Under MPI each rank holds the particles in its region (the owned ones, first
 // in particles()) and ghost copies of its neighbours' near its edge (after
 // them). Every call below that says "collective" must be made on every rank.
+// The step is in simulation.cpp; setting up in simulation_setup.cpp, the state as a
+// whole (gather, checkpoints) in simulation_state.cpp, the charges' field in
+// simulation_field.cpp, settling in settle.cpp, the observables in observe.cpp.
 class Simulation {
  public:
   // The scenario is taken by value and kept, read-only: a Simulation stands alone whatever
