@@ -15,6 +15,7 @@
 
 #include "contact/laws/hertz_mindlin.hpp"
 #include "contact/pair_batch.hpp"
+#include "contact/pair_contacts.hpp"
 #include "contact/restitution.hpp"
 #include "field/mesh_solver.hpp"
 #include "field/short_range.hpp"
@@ -131,7 +132,15 @@ static void BM_NeighborBuild(benchmark::State &state) {
   d.hi = b.sc.container.origin + b.sc.container.size;
   d.periodic[0] = d.periodic[1] = true;
   Particles p = b.sim->particles();
-  for (auto _ : state) list.rebuild(p, d);
+  PairContacts pairs;  // the rebuild as a run does it: the histories kept and carried over
+  list.rebuild(p, d);
+  const std::vector<PairContact> settled = b.sim->contacts().pair_contacts().contacts(b.sim->neighbors(), p, p.size());
+  pairs.carry_over(list, p, &settled);
+  for (auto _ : state) {
+    pairs.keep(list, p);
+    list.rebuild(p, d);
+    pairs.carry_over(list, p, nullptr);
+  }
   ns_per_item(state, static_cast<double>(state.range(0)));
 }
 BENCHMARK(BM_NeighborBuild)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond);

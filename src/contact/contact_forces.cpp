@@ -76,7 +76,7 @@ void ContactForces::resize_walls(std::size_t n_particles, std::size_t n_walls) {
 // result (the same sums in the same order either way).
 void ContactForces::update_work(const NeighborList &list) {
   constexpr std::int64_t kListed = 1, kTouching = 4, kWall = 40, kParticle = 3;
-  const ContactHistory *history = list.history_.data();
+  const ContactHistory *history = pair_contacts_.data();
   schedule_.update_work(list, [&](std::size_t i) {
     std::int64_t w = kParticle;
     for (auto k = list.first_[i]; k < list.first_[i + 1]; ++k) w += kListed + kTouching * (history[k].area > 0);
@@ -173,7 +173,7 @@ void ContactForces::rows(Particles &p, NeighborList &list, const Domain &domain,
                              charging_.particle_field ? p.efield.data() : nullptr,
                              charging_.particle_field && charging_.field_gradient ? p.efield_grad.data() : nullptr,
                              p.charge.data()};
-  const ContactStep step{&p, &list, list.history_.data(), MinimumImage(domain), pairs_, charging_.law, fields, dt};
+  const ContactStep step{&p, &list, pair_contacts_.data(), MinimumImage(domain), pairs_, charging_.law, fields, dt};
   if (worth_threads(n)) update_work(list);
   // (the end of the step adds q E where there is a field: see the run's StepEnd)
   const bool charges_read = Charging || fields.efield || fields.e_local || norm2(fields.e_uniform) != 0;
@@ -226,7 +226,7 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
                                     const std::vector<Wall> &walls, const std::vector<WallState> &wall_states,
                                     double dt, ForceSink *sink) {
   sink_ = sink;
-  if (walls_.particles() != list.owned() || walls_.walls() != walls.size())
+  if (walls_.particles() != list.owned() || walls_.walls() != walls.size() || pair_contacts_.size() != list.pair_count())
     throw Error("bug: the wall contacts do not match the owned particles");
   const std::size_t threads = static_cast<std::size_t>(omp_get_max_threads());
   if (per_thread_.size() != threads) per_thread_.resize(threads);

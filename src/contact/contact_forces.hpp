@@ -27,6 +27,7 @@
 #include "contact/contact_step.hpp"
 #include "contact/laws/contact_geometry.hpp"
 #include "contact/pair_batch.hpp"
+#include "contact/pair_contacts.hpp"
 #include "contact/pair_material.hpp"
 #include "contact/wall_contacts.hpp"
 #include "neighbor/domain.hpp"
@@ -96,6 +97,9 @@ class ContactForces {
   // per (particle, wall), index i * walls() + w, for the owned particles
   std::vector<WallSlot> wall_slots() const { return walls_.slots(); }
   std::size_t walls() const { return walls_.walls(); }
+  // the listed pairs' contact histories (indexed like the list's pairs)
+  PairContacts &pair_contacts() { return pair_contacts_; }
+  const PairContacts &pair_contacts() const { return pair_contacts_; }
 
  private:
   template <typename Law>
@@ -114,6 +118,7 @@ class ContactForces {
   bool charging_allowed_ = false;
   int n_species_ = 1;
   WallContacts walls_;
+  PairContacts pair_contacts_;
   PartnerShares shares_;
   BlockSchedule schedule_;
   ForceSink *sink_ = nullptr;  // during compute()

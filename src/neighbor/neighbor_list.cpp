@@ -12,14 +12,6 @@
 
 namespace tribo {
 
-void sort_contacts(std::vector<PairContact> &c) {
-  auto less = [](const PairContact &x, const PairContact &y) { return x.a < y.a || (x.a == y.a && x.b < y.b); };
-  if (!std::is_sorted(c.begin(), c.end(), less)) std::sort(c.begin(), c.end(), less);
-  // both ranks of a pair across a boundary hold the same history: keep one
-  c.erase(std::unique(c.begin(), c.end(), [](const PairContact &x, const PairContact &y) { return x.a == y.a && x.b == y.b; }),
-          c.end());
-}
-
 bool NeighborList::needs_rebuild(const Particles &p, std::size_t n_owned) const {
   if (!fits(p)) return true;
   const std::int64_t n = static_cast<std::int64_t>(n_owned);
@@ -124,46 +116,7 @@ void NeighborList::bin(const Particles &p, const Domain &domain, const CellLayou
   for (int k = 0; k < 3; ++k) cells_repeat_ = cells_repeat_ || (layout.wrap[k] && nc_[k] < 3);
 }
 
-void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n_owned,
-                         const std::vector<PairContact> &contacts, const CellLayout &layout) {
-  build_rows(p, domain, n_owned, layout, &contacts);
-}
-
-void NeighborList::build_keeping(const Particles &p, const Domain &domain, const CellLayout &layout) {
-  if (!fits(p) || n_owned_ != p.size())
-    throw Error("bug: a list keeps its own histories only for the particles it was built for, all owned");
-  // the histories worth keeping, row by row: each row's in its partners' id order
-  const std::size_t n = p.size();
-  const std::int64_t sn = static_cast<std::int64_t>(n);
-  // counted row by row, then copied (each row to its place, so the threads need not agree)
-  kept_first_.resize(n + 1);
-  kept_first_[0] = 0;
-  for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int) {
-    for (std::int64_t i = begin; i < end; ++i) {
-      std::int64_t keep = 0;
-      for (std::int64_t k = first_[static_cast<std::size_t>(i)]; k < first_[static_cast<std::size_t>(i) + 1]; ++k)
-        keep += holds_history(history_[static_cast<std::size_t>(k)]);
-      kept_first_[static_cast<std::size_t>(i) + 1] = keep;
-    }
-  });
-  for (std::size_t i = 0; i < n; ++i) kept_first_[i + 1] += kept_first_[i];
-  // sized with room and kept: fresh pages cost a fault each, which on a virtual machine can
-  // take longer than the whole build
-  resize_with_room(kept_, static_cast<std::size_t>(kept_first_[n]));
-  for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int) {
-    for (std::int64_t i = begin; i < end; ++i) {
-      KeptHistory *out = kept_.data() + kept_first_[static_cast<std::size_t>(i)];
-      for (std::int64_t k = first_[static_cast<std::size_t>(i)]; k < first_[static_cast<std::size_t>(i) + 1]; ++k) {
-        const ContactHistory &h = history_[static_cast<std::size_t>(k)];
-        if (holds_history(h)) *out++ = KeptHistory{partner_[static_cast<std::size_t>(k)], h};
-      }
-    }
-  });
-  build_rows(p, domain, n, layout, nullptr);
-}
-
-void NeighborList::build_rows(const Particles &p, const Domain &domain, std::size_t n_owned, const CellLayout &layout,
-                              const std::vector<PairContact> *contacts) {
+void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n_owned, const CellLayout &layout) {
   const std::size_t n = p.size();
   n_owned_ = n_owned;
   bin(p, domain, layout);
@@ -255,7 +208,6 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
   resize_with_room(partner_, npairs);
   resize_with_room(owner_, npairs);
   resize_with_room(owner_low_, npairs);
-  resize_with_room(history_, npairs);  // every entry is set below
   for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int thread) {
     const std::vector<int> &found = found_[static_cast<std::size_t>(thread)];
     std::copy(found.begin(), found.end(), partner_.begin() + first_[static_cast<std::size_t>(begin)]);
@@ -264,29 +216,8 @@ void NeighborList::build_rows(const Particles &p, const Domain &domain, std::siz
       const std::int64_t k0 = first_[ui], k1 = first_[ui + 1];
       std::fill(owner_.begin() + k0, owner_.begin() + k1, static_cast<int>(i));
       std::fill(owner_low_.begin() + k0, owner_low_.begin() + k1, static_cast<std::uint8_t>(i & 255));
-      std::fill(history_.begin() + k0, history_.begin() + k1, ContactHistory{});
-      // the histories of this row's pairs: the rows they come from are sorted by the partner's id too
-      if (contacts) {
-        const std::int64_t a = p.id[ui];
-        auto c = std::lower_bound(contacts->begin(), contacts->end(), a,
-                                  [](const PairContact &pc, std::int64_t v) { return pc.a < v; });
-        for (std::int64_t k = k0; k < k1 && c != contacts->end() && c->a == a; ++k) {
-          const std::int64_t b = p.id[static_cast<std::size_t>(partner_[static_cast<std::size_t>(k)])];
-          while (c != contacts->end() && c->a == a && c->b < b) ++c;
-          if (c != contacts->end() && c->a == a && c->b == b) history_[static_cast<std::size_t>(k)] = c->h;
-        }
-      } else {
-        const KeptHistory *c = kept_.data() + kept_first_[ui], *c_end = kept_.data() + kept_first_[ui + 1];
-        for (std::int64_t k = k0; k < k1 && c != c_end; ++k) {
-          const int j = partner_[static_cast<std::size_t>(k)];
-          const std::int64_t b = p.id[static_cast<std::size_t>(j)];
-          while (c != c_end && p.id[static_cast<std::size_t>(c->partner)] < b) ++c;
-          if (c != c_end && c->partner == j) history_[static_cast<std::size_t>(k)] = c->h;
-        }
-      }
     }
   });
-  // A pair that was in contact must still be in the list: the skin guarantees it.
   // transposed index, each row by the owner's id
   by_partner_first_.assign(n + 1, 0);
   for (std::size_t k = 0; k < npairs; ++k) ++by_partner_first_[static_cast<std::size_t>(partner_[k]) + 1];
@@ -351,18 +282,7 @@ void NeighborList::rebuild(Particles &p, const Domain &domain) {
   }
   CellLayout layout;
   for (int k = 0; k < 3; ++k) layout.wrap[k] = domain.periodic[k];
-  if (fits(p) && n_owned_ == p.size()) build_keeping(p, domain, layout);
-  else build(p, domain, p.size(), {}, layout);
-}
-
-std::vector<PairContact> NeighborList::contacts(const Particles &p, std::size_t n_owned) const {
-  std::size_t n = 0;
-  for_each_contact(p, n_owned, [&](const PairContact &) { ++n; });
-  std::vector<PairContact> out;
-  out.reserve(n);
-  for_each_contact(p, n_owned, [&](const PairContact &c) { out.push_back(c); });
-  sort_contacts(out);
-  return out;
+  build(p, domain, p.size(), layout);
 }
 
 }  // namespace tribo

@@ -5,29 +5,16 @@
 // So every particle's force is summed over its partners in id order, whatever
 // the storage order, the thread count or the rank count.
 //
-// Contact history is kept per pair and carried over every build by the two
-// ids (PairContact), so that it survives particles changing places or ranks.
+// The pairs' contact histories are the contact layer's (contact/pair_contacts.hpp),
+// indexed like the list's pairs.
 #pragma once
 #include <cstdint>
 #include <vector>
 
-#include "contact/laws/contact_geometry.hpp"
 #include "neighbor/domain.hpp"
 #include "particles/particles.hpp"
 
 namespace tribo {
-
-// The history of the contact between particles with ids a < b.
-struct PairContact {
-  std::int64_t a, b;
-  ContactHistory h;
-};
-void sort_contacts(std::vector<PairContact> &c);  // by (a, b), one entry per pair
-
-// A pair holds a history worth keeping: in contact, or just out of it with a tangential spring or a peak area.
-inline bool holds_history(const ContactHistory &h) {
-  return h.area != 0 || h.area_peak != 0 || h.xi.x != 0 || h.xi.y != 0 || h.xi.z != 0;
-}
 
 // How this rank's cells treat each axis.
 struct CellLayout {
@@ -66,31 +53,11 @@ class NeighborList {
   // The list was built for this many particles (else it needs a rebuild whatever moved).
   bool fits(const Particles &p) const { return first_.size() == p.size() + 1; }
   // Rebuilds the list from the positions at the build (x_listed) of all local
-  // particles, owned ones first; a pair of two ghosts is left out. Histories
-  // come from `contacts` (sorted).
-  void build(const Particles &p, const Domain &domain, std::size_t n_owned, const std::vector<PairContact> &contacts,
-             const CellLayout &layout);
-  // The same, with the histories carried over from this list itself: for the particles it was
-  // built for, in the same places, all owned (one process, where nothing migrates). It saves
-  // gathering the contacts by id, sorting them and searching them.
-  void build_keeping(const Particles &p, const Domain &domain, const CellLayout &layout);
+  // particles, owned ones first; a pair of two ghosts is left out.
+  void build(const Particles &p, const Domain &domain, std::size_t n_owned, const CellLayout &layout);
   // One process, every particle owned: wraps the positions into the periodic
-  // directions, marks them as listed, and rebuilds keeping the histories.
+  // directions, marks them as listed, and rebuilds.
   void rebuild(Particles &p, const Domain &domain);
-  // The pairs that hold a history (in contact, or just out of it), sorted; of
-  // those whose lower-id member is among the first n_owned (the rank that computes
-  // them), so that each pair is reported by one rank.
-  std::vector<PairContact> contacts(const Particles &p, std::size_t n_owned) const;
-  // The same, handed to fn(const PairContact &) in list order, without a copy of them all.
-  template <typename Fn>
-  void for_each_contact(const Particles &p, std::size_t n_owned, Fn &&fn) const {
-    for (std::size_t k = 0; k < history_.size(); ++k) {
-      if (static_cast<std::size_t>(owner_[k]) >= n_owned) continue;
-      const ContactHistory &h = history_[k];
-      if (!holds_history(h)) continue;
-      fn(PairContact{p.id[static_cast<std::size_t>(owner_[k])], p.id[static_cast<std::size_t>(partner_[k])], h});
-    }
-  }
 
   // the owned particles' x_listed in single precision, as moved_too_far() reads them
   struct ListedPoint {
@@ -108,7 +75,6 @@ class NeighborList {
   // i of pair k modulo 256: within an aligned run of 256 particles that gives i, from a byte (see OwnerInBlock)
   std::vector<std::uint8_t> owner_low_;
   std::vector<int> partner_;              // j of pair k
-  std::vector<ContactHistory> history_;   // per pair k
   // transposed: pairs where particle j is the partner are
   // by_partner_[by_partner_first_[j] .. by_partner_first_[j+1]]
   std::vector<std::int64_t> by_partner_first_;
@@ -124,9 +90,6 @@ class NeighborList {
 
  private:
   void bin(const Particles &p, const Domain &domain, const CellLayout &layout);
-  // build() and build_keeping(): histories from `contacts`, or from kept_ where null
-  void build_rows(const Particles &p, const Domain &domain, std::size_t n_owned, const CellLayout &layout,
-                  const std::vector<PairContact> *contacts);
 
   double skin_ = 0;
   // the owned particles' x_listed in single precision, and the square of the move that needs a rebuild
@@ -152,13 +115,6 @@ class NeighborList {
   bool cells_repeat_ = false;  // a wrapped axis of under 3 cells: a cell can neighbour another twice
   std::vector<std::int64_t> count_;  // scratch reused between builds
   std::vector<std::vector<int>> found_;  // per thread: the partners of its rows, as a build finds them
-  // build_keeping(): the histories of the list it replaces, row by row
-  struct KeptHistory {
-    int partner;
-    ContactHistory h;
-  };
-  std::vector<std::int64_t> kept_first_;
-  std::vector<KeptHistory> kept_;
 };
 
 }  // namespace tribo

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "contact/contact_forces.hpp"
+#include "contact/pair_contacts.hpp"
 #include "neighbor/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "parallel/comm.hpp"

@@ -159,7 +159,7 @@ void Simulation::refresh_or_rebuild(bool moved) {
   comm_.agree(problem ? &*problem : nullptr);
   // the histories by id, before the particles move between ranks (one process: they stay in the list)
   std::vector<PairContact> contacts;
-  if (comm_.parallel()) contacts = list_.contacts(p_, n_owned_);
+  if (comm_.parallel()) contacts = contacts_.pair_contacts().contacts(list_, p_, n_owned_);
   for (std::size_t i = 0; i < n_owned_; ++i) {
     domain_.wrap(p_.x[i]);
     p_.x_listed[i] = p_.x[i];

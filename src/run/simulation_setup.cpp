@@ -198,6 +198,8 @@ void Simulation::distribute(std::vector<PairContact> *contacts, bool rebalance) 
                       sc_.place_of("container.size"), "container.size");
       }
   }
+  // one process: the histories carried over row by row (nothing migrates)
+  if (!contacts) contacts_.pair_contacts().keep(list_, p_);
   const std::size_t nw = walls_.size();
   std::vector<WallSlot> slots = contacts_.wall_slots();
   std::vector<PairContact> none;
@@ -212,8 +214,8 @@ void Simulation::distribute(std::vector<PairContact> *contacts, bool rebalance) 
     layout_.shift[k] = domain_.periodic[k] && decomp_.cut(k);
     layout_.centre[k] = layout_.shift[k] ? 0.5 * (mine.lo[k] + mine.hi[k]) : 0.0;
   }
-  if (contacts) list_.build(p_, domain_, n_owned_, *contacts, layout_);
-  else list_.build_keeping(p_, domain_, layout_);
+  list_.build(p_, domain_, n_owned_, layout_);
+  contacts_.pair_contacts().carry_over(list_, p_, contacts);
   exchange_.index_shared_pairs(list_, p_);
 }
 

@@ -81,8 +81,7 @@ RunState Simulation::gather() const {
   counts.insert(counts.end(), contacts_.collisions().ended.begin(), contacts_.collisions().ended.end());
   counts.insert(counts.end(), contacts_.collisions().peak_area_sum.begin(), contacts_.collisions().peak_area_sum.end());
   std::int64_t in_contact = 0;
-  for (std::size_t k = 0; k < list_.history_.size(); ++k)
-    in_contact += list_.history_[k].area > 0 && static_cast<std::size_t>(list_.owner_[k]) < n_owned_;
+  in_contact += contacts_.pair_contacts().touching(list_, n_owned_);
   counts.push_back(in_contact);
   comm_.sum(counts);
   if (!comm_.parallel()) {
@@ -138,14 +137,14 @@ void Simulation::save(ByteWriter &w) const {
   bool in_order = alone;
   std::pair<std::int64_t, std::int64_t> last{-1, -1};
   if (alone)
-    list_.for_each_contact(p_, n_owned_, [&](const PairContact &c) {
+    contacts_.pair_contacts().for_each_contact(list_, p_, n_owned_, [&](const PairContact &c) {
       in_order = in_order && std::pair{c.a, c.b} > last;
       last = {c.a, c.b};
       ++listed;
     });
   std::vector<PairContact> contacts;
   if (!in_order) {
-    contacts = comm_.gather(list_.contacts(p_, n_owned_));
+    contacts = comm_.gather(contacts_.pair_contacts().contacts(list_, p_, n_owned_));
     sort_contacts(contacts);
   }
   if (!comm_.root()) return;
@@ -163,7 +162,7 @@ void Simulation::save(ByteWriter &w) const {
   w.value(list_.builds());
   if (in_order) {
     w.value(listed);  // as vector() writes them
-    list_.for_each_contact(p_, n_owned_, [&](const PairContact &c) { w.value(c); });
+    contacts_.pair_contacts().for_each_contact(list_, p_, n_owned_, [&](const PairContact &c) { w.value(c); });
   } else {
     w.vector(contacts);
   }

@@ -3,6 +3,7 @@
 #include <set>
 
 #include "core/rng.hpp"
+#include "contact/pair_contacts.hpp"
 #include "neighbor/neighbor_list.hpp"
 
 using namespace tribo;
@@ -26,6 +27,13 @@ Particles random_particles(int n, Rng &rng, const Domain &d) {
     p.add(i, 0, 0, {rng.uniform(d.lo.x, d.hi.x), rng.uniform(d.lo.y, d.hi.y), rng.uniform(d.lo.z, d.hi.z)}, {},
           rng.uniform(0.5e-3, 1.5e-3), 1000, 0);
   return p;
+}
+
+// One process's rebuild: the histories kept row by row, the list built again, carried over.
+void rebuild_keeping(NeighborList &list, PairContacts &pairs, Particles &p, const Domain &d) {
+  pairs.keep(list, p);
+  list.rebuild(p, d);
+  pairs.carry_over(list, p, nullptr);
 }
 
 }  // namespace
@@ -106,7 +114,7 @@ TEST(NeighborList, RowsRunInIdOrderWhateverTheStorageOrder) {
 
 INSTANTIATE_TEST_SUITE_P(Periodic, NeighborListTest, ::testing::Values(false, true));
 
-TEST(NeighborList, HistorySurvivesARebuild) {
+TEST(PairContacts, HistorySurvivesARebuild) {
   Domain d;
   d.lo = {0, 0, 0};
   d.hi = {0.02, 0.02, 0.02};
@@ -115,19 +123,22 @@ TEST(NeighborList, HistorySurvivesARebuild) {
   p.add(1, 0, 0, {0.0119, 0.01, 0.01}, {}, 1e-3, 1000, 0);
   p.add(2, 0, 0, {0.005, 0.005, 0.005}, {}, 1e-3, 1000, 0);
   NeighborList list;
+  const std::vector<PairContact> no_contacts;
   list.set_skin(0.2e-3);
   list.rebuild(p, d);
+  PairContacts pairs;
+  pairs.carry_over(list, p, &no_contacts);
   ASSERT_EQ(list.pair_count(), 1u);
-  list.history_[0].xi = {1e-6, 2e-6, 3e-6};
-  list.history_[0].area = 1e-9;
+  pairs[0].xi = {1e-6, 2e-6, 3e-6};
+  pairs[0].area = 1e-9;
   p.x[2] = {0.01095, 0.0119, 0.01};  // a third particle comes close: the list changes
   EXPECT_TRUE(list.needs_rebuild(p, p.size()));
-  list.rebuild(p, d);
+  rebuild_keeping(list, pairs, p, d);
   ASSERT_EQ(list.pair_count(), 3u);
   for (std::size_t k = 0; k < list.pair_count(); ++k) {
     const bool old_pair = list.owner_[k] == 0 && list.partner_[k] == 1;
-    EXPECT_EQ(list.history_[k].xi.y, old_pair ? 2e-6 : 0.0);
-    EXPECT_EQ(list.history_[k].area, old_pair ? 1e-9 : 0.0);
+    EXPECT_EQ(pairs[k].xi.y, old_pair ? 2e-6 : 0.0);
+    EXPECT_EQ(pairs[k].area, old_pair ? 1e-9 : 0.0);
   }
 }
 
@@ -161,9 +172,9 @@ TEST(NeighborList, RebuildTestCatchesAMovePastHalfTheSkinWhateverTheRounding) {
   }
 }
 
-// One process carries the histories over from the list itself (build_keeping); under MPI they
-// come by id (build). Both must give the same list with the same histories, whatever the ids.
-TEST(NeighborList, KeepingItsOwnHistoriesMatchesCarryingThemById) {
+// One process carries the histories over from the list it replaces (keep); under MPI they come
+// by id. Both must give the same list with the same histories, whatever the ids.
+TEST(PairContacts, KeepingThemRowByRowMatchesCarryingThemById) {
   Rng rng(5);
   Domain d;
   d.lo = {0, 0, 0};
@@ -174,6 +185,8 @@ TEST(NeighborList, KeepingItsOwnHistoriesMatchesCarryingThemById) {
   CellLayout layout;
   layout.wrap[0] = layout.wrap[1] = true;
   NeighborList keeping, by_id;
+  PairContacts keeping_pairs, by_id_pairs;
+  const std::vector<PairContact> none;
   keeping.set_skin(0.6e-3);
   by_id.set_skin(0.6e-3);
   auto place = [&] {
@@ -183,8 +196,10 @@ TEST(NeighborList, KeepingItsOwnHistoriesMatchesCarryingThemById) {
     }
   };
   place();
-  keeping.build(p, d, p.size(), {}, layout);
-  by_id.build(p, d, p.size(), {}, layout);
+  keeping.build(p, d, p.size(), layout);
+  by_id.build(p, d, p.size(), layout);
+  keeping_pairs.carry_over(keeping, p, &none);
+  by_id_pairs.carry_over(by_id, p, &none);
   for (int round = 0; round < 3; ++round) {
     // a history on every other pair, in both lists alike
     ASSERT_EQ(keeping.pair_count(), by_id.pair_count());
@@ -193,20 +208,23 @@ TEST(NeighborList, KeepingItsOwnHistoriesMatchesCarryingThemById) {
       h.xi = {rng.uniform(-1e-6, 1e-6), rng.uniform(-1e-6, 1e-6), 0};
       h.area = rng.uniform(0, 1e-9);
       h.area_peak = 2 * h.area;
-      keeping.history_[k] = by_id.history_[k] = h;
+      keeping_pairs[k] = by_id_pairs[k] = h;
     }
     for (std::size_t i = 0; i < p.size(); ++i)  // everyone moves by up to half the skin
       p.x[i] += Vec3{rng.uniform(-1.5e-4, 1.5e-4), rng.uniform(-1.5e-4, 1.5e-4), rng.uniform(-1.5e-4, 1.5e-4)};
-    const std::vector<PairContact> contacts = by_id.contacts(p, p.size());
+    const std::vector<PairContact> contacts = by_id_pairs.contacts(by_id, p, p.size());
+    keeping_pairs.keep(keeping, p);
     ASSERT_GT(contacts.size(), 100u);
     place();
-    keeping.build_keeping(p, d, layout);
-    by_id.build(p, d, p.size(), contacts, layout);
+    keeping.build(p, d, p.size(), layout);
+    keeping_pairs.carry_over(keeping, p, nullptr);
+    by_id.build(p, d, p.size(), layout);
+    by_id_pairs.carry_over(by_id, p, &contacts);
     ASSERT_EQ(keeping.partner_, by_id.partner_);
     ASSERT_EQ(keeping.owner_, by_id.owner_);
     std::size_t carried = 0;
     for (std::size_t k = 0; k < keeping.pair_count(); ++k) {
-      const ContactHistory &a = keeping.history_[k], &b = by_id.history_[k];
+      const ContactHistory &a = keeping_pairs[k], &b = by_id_pairs[k];
       EXPECT_TRUE(a.xi.x == b.xi.x && a.xi.y == b.xi.y && a.xi.z == b.xi.z && a.area == b.area &&
                   a.area_peak == b.area_peak)
           << "pair " << k << " in round " << round;
