@@ -719,9 +719,9 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   for (auto &d : deferred_) d.reserve(4096);  // (each thread's own, far from the others' in the heap)
   for (auto &c : per_thread_)
     if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
-  const ContactStats stats = model_ == ContactModel::Linear
-                                 ? run<LinearSpringDashpot>(p, list, domain, walls, wall_states, dt)
-                                 : run<HertzMindlin>(p, list, domain, walls, wall_states, dt);
+  const ContactStats stats = visit_law(model_, [&]<typename Law>(std::type_identity<Law>) {
+    return run<Law>(p, list, domain, walls, wall_states, dt);
+  });
   done_ = nullptr;
   // integer counts: the sum is the same in any order
   for (auto &c : per_thread_) {

@@ -116,11 +116,12 @@ TRIBO_WIDER_VECTORS void pair_charges(PairBatch &b, const BatchCharging &c) {
 // Compiled also for wider vectors, taken where the processor has them. The
 // results are the same bits: the build contracts no multiply-adds
 // (-ffp-contract=off), and every operation here is correctly rounded.
-TRIBO_WIDER_VECTORS void pair_forces_hertz_mindlin(PairBatch &b, double dt) {
+// One for each law of the table (contact/laws/registry.hpp): a law without one does not link.
+TRIBO_WIDER_VECTORS void HertzMindlin::batch(PairBatch &b, double dt) {
   batch_law<HertzMindlin>(b, dt);
 }
 
-TRIBO_WIDER_VECTORS void pair_forces_linear(PairBatch &b, double dt) {
+TRIBO_WIDER_VECTORS void LinearSpringDashpot::batch(PairBatch &b, double dt) {
   batch_law<LinearSpringDashpot>(b, dt);
 }
 

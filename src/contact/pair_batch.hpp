@@ -7,11 +7,9 @@
 // operations run on it in the vector body and in the scalar remainder.
 #pragma once
 
-#include <type_traits>
-
 #include "charging/charging_law.hpp"
 #include "contact/laws/contact_geometry.hpp"
-#include "contact/laws/hertz_mindlin.hpp"
+#include "contact/laws/registry.hpp"
 #include "contact/pair_material.hpp"
 
 namespace tribo {
@@ -75,11 +73,6 @@ struct alignas(64) PairBatch {
   }
 };
 
-// The law at every contact of the batch (docs/model.md section 1): forces, torques,
-// the new elongations, and the contact areas (pair_batch.cpp).
-void pair_forces_hertz_mindlin(PairBatch &b, double dt);
-void pair_forces_linear(PairBatch &b, double dt);
-
 // What the batch's charging needs besides its arrays.
 struct BatchCharging {
   ChargingLaw law;
@@ -92,10 +85,12 @@ struct BatchCharging {
 // at one contact (tests/unit/test_pair_batch.cpp).
 void pair_charges(PairBatch &b, const BatchCharging &c);
 
+// The law at every contact of the batch (docs/model.md section 1): forces, torques,
+// the new elongations, and the contact areas (Law::batch, in pair_batch.cpp).
 template <typename Law>
 void pair_forces(PairBatch &b, double dt) {
-  if constexpr (std::is_same_v<Law, HertzMindlin>) pair_forces_hertz_mindlin(b, dt);
-  else pair_forces_linear(b, dt);
+  static_assert(is_contact_law<Law>, "a contact law needs its row in contact/laws/registry.hpp");
+  Law::batch(b, dt);
 }
 
 }  // namespace tribo
