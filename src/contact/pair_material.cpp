@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "charging/charging_law.hpp"
+#include "contact/laws/registry.hpp"
 #include "contact/restitution.hpp"
 
 namespace tribo {
@@ -30,7 +31,7 @@ PairTable make_pair_table(const Scenario &sc) {
   t.n = static_cast<int>(sc.materials.size());
   t.pairs.resize(static_cast<std::size_t>(t.n * t.n));
   for (const auto &m : sc.materials) t.work_function.push_back(m.work_function);
-  const DampingLaw law = sc.contact.model == ContactModel::Linear ? kLinearDamping : kHertzDamping;
+  const DampingLaw law = contact_law(sc.contact.model).damping;
   for (int a = 0; a < t.n; ++a)
     for (int b = 0; b < t.n; ++b) {
       PairMaterial p;

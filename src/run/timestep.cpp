@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "contact/laws/registry.hpp"
 #include "contact/pair_material.hpp"
 
 namespace tribo {
@@ -13,10 +14,6 @@ namespace tribo {
 double rayleigh_time(double radius, double density, double youngs_modulus, double poisson) {
   const double shear = youngs_modulus / (2 * (1 + poisson));
   return std::numbers::pi * radius * std::sqrt(density / shear) / (0.1631 * poisson + 0.8766);
-}
-
-double hertz_contact_time(double m_star, double r_star, double e_star, double speed) {
-  return 2.87 * std::pow(m_star * m_star / (r_star * e_star * e_star * speed), 0.2);
 }
 
 TimeStepReport choose_time_step(const Scenario &sc, const ContainerMotion &motion) {
@@ -28,6 +25,10 @@ TimeStepReport choose_time_step(const Scenario &sc, const ContainerMotion &motio
   rep.contact_time = 1e300;
   std::vector<int> wall_materials{sc.container.material};
   for (const auto &w : sc.walls) wall_materials.push_back(w.material);
+  const auto law_contact_time = contact_law(sc.contact.model).contact_time;
+  ImpactEstimate impact;
+  impact.stiffness = sc.contact.stiffness.value_or(0.0);
+  impact.speed = rep.expected_speed;
   for (const auto &sp : sc.species) {
     const auto &m = sc.materials[static_cast<std::size_t>(sp.material)];
     const double r = sp.radius.min;
@@ -37,18 +38,16 @@ TimeStepReport choose_time_step(const Scenario &sc, const ContainerMotion &motio
       const auto &mo = sc.materials[static_cast<std::size_t>(other.material)];
       const double ro = other.radius.min;
       const double mo_mass = mo.density * 4.0 / 3.0 * std::numbers::pi * ro * ro * ro;
-      const double e = sc.contact.model == ContactModel::Linear ? 0 : effective_modulus(m, mo, false);
-      const double ms = mass * mo_mass / (mass + mo_mass), rs = r * ro / (r + ro);
-      const double tc = sc.contact.model == ContactModel::Linear
-                            ? std::numbers::pi * std::sqrt(ms / *sc.contact.stiffness)
-                            : hertz_contact_time(ms, rs, e, rep.expected_speed);
-      rep.contact_time = std::min(rep.contact_time, tc);
+      impact.m_star = mass * mo_mass / (mass + mo_mass);
+      impact.r_star = r * ro / (r + ro);
+      impact.e_star = effective_modulus(m, mo, false);
+      rep.contact_time = std::min(rep.contact_time, law_contact_time(impact));
     }
-    for (int wm : wall_materials) {
-      const double e = effective_modulus(m, sc.materials[static_cast<std::size_t>(wm)], false);
-      const double tc = sc.contact.model == ContactModel::Linear ? std::numbers::pi * std::sqrt(mass / *sc.contact.stiffness)
-                                                                 : hertz_contact_time(mass, r, e, rep.expected_speed);
-      rep.contact_time = std::min(rep.contact_time, tc);
+    for (int wm : wall_materials) {  // a wall: infinite mass and radius
+      impact.m_star = mass;
+      impact.r_star = r;
+      impact.e_star = effective_modulus(m, sc.materials[static_cast<std::size_t>(wm)], false);
+      rep.contact_time = std::min(rep.contact_time, law_contact_time(impact));
     }
   }
   if (sc.species.empty()) rep.rayleigh_time = rep.contact_time = 1.0;

@@ -1,7 +1,7 @@
 // The time step and its checks (docs/model.md section 2): the Rayleigh time
 //   T_R = pi R_min sqrt(rho / G) / (0.1631 nu + 0.8766)
-// and the Hertz contact time at the largest expected impact speed
-//   t_c = 2.87 (m*^2 / (R* E*^2 v))^(1/5).
+// and the contact law's contact time at the largest expected impact speed
+// (contact/laws/registry.hpp), for Hertz t_c = 2.87 (m*^2 / (R* E*^2 v))^(1/5).
 // A step above 0.5 T_R or with t_c/dt < 10 is an error; above 0.2 T_R or
 // with t_c/dt < 30 a warning.
 #pragma once
@@ -23,7 +23,6 @@ struct TimeStepReport {
 };
 
 double rayleigh_time(double radius, double density, double youngs_modulus, double poisson);
-double hertz_contact_time(double m_star, double r_star, double e_star, double speed);
 
 // Throws Error (naming simulation.dt) when the step is outside the stable range.
 TimeStepReport choose_time_step(const Scenario &sc, const ContainerMotion &motion);

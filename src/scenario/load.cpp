@@ -2,6 +2,7 @@
 // what the schema cannot: names that must exist, keys that exclude each other.
 #include <fmt/format.h>
 
+#include "contact/laws/registry.hpp"
 #include "core/constants.hpp"
 #include "scenario/input_file.hpp"
 #include "scenario/names.hpp"
@@ -63,15 +64,18 @@ Scenario build(Validated v, const std::string &file) {
 
   check_names(sc);  // materials now; species and walls once read
   const auto &c = sub(r, "contact");
-  sc.contact.model = str(c, "model") == "linear" ? ContactModel::Linear : ContactModel::HertzMindlin;
+  const ContactLawInfo *law = find_contact_law(str(c, "model"));  // (the schema took only the table's names)
+  if (!law) throw Error("bug: contact.model is none of the laws", sc.place_of("contact.model"), "contact.model");
+  sc.contact.model = law->model;
   sc.contact.restitution = num(c, "restitution");
   sc.contact.friction = num(c, "friction");
   sc.contact.rolling_friction = num(c, "rolling_friction");
   sc.contact.stiffness = opt_num(c, "stiffness");
   sc.contact.tangential_stiffness_ratio = num(c, "tangential_stiffness_ratio");
-  if (sc.contact.model == ContactModel::Linear && !sc.contact.stiffness)
-    throw Error("contact.model = \"linear\" needs contact.stiffness (N/m)", sc.place_of("contact.model"),
-                "contact.stiffness");
+  for (const LawParameter &key : law->parameters)
+    if (!r.at_path(key.key))
+      throw Error(fmt::format("contact.model = \"{}\" needs {} ({})", law->name, key.key, key.unit),
+                  sc.place_of("contact.model"), std::string(key.key));
   each(c, "pair", [&](const toml::table &p, std::size_t i) {
     const std::string disp = fmt::format("contact.pair[{}].materials", i);
     const auto &names = *p["materials"].as_array();

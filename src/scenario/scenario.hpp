@@ -26,6 +26,7 @@ struct MaterialSpec {
   std::optional<double> charge_relaxation_time;  // s
 };
 
+// The contact law: each has its row, in this order, in contact/laws/registry.hpp.
 enum class ContactModel { HertzMindlin, Linear };
 
 struct PairOverride {

@@ -1,5 +1,7 @@
 #include "scenario/schema.hpp"
 
+#include "contact/laws/registry.hpp"
+
 namespace tribo {
 namespace {
 
@@ -50,7 +52,7 @@ const KeySpec kSchema[] = {
     {"material[].charge_relaxation_time", K::Quantity, "time", "", false, 1e-9, 1e12, "",
      "Charge relaxation time (humidity): q decays as exp(-t / tau) to ground. Default: none."},
     // contact
-    {"contact.model", K::Choice, "", "\"hertz-mindlin\"", false, 0, 0, "hertz-mindlin|linear",
+    {"contact.model", K::Choice, "", "\"hertz-mindlin\"", false, 0, 0, kContactLawChoices,
      "Contact law: Hertz-Mindlin with history, or a linear spring-dashpot."},
     {"contact.restitution", K::Quantity, "dimensionless", "0.8", false, 0.01, 1.0, "",
      "Coefficient of normal restitution; the damping is calibrated so a collision shows it."},
