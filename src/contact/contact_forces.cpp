@@ -4,7 +4,7 @@
 #include <cmath>
 #include <utility>
 
-#include "contact/laws/hertz_mindlin.hpp"
+#include "contact/laws/registry.hpp"
 #include "contact/pair_kernel.hpp"
 #include "contact/wall_kernel.hpp"
 #include "core/parallel.hpp"
@@ -235,9 +235,9 @@ ContactStats ContactForces::compute(Particles &p, NeighborList &list, const Doma
   batches_.resize(threads);
   for (auto &c : per_thread_)
     if (c.started.size() != collisions_.started.size()) c.resize(collisions_.n_species, collisions_.n_walls);
-  const ContactStats stats = model_ == ContactModel::Linear
-                                 ? run<LinearSpringDashpot>(p, list, domain, walls, wall_states, dt)
-                                 : run<HertzMindlin>(p, list, domain, walls, wall_states, dt);
+  const ContactStats stats = visit_law(model_, [&]<typename Law>(std::type_identity<Law>) {
+    return run<Law>(p, list, domain, walls, wall_states, dt);
+  });
   sink_ = nullptr;
   // integer counts: the sum is the same in any order
   for (auto &c : per_thread_) {
