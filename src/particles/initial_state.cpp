@@ -9,6 +9,7 @@
 
 #include "charging/charging_law.hpp"
 #include "neighbor/domain.hpp"
+#include "walls/motion.hpp"
 #include "walls/wall.hpp"
 
 namespace tribo {
@@ -22,11 +23,12 @@ SourcePlace row_of(const ParticleSource &from, std::size_t i) {
 // as unstable. Placed grains meet this only by a free wall through the bed.
 void check_walls(const Scenario &sc, const Particles &p, const ParticleSource &from) {
   const std::vector<Wall> walls = make_walls(sc);
+  const Vec3 offset = ContainerMotion(sc.container.vibration).offset(0);  // where the container is at time zero
   std::size_t faces = 0;
   while (faces < walls.size() && walls[faces].container_face) ++faces;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t w = 0; w < walls.size(); ++w) {
-      const double dist = dot(p.x[i] - walls[w].point, walls[w].normal);
+      const double dist = dot(p.x[i] - (walls[w].point + (walls[w].moves ? offset : Vec3{})), walls[w].normal);
       if (dist >= p.radius[i] * (1 - sc.max_overlap)) continue;
       const Vec3 &x = p.x[i];
       const std::string where = dist < 0 ? "behind" : fmt::format("{:.3g} % of its radius into", 100 * (1 - dist / p.radius[i]));

@@ -184,3 +184,28 @@ TEST(BedFile, ACheckpointKeepsTheFilesIds) {
   EXPECT_TRUE(by_grain(resumed.particles(), unscrambled) == expect);
   omp_set_num_threads(2);
 }
+
+// A bed on a floor that starts its vibration below its rest point (the benchmark's: origin 1 mm
+// up, phase -90 deg, so the floor is at z = 0 at time zero) is read where the floor is then: the
+// grains resting on it are accepted, and one sunk into it is refused at its row.
+TEST(BedFile, IsCheckedAgainstTheFloorWhereItStandsAtTimeZero) {
+  const std::vector<std::string> below = {"container.origin=[0.0, 0.0, 0.001]", "container.vibration.0.amplitude=0.001",
+                                          "container.vibration.0.phase=-1.5707963267948966"};
+  Scenario sc = parse_scenario(kBox, "box", below);
+  const Particles p = pressed_lattice(sc);  // the bottom layer 3 um into z = 0
+  const auto csv = write_bed("below_rest.csv", p, sc, [&] {
+    std::vector<std::size_t> order(p.size());
+    std::iota(order.begin(), order.end(), 0);
+    return order;
+  }(), same);
+  std::vector<std::string> read = below;
+  read.push_back("placement.from_csv=\"" + csv.string() + "\"");
+  EXPECT_NO_THROW(Simulation(parse_scenario(kBox, "box", read)));
+  read[0] = "container.origin=[0.0, 0.0, 0.0014]";  // the floor at 0.4 mm: the bottom layer 27 % into it
+  try {
+    Simulation sim(parse_scenario(kBox, "box", read));
+    FAIL() << "a grain sunk into the floor at time zero was accepted";
+  } catch (const Error &e) {
+    EXPECT_NE(std::string(e.what()).find("into face z-"), std::string::npos) << e.what();
+  }
+}
