@@ -96,7 +96,7 @@ class ContactWorker {
         shares_(shares), touching_(touching), counts_(counts), tally_(tally), sink_(sink), fuse_(fuse),
         prefetch_(prefetch), charges_read_(charges_read) {}
 
-  void block(const ClaimedBlock &blk, std::vector<ParticleRun> &deferred) {
+  TRIBO_KERNEL void block(const ClaimedBlock &blk, std::vector<ParticleRun> &deferred) {
     // Most blocks serve all their particles and all their partners (none has a source below this range,
     // none lies past its end): they skip the test per pair
     const bool block_served = fuse_ && blk.lowest >= blk.begin && blk.highest < blk.end;
@@ -127,7 +127,8 @@ class ContactWorker {
   // them; nothing reads its charge after this, its pairs with higher rows being its own), else
   // kept for pass 2. A final particle's forces stay in the block's arrays for the sink, which
   // stores them when the state needs them.
-  void finish_particle(std::int64_t ii, std::int64_t b0, const ShareRoute &route) {
+  TRIBO_KERNEL void finish_particle(std::int64_t ii, std::int64_t b0, const ShareRoute &shared_route) {
+    const ShareRoute route = shared_route;
     const std::size_t i = static_cast<std::size_t>(ii);
     const std::int64_t local = ii - b0;
     Vec3 f = own_.f[local], t = own_.t[local];

@@ -21,6 +21,10 @@
 
 namespace tribo {
 
+// The kernels' steps are inlined into the pass's loop over a thread's blocks, as one function: its
+// locals then stay in registers across the steps, where calls would reload them from memory.
+#define TRIBO_KERNEL [[gnu::always_inline]] inline
+
 template <typename Law, bool Charging>
 class PairKernel {
  public:
@@ -33,7 +37,7 @@ class PairKernel {
 
   // The block's pairs: the owners' sums into `own`, the partners' through `route`. `touching`: this
   // thread's scratch, two entries a pair of the block.
-  void block(const ClaimedBlock &blk, const ShareRoute &route, BlockSums &own, std::vector<std::int64_t> &touching,
+  TRIBO_KERNEL void block(const ClaimedBlock &blk, const ShareRoute &route, BlockSums &own, std::vector<std::int64_t> &touching,
              CollisionCounts &counts, ContactTally &tally) {
     const NeighborList &list = *s_.list;
     const std::int64_t k0 = list.first_[static_cast<std::size_t>(blk.b0)], k1 = list.first_[static_cast<std::size_t>(blk.b1)];
@@ -50,10 +54,11 @@ class PairKernel {
   // Which of the block's pairs touch, and which stopped touching this step: both listed without a
   // branch (a pair near contact is a coin toss for the branch predictor), so that the law's loop runs
   // over contacts only and the sweep stays short, in registers.
-  void sweep(const ClaimedBlock &blk, const ShareRoute &route, std::int64_t k0, std::int64_t k1,
+  TRIBO_KERNEL void sweep(const ClaimedBlock &blk, const ShareRoute &shared_route, std::int64_t k0, std::int64_t k1,
              std::int64_t *pending, std::int64_t &m, std::int64_t *ended, std::int64_t &n_ended) const {
-    // copies of what the loop reads at every pair: reached through a pointer, they could as far as the
-    // compiler knows be changed by any store, and would be loaded again after each
+    const ShareRoute route = shared_route;
+    // copies of what the loop reads at every pair (the route too): reached through a pointer, they could
+    // as far as the compiler knows be changed by any store, and would be loaded again after each
     const MinimumImage image = image_;
     const Vec3 *x = s_.p->x.data();
     const double *radius = s_.p->radius.data();
@@ -79,8 +84,9 @@ class PairKernel {
 
   // The contacts that ended, in list order (as the sums take them): counted, history cleared, and
   // under the reversible rule the area's charge given back.
-  void end_contacts(const ClaimedBlock &blk, const ShareRoute &route, const std::int64_t *ended, std::int64_t n_ended,
-                    BlockSums &own, CollisionCounts &counts) const {
+  TRIBO_KERNEL void end_contacts(const ClaimedBlock &blk, const ShareRoute &shared_route, const std::int64_t *ended,
+                    std::int64_t n_ended, BlockSums &own, CollisionCounts &counts) const {
+    const ShareRoute route = shared_route;
     const Particles &p = *s_.p;
     const OwnerInBlock owner_of(blk.b0);
     for (std::int64_t e = 0; e < n_ended; ++e) {
@@ -106,7 +112,7 @@ class PairKernel {
 
   // One batch of touching pairs, in list order (each particle's sum runs over its partners in id
   // order): gathered, the law on all of them at once, then applied.
-  void contacts(const ClaimedBlock &blk, const ShareRoute &route, const std::int64_t *pending, std::int64_t count,
+  TRIBO_KERNEL void contacts(const ClaimedBlock &blk, const ShareRoute &route, const std::int64_t *pending, std::int64_t count,
                 BlockSums &own, CollisionCounts &counts, ContactTally &tally) {
     gather(blk, pending, count);
     pair_forces<Law>(batch_, s_.dt);
@@ -115,7 +121,7 @@ class PairKernel {
     apply(blk, route, pending, own, counts, tally);
   }
 
-  void gather(const ClaimedBlock &blk, const std::int64_t *pending, std::int64_t count) {
+  TRIBO_KERNEL void gather(const ClaimedBlock &blk, const std::int64_t *pending, std::int64_t count) {
     const Particles &p = *s_.p;
     const std::uint8_t *owner_low = s_.list->owner_low_.data();
     const int *partner = s_.list->partner_.data();
@@ -138,7 +144,7 @@ class PairKernel {
     }
   }
 
-  void gather_charging(int q, std::size_t i, std::size_t j, std::size_t k, const Vec3 &d) {
+  TRIBO_KERNEL void gather_charging(int q, std::size_t i, std::size_t j, std::size_t k, const Vec3 &d) {
     const Particles &p = *s_.p;
     PairBatch &batch = batch_;
     batch.qi[q] = p.charge[i], batch.qj[q] = p.charge[j];
@@ -155,8 +161,9 @@ class PairKernel {
     }
   }
 
-  void apply(const ClaimedBlock &blk, const ShareRoute &route, const std::int64_t *pending, BlockSums &own,
+  TRIBO_KERNEL void apply(const ClaimedBlock &blk, const ShareRoute &shared_route, const std::int64_t *pending, BlockSums &own,
              CollisionCounts &counts, ContactTally &tally) {
+    const ShareRoute route = shared_route;
     const Particles &p = *s_.p;
     const PairBatch &batch = batch_;
     const OwnerInBlock owner_of(blk.b0);

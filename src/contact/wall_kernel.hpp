@@ -23,34 +23,42 @@ class WallKernel {
       : s_(s), walls_(walls.data()), planes_(planes.data()), nw_(walls.size()), contacts_(contacts) {}
 
   // Particle ii's walls: forces, torques and charge added to f, t and dq, wall by wall in order.
-  void particle(std::int64_t ii, Vec3 &f, Vec3 &t, double &dq, CollisionCounts &counts, ContactTally &tally) {
+  TRIBO_KERNEL void particle(std::int64_t ii, Vec3 &f, Vec3 &t, double &dq, CollisionCounts &counts, ContactTally &tally) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const Particles &p = *s_.p;
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
-    for (std::size_t w = 0; w < nw_; ++w) {
-      const WallPoint c = planes_[w].at(xi);
+    // copied out: the stores below could otherwise change them, as far as the compiler knows
+    const PlaneAtStep *planes = planes_;
+    const std::size_t nw = nw_;
+    bool any = contacts_.count(i) != 0;  // a contact at the last step, or since
+    for (std::size_t w = 0; w < nw; ++w) {
+      const double dist = planes[w].distance(xi);
       const int wall = static_cast<int>(w);
-      if (c.distance >= ri) {  // off it: a contact that was there has ended
-        WallContact *was = contacts_.count(i) ? contacts_.find(i, wall) : nullptr;
+      if (dist >= ri) {  // off it: a contact that was there has ended
+        if (!any) continue;
+        WallContact *was = contacts_.find(i, wall);
         if (!was) continue;
         if (was->h.area != 0) end_contact(ii, w, *was, dq, counts);
         contacts_.remove(i, was);
+        any = contacts_.count(i) != 0;
         continue;
       }
       // the lowest particle behind a wall (ranges taken over come after the thread's own)
-      if (c.distance < 0 && (tally.behind < 0 || ii < tally.behind) && walls_[w].container_face) {
+      if (dist < 0 && (tally.behind < 0 || ii < tally.behind) && walls_[w].container_face) {
         tally.behind = ii;
         tally.behind_wall = wall;
       }
-      WallContact *now = contacts_.count(i) ? contacts_.find(i, wall) : nullptr;
-      touch(ii, w, c, now ? *now : contacts_.add(i, wall), f, t, dq, counts);
-      tally.keep_worst((ri - c.distance) / ri, ii);
+      WallContact *now = any ? contacts_.find(i, wall) : nullptr;
+      touch(ii, w, WallPoint{dist, planes[w].normal, planes[w].velocity}, now ? *now : contacts_.add(i, wall), f, t, dq,
+            counts);
+      any = true;
+      tally.keep_worst((ri - dist) / ri, ii);
     }
   }
 
  private:
-  void touch(std::int64_t ii, std::size_t w, const WallPoint &c, WallContact &slot, Vec3 &f, Vec3 &t, double &dq,
+  TRIBO_KERNEL void touch(std::int64_t ii, std::size_t w, const WallPoint &c, WallContact &slot, Vec3 &f, Vec3 &t, double &dq,
              CollisionCounts &counts) const {
     const std::size_t i = static_cast<std::size_t>(ii);
     const Particles &p = *s_.p;
@@ -87,7 +95,7 @@ class WallKernel {
 
   // Counted, history cleared, and under the reversible rule the area's charge given back (at the
   // contact point where it ended, a radius from the centre).
-  void end_contact(std::int64_t ii, std::size_t w, const WallContact &slot, double &dq, CollisionCounts &counts) const {
+  TRIBO_KERNEL void end_contact(std::int64_t ii, std::size_t w, const WallContact &slot, double &dq, CollisionCounts &counts) const {
     const std::size_t i = static_cast<std::size_t>(ii);
     const Particles &p = *s_.p;
     const ContactHistory &h = slot.h;

@@ -39,7 +39,8 @@ struct WallPoint {
 struct PlaneAtStep {
   Vec3 point, normal, velocity;
   PlaneAtStep(const Wall &w, const WallState &s) : point(s.point), normal(w.normal), velocity(s.velocity) {}
-  WallPoint at(const Vec3 &x) const { return {dot(x - point, normal), normal, velocity}; }
+  double distance(const Vec3 &x) const { return dot(x - point, normal); }
+  WallPoint at(const Vec3 &x) const { return {distance(x), normal, velocity}; }
 };
 
 // The container's faces (less the periodic ones and an open top), then the free walls.
