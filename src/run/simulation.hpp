@@ -21,6 +21,7 @@
 #include "parallel/decomposition.hpp"
 #include "parallel/exchange.hpp"
 #include "particles/particles.hpp"
+#include "run/field_state.hpp"
 #include "run/timestep.hpp"
 #include "scenario/scenario.hpp"
 #include "walls/motion.hpp"
@@ -144,7 +145,7 @@ class Simulation {
   const ContactForces &contacts() const { return contacts_; }
   ContactForces &contacts() { return contacts_; }  // (the tests pin the threads' split through it)
   // the mesh solver's cut-off and grid as chosen (none for other solvers)
-  const std::optional<MeshParameters> &mesh_parameters() const { return mesh_; }
+  const std::optional<MeshParameters> &mesh_parameters() const { return field_.mesh; }
   // Collective: under MPI the mesh's grid is assembled on the root for field_grid().
   void prepare_grid_output();
   // The field solver's grid, when it has one (the mesh solver, for output).
@@ -177,11 +178,11 @@ class Simulation {
   std::optional<Error> charge_problem() const;
   bool runaway(std::size_t i) const;  // particle i's charge is past what a grain can hold
   std::optional<Error> contact_problem(const ContactStats &stats) const;
+  // The field solver the scenario asks for (none, direct or mesh), with the conducting walls chosen.
+  void make_field_solver(double rmax);
   void update_field(bool near_only = false);
-  void copy_gradient(const std::vector<std::size_t> &local);  // the solver's, at this rank's particles
   std::vector<ConductingPlane> rest_planes() const;  // the imaged walls, the container at rest
   void follow_particles_top();
-  void collect_charges(std::vector<std::size_t> &owned, std::vector<std::size_t> &local);
 
   const Scenario sc_;  // first: the members after it are made from it
   const Comm &comm_ = Comm::world();
@@ -194,8 +195,6 @@ class Simulation {
   std::int64_t balanced_at_ = 0;     // step of the last rebalance
   std::int64_t migrations_ = 0;
   StepTimes times_;
-  Particles all_;                    // under MPI: every charge, by id, for the field solver
-  std::vector<Vec3> all_field_, far_all_;
   PairTable pairs_;
   std::vector<Wall> walls_;
   std::vector<WallState> wall_states_;
@@ -222,9 +221,7 @@ class Simulation {
   std::unique_ptr<FieldSolver> solver_;
   bool field_gradient_ = false;  // the solver gives the field's gradient too (charging reads it)
   std::optional<ImageOrderChoice> image_order_;  // the direct sum's, when chosen from the accuracy
-  std::optional<MeshParameters> mesh_;  // the mesh's cut-off and grid, when field.solver = "mesh" (the grid in use)
-  std::unique_ptr<FieldSolver> spare_mesh_;  // the mesh of the cover before (a bed's top goes back and forth)
-  MeshParameters spare_parameters_;
+  FieldState field_;  // the mesh's grids, and under MPI the charges gathered for the solver
   std::vector<ConductingPlane> planes_;
   double field_energy_ = 0;
 };

@@ -1,73 +1,40 @@
-// The field of the particles' charges in a Simulation: refreshing it (under MPI from the
-// charges gathered in id order), the mesh's grid following the bed's top, and the report
-// of the solver's choices.
+// The field of the particles' charges in a Simulation: the solver the scenario asks for,
+// each refresh (under MPI from the charges gathered in id order, FieldState), the mesh's
+// grid following the bed's top, and the report of the solver's choices.
 #include <algorithm>
 #include <cmath>
-#include <cstring>
+#include <numbers>
 
 #include <fmt/format.h>
 
+#include "field/conductors.hpp"
 #include "field/image_order.hpp"
 #include "field/mesh_solver.hpp"
 #include "run/simulation.hpp"
 
 namespace tribo {
 
-// Under MPI: the charges the field solver needs, in id order, as one process holds
-// them, so that every sum runs as there: every charge, or for a solver with a reach
-// (the mesh) the ones near this rank's particles. owned and local: where this rank's
-// own particles, and all of its particles (ghosts too), are in all_.
-void Simulation::collect_charges(std::vector<std::size_t> &owned, std::vector<std::size_t> &local) {
-  struct Charge {
-    std::int64_t id;
-    Vec3 x;
-    double q;
-  };
-  std::vector<Charge> mine(n_owned_);
-  double largest = 0;
-  for (std::size_t i = 0; i < n_owned_; ++i) {
-    mine[i] = {p_.id[i], p_.x[i], p_.charge[i]};
-    largest = std::max(largest, std::fabs(p_.charge[i]));
+void Simulation::make_field_solver(double rmax) {
+  choose_imaged_walls(sc_, walls_);  // (refuses conductors the solver cannot hold, before it is made)
+  const auto &c = sc_.container;
+  if (sc_.field_solver == FieldSolverKind::Direct) {
+    if (domain_.any_periodic())
+      throw Error("field.solver = \"direct\" sums in free space and cannot take periodic directions",
+                  sc_.place_of("field.solver"), "field.solver");
+    if (sc_.field_images && !sc_.image_order)
+      image_order_ = choose_image_order(box_probe(c.origin, c.size), rest_planes(), sc_.field_accuracy);
+    solver_ = make_direct_solver(!sc_.field_images ? ImageSeries{0, false}
+                                 : image_order_     ? image_order_->series
+                                                    : ImageSeries{*sc_.image_order, false});
+  } else if (sc_.field_solver == FieldSolverKind::Mesh) {
+    // the mesh takes the box's conducting faces as boundary conditions, and their near images
+    // (every rank holds every particle here: the cut-off is the same on all)
+    double volume = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p_.radius[i], 3);
+    field_.mesh.emplace();
+    solver_ = make_mesh_solver(sc_, rmax, &*field_.mesh, &comm_, p_.size(), volume);  // under MPI each rank holds its planes
   }
-  std::vector<Charge> all;
-  if (const double reach = solver_->reach(); reach > 0) {
-    // the solver needs only the charges near this rank's particles: each rank sends
-    // its own within reach (plus the ghosts' reach) of another's region
-    const double margin = reach + reach_ + list_.skin();
-    std::vector<std::vector<unsigned char>> send(static_cast<std::size_t>(comm_.size()));
-    for (std::size_t i = 0; i < n_owned_; ++i)
-      for (int r = 0; r < comm_.size(); ++r)
-        if (r != comm_.rank() && decomp_.distance(p_.x[i], r, domain_) < margin) {
-          auto &out = send[static_cast<std::size_t>(r)];
-          const auto *b = reinterpret_cast<const unsigned char *>(&mine[i]);
-          out.insert(out.end(), b, b + sizeof(Charge));
-        }
-    all = mine;
-    for (const auto &in : comm_.all_to_all(send))
-      for (std::size_t at = 0; at + sizeof(Charge) <= in.size(); at += sizeof(Charge)) {
-        Charge c;
-        std::memcpy(&c, in.data() + at, sizeof c);
-        all.push_back(c);
-      }
-    solver_->set_totals(static_cast<std::size_t>(comm_.sum(static_cast<std::int64_t>(n_owned_))), comm_.max(largest));
-  } else {
-    all = comm_.all_gather(mine);
-  }
-  std::sort(all.begin(), all.end(), [](const Charge &a, const Charge &b) { return a.id < b.id; });
-  all_.id.resize(all.size());
-  all_.x.resize(all.size());
-  all_.charge.resize(all.size());
-  for (std::size_t k = 0; k < all.size(); ++k) {
-    all_.id[k] = all[k].id;
-    all_.x[k] = all[k].x;
-    all_.charge[k] = all[k].q;
-  }
-  owned.resize(n_owned_);
-  local.resize(p_.size());
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    local[i] = static_cast<std::size_t>(std::lower_bound(all_.id.begin(), all_.id.end(), p_.id[i]) - all_.id.begin());
-    if (i < n_owned_) owned[i] = local[i];
-  }
+  if (solver_) solver_->want_gradient(field_gradient_);
 }
 
 // The mesh over a conducting floor need only reach the highest particle (then its padding): the
@@ -82,13 +49,8 @@ void Simulation::follow_particles_top() {
   double top = floor;  // every particle's: the field is taken at the uncharged ones too
   for (std::size_t i = 0; i < n_owned_; ++i) top = std::max(top, p_.x[i].z);
   const double cover = mesh_cover(comm_.max(top) - floor, sc_.container.size.z);
-  if (cover == mesh_->cover) return;
-  if (!spare_mesh_ || spare_parameters_.cover != cover) {
-    spare_mesh_ = make_mesh_solver(sc_, 0, &spare_parameters_, &comm_, 0, 0, cover, mesh_->cutoff);
-    spare_mesh_->want_gradient(field_gradient_);
-  }
-  std::swap(solver_, spare_mesh_);
-  std::swap(*mesh_, spare_parameters_);
+  if (cover == field_.mesh->cover) return;
+  field_.cover(cover, solver_, sc_, comm_, field_gradient_);
 }
 
 void Simulation::update_field(bool near_only) {
@@ -96,7 +58,7 @@ void Simulation::update_field(bool near_only) {
   planes_.clear();
   for (std::size_t w = 0; w < walls_.size(); ++w)
     if (walls_[w].imaged) planes_.push_back({wall_states_[w].point, walls_[w].normal});
-  if (!near_only && mesh_ && mesh_->top_follows) follow_particles_top();
+  if (!near_only && field_.mesh && field_.mesh->top_follows) follow_particles_top();
   if (!comm_.parallel()) {  // the particles are in id order already
     if (near_only) {
       std::vector<std::size_t> every(p_.size());
@@ -110,24 +72,9 @@ void Simulation::update_field(bool near_only) {
     if (const auto *grad = solver_->gradient()) p_.efield_grad = *grad;
     return;
   }
-  std::vector<std::size_t> owned, local;
-  collect_charges(owned, local);
-  if (near_only) {
-    far_all_.assign(all_.size(), Vec3{});
-    for (std::size_t i = 0; i < p_.size(); ++i) far_all_[local[i]] = p_.efield_far[i];
-    solver_->near_part(all_, local, planes_, far_all_, all_field_);
-    for (std::size_t i = 0; i < p_.size(); ++i) p_.efield[i] = all_field_[local[i]];
-    copy_gradient(local);
-    return;
-  }
-  const double my_energy = solver_->compute_part(all_, owned, local, planes_, all_field_);
-  for (std::size_t i = 0; i < p_.size(); ++i) p_.efield[i] = all_field_[local[i]];
-  copy_gradient(local);
-  if (const auto *far = solver_->far_part())
-    for (std::size_t i = 0; i < p_.size(); ++i) p_.efield_far[i] = (*far)[local[i]];
-  // the energy, summed in rank order (to round-off of the one-process sum)
-  field_energy_ = 0;
-  for (double e : comm_.all_gather(std::vector<double>{my_energy})) field_energy_ += e;
+  field_.gather(*solver_, p_, n_owned_, comm_, decomp_, domain_, reach_, list_.skin());
+  if (near_only) field_.near_part(*solver_, planes_, p_);
+  else field_energy_ = field_.compute(*solver_, planes_, p_, comm_);
 }
 
 std::vector<ConductingPlane> Simulation::rest_planes() const {
@@ -163,12 +110,6 @@ std::string Simulation::field_report(std::int64_t particles) const {
                        "a second; field.update_interval = {}): lower field.image_order, or use field.solver = \"mesh\"\n",
                        terms, terms / 1e9, sc_.field_update_interval);
   return out;
-}
-
-void Simulation::copy_gradient(const std::vector<std::size_t> &local) {
-  const auto *grad = solver_->gradient();
-  if (!grad) return;
-  for (std::size_t i = 0; i < p_.size(); ++i) p_.efield_grad[i] = (*grad)[local[i]];
 }
 
 void Simulation::prepare_grid_output() {

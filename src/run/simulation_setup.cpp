@@ -3,14 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <new>
-#include <numbers>
 
 #include <fmt/format.h>
 
 #include "core/constants.hpp"
-#include "field/conductors.hpp"
-#include "field/image_order.hpp"
-#include "field/mesh_solver.hpp"
 #include "io/particles_csv.hpp"
 #include "particles/initial_state.hpp"
 #include "particles/numbering.hpp"
@@ -117,26 +113,8 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   charging.particle_field = sc_.field_solver != FieldSolverKind::None;
   // the solvers give the field's gradient, for the field at contact points
   charging.field_gradient = charging.enabled && sc_.field_solver != FieldSolverKind::None;
-  choose_imaged_walls(sc_, walls_);  // (refuses conductors the solver cannot hold, before it is made)
-  if (sc_.field_solver == FieldSolverKind::Direct) {
-    if (domain_.any_periodic())
-      throw Error("field.solver = \"direct\" sums in free space and cannot take periodic directions",
-                  sc_.place_of("field.solver"), "field.solver");
-    if (sc_.field_images && !sc_.image_order)
-      image_order_ = choose_image_order(box_probe(c.origin, c.size), rest_planes(), sc_.field_accuracy);
-    solver_ = make_direct_solver(!sc_.field_images ? ImageSeries{0, false}
-                                 : image_order_     ? image_order_->series
-                                                    : ImageSeries{*sc_.image_order, false});
-  } else if (sc_.field_solver == FieldSolverKind::Mesh) {
-    // the mesh takes the box's conducting faces as boundary conditions, and their near images
-    // (every rank holds every particle here: the cut-off is the same on all)
-    double volume = 0;
-    for (std::size_t i = 0; i < p_.size(); ++i) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p_.radius[i], 3);
-    mesh_.emplace();
-    solver_ = make_mesh_solver(sc_, rmax, &*mesh_, &comm_, p_.size(), volume);  // under MPI each rank holds its planes
-  }
   field_gradient_ = charging.field_gradient;
-  if (solver_) solver_->want_gradient(field_gradient_);
+  make_field_solver(rmax);
   contacts_.configure(sc_.contact.model, &pairs_, charging, static_cast<int>(sc_.species.size()));
   // a pair across a rank boundary is computed by the rank of its lower-id member, which sends the result
   if (comm_.parallel())
