@@ -1,6 +1,5 @@
-// A whole run into a run folder: set-up report, settling, the timed loop with
-// its outputs (series.csv, particles/*.csv, ParaView snapshots, run.json) and
-// the progress lines (progress.hpp).
+// The command line's runs: a new one, or one resumed from its checkpoint, made and
+// driven to its end by a Run (run.hpp), and the set-up report of `tribodem check`.
 #pragma once
 #include <cstdint>
 #include <filesystem>
