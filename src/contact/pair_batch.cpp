@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/simd.hpp"
+
 namespace tribo {
 namespace {
 
@@ -88,15 +90,6 @@ __attribute__((always_inline)) inline void batch_charges(PairBatch &b, const Bat
   }
 }
 
-// Clang 14 (Debian 12's, the fuzzers' compiler) keeps one body of a function with target_clones,
-// compiled for the first target, under its plain name: its builds died of an illegal instruction
-// on a processor without AVX-512. They take the default target alone.
-#if defined(__clang__)
-#define TRIBO_WIDER_VECTORS
-#else
-#define TRIBO_WIDER_VECTORS __attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
-
 template <TransferRule Rule>
 __attribute__((always_inline)) inline void batch_charges(PairBatch &b, const BatchCharging &c) {
   if (c.local_field) c.particle_field ? batch_charges<Rule, true, true>(b, c) : batch_charges<Rule, true, false>(b, c);
@@ -105,7 +98,7 @@ __attribute__((always_inline)) inline void batch_charges(PairBatch &b, const Bat
 
 }  // namespace
 
-TRIBO_WIDER_VECTORS void pair_charges(PairBatch &b, const BatchCharging &c) {
+TRIBO_VECTOR_CLONES void pair_charges(PairBatch &b, const BatchCharging &c) {
   switch (c.law.rule) {
     case TransferRule::Growing: batch_charges<TransferRule::Growing>(b, c); break;
     case TransferRule::NewArea: batch_charges<TransferRule::NewArea>(b, c); break;
@@ -116,11 +109,11 @@ TRIBO_WIDER_VECTORS void pair_charges(PairBatch &b, const BatchCharging &c) {
 // Compiled also for wider vectors, taken where the processor has them. The
 // results are the same bits: the build contracts no multiply-adds
 // (-ffp-contract=off), and every operation here is correctly rounded.
-TRIBO_WIDER_VECTORS void pair_forces_hertz_mindlin(PairBatch &b, double dt) {
+TRIBO_VECTOR_CLONES void pair_forces_hertz_mindlin(PairBatch &b, double dt) {
   batch_law<HertzMindlin>(b, dt);
 }
 
-TRIBO_WIDER_VECTORS void pair_forces_linear(PairBatch &b, double dt) {
+TRIBO_VECTOR_CLONES void pair_forces_linear(PairBatch &b, double dt) {
   batch_law<LinearSpringDashpot>(b, dt);
 }
 

@@ -12,6 +12,7 @@
 #include "charging/charging_law.hpp"
 #include "core/constants.hpp"
 #include "core/parallel.hpp"
+#include "core/simd.hpp"
 #include "field/bspline.hpp"
 #include "field/electrodes.hpp"
 #include "field/grid_transform.hpp"
@@ -19,15 +20,6 @@
 #include "field/short_range.hpp"
 #include "field/mesh_rows.hpp"
 #include "parallel/comm.hpp"
-
-// The stencils' weights in AVX2 vectors too, taken where the processor has them (0.7 of their
-// instructions; the same bits: no operation is contracted). Clang 14 would compile its one body for
-// AVX2 (see pair_batch.cpp): the default alone there.
-#if defined(__clang__)
-#define TRIBO_AVX2_CLONE
-#else
-#define TRIBO_AVX2_CLONE __attribute__((target_clones("avx2", "default")))
-#endif
 
 namespace tribo {
 namespace {
@@ -377,8 +369,9 @@ class MeshSolver final : public FieldSolver {
   void stencil(int k, double x, AxisStencil &s) const {
     with_order(par_.order, [&]<int P>() { stencil_of_order<P>(k, x, s); });
   }
+  // (compiled also for wider vectors: 0.7 of the instructions with AVX2; the same bits)
   template <int P>
-  TRIBO_AVX2_CLONE void stencil_of_order(int k, double x, AxisStencil &s) const {
+  TRIBO_VECTOR_CLONES void stencil_of_order(int k, double x, AxisStencil &s) const {
     const Axis &ax = axis_[k];
     const int start = bspline_weights_of_order<P>(lattice_coordinate(k, x), s.w, s.dw);
     const double du_dx = (ax.reversed ? -1.0 : 1.0) / ax.h;

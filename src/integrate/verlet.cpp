@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/simd.hpp"
+
 namespace tribo {
 namespace {
 
@@ -9,7 +11,7 @@ constexpr std::int64_t kChunk = 64;  // particles per pass: the factors sit on t
 
 // Compiled also for wider vectors, taken where the processor has them: every
 // operation is correctly rounded and none is contracted, so the bits are the same.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void kick_chunk(
+TRIBO_VECTOR_CLONES void kick_chunk(
     double *__restrict x, double *__restrict v, double *__restrict w, const double *__restrict f,
     const double *__restrict t, const double *__restrict mass, const double *__restrict radius, std::int64_t n,
     double dt, bool end_kick, bool start) {
