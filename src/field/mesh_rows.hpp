@@ -10,6 +10,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/simd.hpp"
+
 namespace tribo {
 
 // A point's stencil, its nodes off a conducting face only (phi = 0 there).
@@ -37,5 +39,10 @@ void weigh_rows(int order, const double *phi, const MeshStencil &s, RowSums &sum
 // exact where |q| scale < 2^51 (`small`); else the one-lane code runs.
 void spread_rows(int order, std::int64_t *grid, const MeshStencil &s, double q, double scale, bool small,
                  RowCode code = RowCode::Fastest);
+
+// The vector code (mesh_rows_avx2.cpp), which the two above call where best_isa() runs it; the
+// spread's for a run of x nodes (s.run) and small shares only.
+TRIBO_TARGET_AVX2 void weigh_rows_avx2(int order, const double *phi, const MeshStencil &s, RowSums &sums);
+TRIBO_TARGET_AVX2 void spread_rows_avx2(int order, std::int64_t *grid, const MeshStencil &s, double q, double scale);
 
 }  // namespace tribo
