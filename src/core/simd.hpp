@@ -24,10 +24,14 @@
 
 namespace tribo {
 
+// TRIBO_VECTOR_CLONES_AVX2: the same without the AVX-512 body, for short loops where it measured
+// slower than the AVX2 one (the mesh stencils: 1.5 % more time for the whole mesh field).
 #if defined(__clang__)
 #define TRIBO_VECTOR_CLONES
+#define TRIBO_VECTOR_CLONES_AVX2
 #else
 #define TRIBO_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#define TRIBO_VECTOR_CLONES_AVX2 __attribute__((target_clones("avx2", "default")))
 #endif
 #define TRIBO_TARGET_AVX2 __attribute__((target("avx2,fma")))
 #define TRIBO_TARGET_AVX512 __attribute__((target("avx512f")))

@@ -35,9 +35,9 @@ void for_each_node(const Axis &ax, int start, int count, Fn &&fn) {
 }
 
 // The stencil of a point at x along axis `ax`, the grid moved by `shift`.
-// (compiled also for wider vectors: 0.7 of the instructions with AVX2; the same bits)
+// (compiled also for AVX2: 0.7 of the instructions; the same bits)
 template <int P>
-TRIBO_VECTOR_CLONES void axis_stencil(const Axis &ax, double shift, double x, AxisStencil &s) {
+TRIBO_VECTOR_CLONES_AVX2 void axis_stencil(const Axis &ax, double shift, double x, AxisStencil &s) {
   const int start = bspline_weights_of_order<P>(axis_coordinate(ax, shift, x), s.w, s.dw);
   const double du_dx = (ax.reversed ? -1.0 : 1.0) / ax.h;
   // (most stencils lie within one period, off the faces)
