@@ -30,7 +30,7 @@
 #include "contact/pair_contacts.hpp"
 #include "contact/pair_material.hpp"
 #include "contact/wall_contacts.hpp"
-#include "neighbor/domain.hpp"
+#include "core/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/force_sink.hpp"
 #include "particles/particles.hpp"

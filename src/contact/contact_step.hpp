@@ -9,7 +9,7 @@
 #include "contact/collision_counts.hpp"
 #include "contact/laws/contact_geometry.hpp"
 #include "contact/pair_material.hpp"
-#include "neighbor/domain.hpp"
+#include "core/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/particles.hpp"
 #include "schedule/block_schedule.hpp"

@@ -14,7 +14,7 @@
 #include "contact/contact_step.hpp"
 #include "contact/pair_batch.hpp"
 #include "contact/pair_material.hpp"
-#include "neighbor/domain.hpp"
+#include "core/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/particles.hpp"
 #include "schedule/block_schedule.hpp"

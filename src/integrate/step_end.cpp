@@ -1,7 +1,7 @@
 #include "integrate/step_end.hpp"
 
 #include "integrate/verlet.hpp"
-#include "particles/initial_state.hpp"
+#include "charging/runaway.hpp"
 
 namespace tribo {
 

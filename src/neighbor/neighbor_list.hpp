@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "neighbor/domain.hpp"
+#include "core/domain.hpp"
 #include "particles/particles.hpp"
 
 namespace tribo {

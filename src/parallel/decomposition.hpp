@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "core/vec3.hpp"
-#include "neighbor/domain.hpp"
+#include "core/domain.hpp"
 #include "parallel/comm.hpp"
 
 namespace tribo {

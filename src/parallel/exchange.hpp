@@ -10,7 +10,7 @@
 
 #include "contact/contact_forces.hpp"
 #include "contact/pair_contacts.hpp"
-#include "neighbor/domain.hpp"
+#include "core/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "parallel/comm.hpp"
 #include "parallel/decomposition.hpp"

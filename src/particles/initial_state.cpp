@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "charging/charging_law.hpp"
-#include "neighbor/domain.hpp"
+#include "core/domain.hpp"
 #include "walls/motion.hpp"
 #include "walls/wall.hpp"
 

@@ -2,21 +2,15 @@
 // message at the place that put the particles there (a CSV row, or the
 // scenario key), instead of an instability blamed on simulation.dt later.
 #pragma once
-#include <cmath>
 #include <filesystem>
 #include <vector>
 
-#include "core/constants.hpp"
+#include "charging/runaway.hpp"
 #include "particles/particles.hpp"
 #include "scenario/scenario.hpp"
 
 namespace tribo {
 
-// A surface field |q| / (4 pi eps0 R^2) past this is a charge no grain holds
-// (300 times air breakdown): a run stops there as a runaway exchange.
-inline constexpr double kRunawayField = 1e9;  // V/m
-// A grain of radius r holding q past that (NaN too).
-inline bool runaway_charge(double q, double r) { return !(std::fabs(q) * kCoulomb <= kRunawayField * r * r); }
 
 // Where the particles came from: a CSV's rows (rows[i] of particle i), or,
 // with no file, the scenario's placement.

@@ -9,7 +9,7 @@
 
 #include "field/field_solver.hpp"
 #include "field/mesh_solver.hpp"
-#include "neighbor/domain.hpp"
+#include "core/domain.hpp"
 #include "parallel/comm.hpp"
 #include "parallel/decomposition.hpp"
 #include "particles/particles.hpp"

@@ -15,7 +15,7 @@
 #include "field/field_solver.hpp"
 #include "field/image_order.hpp"
 #include "field/mesh_solver.hpp"
-#include "neighbor/domain.hpp"
+#include "core/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "parallel/comm.hpp"
 #include "parallel/decomposition.hpp"
