@@ -53,12 +53,21 @@ class PairKernel {
  private:
   // Which of the block's pairs touch, and which stopped touching this step: both listed without a
   // branch (a pair near contact is a coin toss for the branch predictor), so that the law's loop runs
-  // over contacts only and the sweep stays short, in registers.
-  TRIBO_KERNEL void sweep(const ClaimedBlock &blk, const ShareRoute &shared_route, std::int64_t k0, std::int64_t k1,
-             std::int64_t *pending, std::int64_t &m, std::int64_t *ended, std::int64_t &n_ended) const {
-    const ShareRoute route = shared_route;
+  // over contacts only and the sweep stays short, in registers. A block that serves every partner
+  // (most do) has no share to clear: its loop has no test for it.
+  TRIBO_KERNEL void sweep(const ClaimedBlock &blk, const ShareRoute &route, std::int64_t k0, std::int64_t k1,
+                          std::int64_t *pending, std::int64_t &m, std::int64_t *ended, std::int64_t &n_ended) const {
+    if (route.block_served) sweep_pairs<false>(blk, route, k0, k1, pending, m, ended, n_ended);
+    else sweep_pairs<true>(blk, route, k0, k1, pending, m, ended, n_ended);
+  }
+
+  template <bool ClearShares>
+  TRIBO_KERNEL void sweep_pairs(const ClaimedBlock &blk, const ShareRoute &shared_route, std::int64_t k0,
+                                std::int64_t k1, std::int64_t *pending, std::int64_t &m_out, std::int64_t *ended,
+                                std::int64_t &ended_out) const {
     // copies of what the loop reads at every pair (the route too): reached through a pointer, they could
     // as far as the compiler knows be changed by any store, and would be loaded again after each
+    const ShareRoute route = shared_route;
     const MinimumImage image = image_;
     const Vec3 *x = s_.p->x.data();
     const double *radius = s_.p->radius.data();
@@ -66,6 +75,7 @@ class PairKernel {
     const int *partner = s_.list->partner_.data();
     const ContactHistory *history = s_.history;
     const OwnerInBlock owner_of(blk.b0);
+    std::int64_t m = 0, n_ended = 0;
     for (std::int64_t kk = k0; kk < k1; ++kk) {
       const std::size_t k = static_cast<std::size_t>(kk);
       const std::size_t i = owner_of(owner_low[k]), j = static_cast<std::size_t>(partner[k]);
@@ -78,8 +88,10 @@ class PairKernel {
       n_ended += (history[k].area > 0) > touches;  // had an area and does not touch
       // the others give their partners nothing (always, under MPI: the exchange fills some of them;
       // the contacts overwrite the touching)
-      route.clear_unserved<Charging>(j, k);
+      if constexpr (ClearShares) route.clear_unserved<Charging>(j, k);
     }
+    m_out = m;
+    ended_out = n_ended;
   }
 
   // The contacts that ended, in list order (as the sums take them): counted, history cleared, and
