@@ -13,10 +13,10 @@
 
 #include <fmt/format.h>
 
-#include "contact/laws/hertz_mindlin.hpp"
+#include "laws/hertz_mindlin.hpp"
 #include "contact/pair_batch.hpp"
 #include "contact/pair_contacts.hpp"
-#include "contact/restitution.hpp"
+#include "laws/restitution.hpp"
 #include "field/mesh_solver.hpp"
 #include "field/short_range.hpp"
 #include "integrate/verlet.hpp"

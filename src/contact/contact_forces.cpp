@@ -4,7 +4,7 @@
 #include <cmath>
 #include <utility>
 
-#include "contact/laws/registry.hpp"
+#include "laws/registry.hpp"
 #include "contact/pair_kernel.hpp"
 #include "contact/wall_kernel.hpp"
 #include "core/parallel.hpp"

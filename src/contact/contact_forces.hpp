@@ -25,7 +25,7 @@
 #include "charging/charging_law.hpp"
 #include "contact/collision_counts.hpp"
 #include "contact/contact_step.hpp"
-#include "contact/laws/contact_geometry.hpp"
+#include "laws/contact_geometry.hpp"
 #include "contact/pair_batch.hpp"
 #include "contact/pair_contacts.hpp"
 #include "contact/pair_material.hpp"

@@ -7,7 +7,7 @@
 #include "charging/charging_law.hpp"
 #include "charging/contact_field.hpp"
 #include "contact/collision_counts.hpp"
-#include "contact/laws/contact_geometry.hpp"
+#include "laws/contact_geometry.hpp"
 #include "contact/pair_material.hpp"
 #include "core/domain.hpp"
 #include "neighbor/neighbor_list.hpp"

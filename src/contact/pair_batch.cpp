@@ -109,7 +109,7 @@ TRIBO_VECTOR_CLONES void pair_charges(PairBatch &b, const BatchCharging &c) {
 // Compiled also for wider vectors, taken where the processor has them. The
 // results are the same bits: the build contracts no multiply-adds
 // (-ffp-contract=off), and every operation here is correctly rounded.
-// One for each law of the table (contact/laws/registry.hpp): a law without one does not link.
+// One for each law of the table (laws/registry.hpp): a law without one does not link.
 TRIBO_VECTOR_CLONES void HertzMindlin::batch(PairBatch &b, double dt) {
   batch_law<HertzMindlin>(b, dt);
 }

@@ -8,8 +8,8 @@
 #pragma once
 
 #include "charging/charging_law.hpp"
-#include "contact/laws/contact_geometry.hpp"
-#include "contact/laws/registry.hpp"
+#include "laws/contact_geometry.hpp"
+#include "laws/registry.hpp"
 #include "contact/pair_material.hpp"
 
 namespace tribo {
@@ -89,7 +89,7 @@ void pair_charges(PairBatch &b, const BatchCharging &c);
 // the new elongations, and the contact areas (Law::batch, in pair_batch.cpp).
 template <typename Law>
 void pair_forces(PairBatch &b, double dt) {
-  static_assert(is_contact_law<Law>, "a contact law needs its row in contact/laws/registry.hpp");
+  static_assert(is_contact_law<Law>, "a contact law needs its row in laws/registry.hpp");
   Law::batch(b, dt);
 }
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "contact/laws/contact_geometry.hpp"
+#include "laws/contact_geometry.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/particles.hpp"
 

@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "charging/charging_law.hpp"
-#include "contact/laws/registry.hpp"
-#include "contact/restitution.hpp"
+#include "laws/registry.hpp"
+#include "laws/restitution.hpp"
 
 namespace tribo {
 
@@ -18,12 +18,6 @@ double effective_shear_modulus(const MaterialSpec &a, const MaterialSpec &b) {
   const double ga = 2 * (2 - a.poisson_ratio) * (1 + a.poisson_ratio) / a.mechanical_youngs_modulus;
   const double gb = 2 * (2 - b.poisson_ratio) * (1 + b.poisson_ratio) / b.mechanical_youngs_modulus;
   return 1.0 / (ga + gb);
-}
-
-void PairMaterial::set_damping(double damping_alpha) {
-  alpha = damping_alpha;
-  damping_n = alpha * std::sqrt(4.0 / 3.0 * e_star);
-  damping_t = alpha * std::sqrt(8.0 * g_star);
 }
 
 PairTable make_pair_table(const Scenario &sc) {

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "contact/laws/contact_geometry.hpp"
+#include "laws/contact_geometry.hpp"
 #include "core/vec3.hpp"
 
 namespace tribo {

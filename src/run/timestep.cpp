@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "contact/laws/registry.hpp"
+#include "laws/registry.hpp"
 #include "contact/pair_material.hpp"
 
 namespace tribo {

@@ -1,7 +1,7 @@
 // The time step and its checks (docs/model.md section 2): the Rayleigh time
 //   T_R = pi R_min sqrt(rho / G) / (0.1631 nu + 0.8766)
 // and the contact law's contact time at the largest expected impact speed
-// (contact/laws/registry.hpp), for Hertz t_c = 2.87 (m*^2 / (R* E*^2 v))^(1/5).
+// (laws/registry.hpp), for Hertz t_c = 2.87 (m*^2 / (R* E*^2 v))^(1/5).
 // A step above 0.5 T_R or with t_c/dt < 10 is an error; above 0.2 T_R or
 // with t_c/dt < 30 a warning.
 #pragma once

@@ -2,7 +2,7 @@
 // what the schema cannot: names that must exist, keys that exclude each other.
 #include <fmt/format.h>
 
-#include "contact/laws/registry.hpp"
+#include "laws/registry.hpp"
 #include "core/constants.hpp"
 #include "scenario/input_file.hpp"
 #include "scenario/names.hpp"

@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "core/vec3.hpp"
+#include "laws/contact_model.hpp"
 
 namespace tribo {
 
@@ -26,8 +27,6 @@ struct MaterialSpec {
   std::optional<double> charge_relaxation_time;  // s
 };
 
-// The contact law: each has its row, in this order, in contact/laws/registry.hpp.
-enum class ContactModel { HertzMindlin, Linear };
 
 struct PairOverride {
   int a = 0, b = 0;  // material indices

@@ -1,6 +1,6 @@
 #include "scenario/schema.hpp"
 
-#include "contact/laws/registry.hpp"
+#include "laws/registry.hpp"
 
 namespace tribo {
 namespace {

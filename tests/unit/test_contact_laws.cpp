@@ -1,4 +1,4 @@
-// Each law of the table (contact/laws/registry.hpp) at one head-on contact of two
+// Each law of the table (laws/registry.hpp) at one head-on contact of two
 // equal spheres, against its closed form. The contact runs through the real
 // path: the scenario names the law, make_pair_table() calibrates its damping,
 // and the batch kernel gives the force; the relative motion is integrated here
@@ -14,7 +14,7 @@
 #include <string>
 #include <tuple>
 
-#include "contact/laws/registry.hpp"
+#include "laws/registry.hpp"
 #include "contact/pair_batch.hpp"
 #include "contact/pair_material.hpp"
 #include "helpers.hpp"

@@ -7,9 +7,9 @@
 #include <algorithm>
 #include <cstring>
 
-#include "contact/laws/hertz_mindlin.hpp"
+#include "laws/hertz_mindlin.hpp"
 #include "contact/pair_batch.hpp"
-#include "contact/restitution.hpp"
+#include "laws/restitution.hpp"
 #include "core/rng.hpp"
 
 using namespace tribo;

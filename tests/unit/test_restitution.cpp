@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "contact/restitution.hpp"
+#include "laws/restitution.hpp"
 
 using namespace tribo;
 

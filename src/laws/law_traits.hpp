@@ -1,4 +1,4 @@
-// What each law of the table (contact/laws/registry.hpp) declares besides its
+// What each law of the table (laws/registry.hpp) declares besides its
 // force: the scenario keys it needs, and the impact its contact time is
 // estimated for (run/timestep.cpp checks the step against that time).
 #pragma once

@@ -14,13 +14,13 @@
 #include <tuple>
 #include <type_traits>
 
-#include "contact/laws/hertz_mindlin.hpp"
-#include "contact/laws/linear_spring_dashpot.hpp"
+#include "laws/hertz_mindlin.hpp"
+#include "laws/linear_spring_dashpot.hpp"
 #include "core/error.hpp"
 
 namespace tribo {
 
-// In ContactModel order (checked below). A new law: its struct in contact/laws/, a row
+// In ContactModel order (checked below). A new law: its struct in laws/, a row
 // here, its enumerator in ContactModel, its batch kernel in contact/pair_batch.cpp, its
 // ClosedForm in tests/unit/test_contact_laws.cpp (docs/ARCHITECTURE.md).
 using ContactLawTable = std::tuple<HertzMindlin, LinearSpringDashpot>;
@@ -60,7 +60,7 @@ static_assert(
 
 inline const ContactLawInfo &contact_law(ContactModel model) {
   const auto i = static_cast<std::size_t>(model);
-  if (i >= kContactLawCount) throw Error("bug: a contact model without a row in contact/laws/registry.hpp");
+  if (i >= kContactLawCount) throw Error("bug: a contact model without a row in laws/registry.hpp");
   return kContactLaws[i];
 }
 
@@ -94,7 +94,7 @@ decltype(auto) visit_row(ContactModel model, F &f) {
   if constexpr (I + 1 < kContactLawCount) {
     if (model != Law::model) return visit_row<I + 1>(model, f);
   } else {
-    if (model != Law::model) throw Error("bug: a contact model without a row in contact/laws/registry.hpp");
+    if (model != Law::model) throw Error("bug: a contact model without a row in laws/registry.hpp");
   }
   return f(std::type_identity<Law>{});
 }

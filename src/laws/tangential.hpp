@@ -9,8 +9,8 @@
 #pragma once
 #include <cmath>
 
-#include "contact/laws/contact_geometry.hpp"
-#include "contact/pair_material.hpp"
+#include "laws/contact_geometry.hpp"
+#include "laws/pair_material.hpp"
 
 namespace tribo {
 

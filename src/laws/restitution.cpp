@@ -1,4 +1,4 @@
-#include "contact/restitution.hpp"
+#include "laws/restitution.hpp"
 
 #include <cmath>
 #include <map>

@@ -7,11 +7,12 @@
 #include <numbers>
 #include <string_view>
 
-#include "contact/laws/contact_geometry.hpp"
-#include "contact/laws/law_traits.hpp"
-#include "contact/laws/tangential.hpp"
-#include "contact/pair_material.hpp"
-#include "contact/restitution.hpp"
+#include "laws/contact_geometry.hpp"
+#include "laws/law_traits.hpp"
+#include "laws/tangential.hpp"
+#include "laws/contact_model.hpp"
+#include "laws/pair_material.hpp"
+#include "laws/restitution.hpp"
 
 namespace tribo {
 
