@@ -36,9 +36,9 @@ template <bool Charging>
 void prefetch_next_block(const Particles &p, const NeighborList &list, const WallContacts &walls,
                          const ShareRoute &route, const ClaimedBlock &blk, bool charges_read) {
   const std::int64_t e1 = std::min(blk.end, blk.b1 + kBlock);
-  const std::int64_t q0 = list.first_[static_cast<std::size_t>(blk.b1)], q1 = list.first_[static_cast<std::size_t>(e1)];
+  const std::int64_t q0 = list.first()[static_cast<std::size_t>(blk.b1)], q1 = list.first()[static_cast<std::size_t>(e1)];
   for (std::int64_t kk = q0; kk < q1; ++kk) {
-    const std::size_t j = static_cast<std::size_t>(list.partner_[static_cast<std::size_t>(kk)]);
+    const std::size_t j = static_cast<std::size_t>(list.partner()[static_cast<std::size_t>(kk)]);
     __builtin_prefetch(&route.sum[j], 1);
     __builtin_prefetch(&p.x[j]);
     __builtin_prefetch(&p.v[j]);
@@ -79,7 +79,7 @@ void ContactForces::update_work(const NeighborList &list) {
   const ContactHistory *history = pair_contacts_.data();
   schedule_.update_work(list, [&](std::size_t i) {
     std::int64_t w = kParticle;
-    for (auto k = list.first_[i]; k < list.first_[i + 1]; ++k) w += kListed + kTouching * (history[k].area > 0);
+    for (auto k = list.first()[i]; k < list.first()[i + 1]; ++k) w += kListed + kTouching * (history[k].area > 0);
     return w + kWall * walls_.count(i);
   });
 }

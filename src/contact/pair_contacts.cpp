@@ -27,7 +27,7 @@ void PairContacts::keep(const NeighborList &list, const Particles &p) {
   for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int) {
     for (std::int64_t i = begin; i < end; ++i) {
       std::int64_t keep = 0;
-      for (std::int64_t k = list.first_[static_cast<std::size_t>(i)]; k < list.first_[static_cast<std::size_t>(i) + 1]; ++k)
+      for (std::int64_t k = list.first()[static_cast<std::size_t>(i)]; k < list.first()[static_cast<std::size_t>(i) + 1]; ++k)
         keep += holds_history(history_[static_cast<std::size_t>(k)]);
       kept_first_[static_cast<std::size_t>(i) + 1] = keep;
     }
@@ -39,9 +39,9 @@ void PairContacts::keep(const NeighborList &list, const Particles &p) {
   for_each_range(sn, [&](std::int64_t begin, std::int64_t end, int) {
     for (std::int64_t i = begin; i < end; ++i) {
       KeptHistory *out = kept_.data() + kept_first_[static_cast<std::size_t>(i)];
-      for (std::int64_t k = list.first_[static_cast<std::size_t>(i)]; k < list.first_[static_cast<std::size_t>(i) + 1]; ++k) {
+      for (std::int64_t k = list.first()[static_cast<std::size_t>(i)]; k < list.first()[static_cast<std::size_t>(i) + 1]; ++k) {
         const ContactHistory &h = history_[static_cast<std::size_t>(k)];
-        if (holds_history(h)) *out++ = KeptHistory{list.partner_[static_cast<std::size_t>(k)], h};
+        if (holds_history(h)) *out++ = KeptHistory{list.partner()[static_cast<std::size_t>(k)], h};
       }
     }
   });
@@ -54,21 +54,21 @@ void PairContacts::carry_over(const NeighborList &list, const Particles &p, cons
   for_each_range(static_cast<std::int64_t>(p.size()), [&](std::int64_t begin, std::int64_t end, int) {
     for (std::int64_t i = begin; i < end; ++i) {
       const std::size_t ui = static_cast<std::size_t>(i);
-      const std::int64_t k0 = list.first_[ui], k1 = list.first_[ui + 1];
+      const std::int64_t k0 = list.first()[ui], k1 = list.first()[ui + 1];
       std::fill(history_.begin() + k0, history_.begin() + k1, ContactHistory{});
       if (contacts) {
         const std::int64_t a = p.id[ui];
         auto c = std::lower_bound(contacts->begin(), contacts->end(), a,
                                   [](const PairContact &pc, std::int64_t v) { return pc.a < v; });
         for (std::int64_t k = k0; k < k1 && c != contacts->end() && c->a == a; ++k) {
-          const std::int64_t b = p.id[static_cast<std::size_t>(list.partner_[static_cast<std::size_t>(k)])];
+          const std::int64_t b = p.id[static_cast<std::size_t>(list.partner()[static_cast<std::size_t>(k)])];
           while (c != contacts->end() && c->a == a && c->b < b) ++c;
           if (c != contacts->end() && c->a == a && c->b == b) history_[static_cast<std::size_t>(k)] = c->h;
         }
       } else {
         const KeptHistory *c = kept_.data() + kept_first_[ui], *c_end = kept_.data() + kept_first_[ui + 1];
         for (std::int64_t k = k0; k < k1 && c != c_end; ++k) {
-          const int j = list.partner_[static_cast<std::size_t>(k)];
+          const int j = list.partner()[static_cast<std::size_t>(k)];
           const std::int64_t b = p.id[static_cast<std::size_t>(j)];
           while (c != c_end && p.id[static_cast<std::size_t>(c->partner)] < b) ++c;
           if (c != c_end && c->partner == j) history_[static_cast<std::size_t>(k)] = c->h;
@@ -93,7 +93,7 @@ std::vector<PairContact> PairContacts::contacts(const NeighborList &list, const 
 std::int64_t PairContacts::touching(const NeighborList &list, std::size_t n_owned) const {
   std::int64_t in_contact = 0;
   for (std::size_t k = 0; k < history_.size(); ++k)
-    in_contact += history_[k].area > 0 && static_cast<std::size_t>(list.owner_[k]) < n_owned;
+    in_contact += history_[k].area > 0 && static_cast<std::size_t>(list.owner()[k]) < n_owned;
   return in_contact;
 }
 

@@ -47,10 +47,10 @@ class PairContacts {
   template <typename Fn>
   void for_each_contact(const NeighborList &list, const Particles &p, std::size_t n_owned, Fn &&fn) const {
     for (std::size_t k = 0; k < history_.size(); ++k) {
-      if (static_cast<std::size_t>(list.owner_[k]) >= n_owned) continue;
+      if (static_cast<std::size_t>(list.owner()[k]) >= n_owned) continue;
       const ContactHistory &h = history_[k];
       if (!holds_history(h)) continue;
-      fn(PairContact{p.id[static_cast<std::size_t>(list.owner_[k])], p.id[static_cast<std::size_t>(list.partner_[k])], h});
+      fn(PairContact{p.id[static_cast<std::size_t>(list.owner()[k])], p.id[static_cast<std::size_t>(list.partner()[k])], h});
     }
   }
   // pairs in contact whose lower-id member is among the first n_owned

@@ -40,7 +40,7 @@ class PairKernel {
   TRIBO_KERNEL void block(const ClaimedBlock &blk, const ShareRoute &route, BlockSums &own, std::vector<std::int64_t> &touching,
              CollisionCounts &counts, ContactTally &tally) {
     const NeighborList &list = *s_.list;
-    const std::int64_t k0 = list.first_[static_cast<std::size_t>(blk.b0)], k1 = list.first_[static_cast<std::size_t>(blk.b1)];
+    const std::int64_t k0 = list.first()[static_cast<std::size_t>(blk.b0)], k1 = list.first()[static_cast<std::size_t>(blk.b1)];
     if (touching.size() < 2 * static_cast<std::size_t>(k1 - k0)) touching.resize(2 * static_cast<std::size_t>(k1 - k0));
     std::int64_t *pending = touching.data(), *ended = pending + (k1 - k0);
     std::int64_t n_touching = 0, n_ended = 0;
@@ -71,8 +71,8 @@ class PairKernel {
     const MinimumImage image = image_;
     const Vec3 *x = s_.p->x.data();
     const double *radius = s_.p->radius.data();
-    const std::uint8_t *owner_low = s_.list->owner_low_.data();
-    const int *partner = s_.list->partner_.data();
+    const std::uint8_t *owner_low = s_.list->owner_low().data();
+    const int *partner = s_.list->partner().data();
     const ContactHistory *history = s_.history;
     const OwnerInBlock owner_of(blk.b0);
     std::int64_t m = 0, n_ended = 0;
@@ -103,7 +103,7 @@ class PairKernel {
     const OwnerInBlock owner_of(blk.b0);
     for (std::int64_t e = 0; e < n_ended; ++e) {
       const std::size_t k = static_cast<std::size_t>(ended[e]);
-      const std::size_t i = owner_of(s_.list->owner_low_[k]), j = static_cast<std::size_t>(s_.list->partner_[k]);
+      const std::size_t i = owner_of(s_.list->owner_low()[k]), j = static_cast<std::size_t>(s_.list->partner()[k]);
       ContactHistory &h = s_.history[k];
       const int type = counts.pair_type(p.species[i], p.species[j]);
       ++counts.ended[static_cast<std::size_t>(type)];
@@ -135,8 +135,8 @@ class PairKernel {
 
   TRIBO_KERNEL void gather(const ClaimedBlock &blk, const std::int64_t *pending, std::int64_t count) {
     const Particles &p = *s_.p;
-    const std::uint8_t *owner_low = s_.list->owner_low_.data();
-    const int *partner = s_.list->partner_.data();
+    const std::uint8_t *owner_low = s_.list->owner_low().data();
+    const int *partner = s_.list->partner().data();
     const OwnerInBlock owner_of(blk.b0);
     PairBatch &batch = batch_;
     batch.n = static_cast<int>(count);
@@ -182,7 +182,7 @@ class PairKernel {
     double batch_worst = 0;
     for (int q = 0; q < batch.n; ++q) {
       const std::size_t k = static_cast<std::size_t>(pending[q]);
-      const std::size_t i = owner_of(s_.list->owner_low_[k]), j = static_cast<std::size_t>(s_.list->partner_[k]);
+      const std::size_t i = owner_of(s_.list->owner_low()[k]), j = static_cast<std::size_t>(s_.list->partner()[k]);
       const std::int64_t local = static_cast<std::int64_t>(i) - blk.b0;
       ContactHistory &h = s_.history[k];
       h.xi = Vec3{batch.xix[q], batch.xiy[q], batch.xiz[q]};
@@ -202,7 +202,7 @@ class PairKernel {
     }
     if (batch_worst >= tally.worst)  // (rarely, once a step is under way)
       for (int q = 0; q < batch.n; ++q) {
-        const std::size_t i = owner_of(s_.list->owner_low_[static_cast<std::size_t>(pending[q])]);
+        const std::size_t i = owner_of(s_.list->owner_low()[static_cast<std::size_t>(pending[q])]);
         tally.keep_worst(batch.overlap_ratio[q], static_cast<std::int64_t>(i));
       }
   }

@@ -69,26 +69,39 @@ class NeighborList {
   std::int64_t builds() const { return builds_; }
   void set_builds(std::int64_t b) { builds_ = b; }
 
-  // compressed rows: pairs of i are first_[i] .. first_[i+1], partner j in partner_[k]
-  std::vector<std::int64_t> first_;
-  std::vector<int> owner_;                // i of pair k
+  // compressed rows: pairs of i are first()[i] .. first()[i+1], partner j in partner()[k]
+  const std::vector<std::int64_t> &first() const { return first_; }
+  const std::vector<int> &owner() const { return owner_; }  // i of pair k
   // i of pair k modulo 256: within an aligned run of 256 particles that gives i, from a byte (see OwnerInBlock)
-  std::vector<std::uint8_t> owner_low_;
-  std::vector<int> partner_;              // j of pair k
+  const std::vector<std::uint8_t> &owner_low() const { return owner_low_; }
+  const std::vector<int> &partner() const { return partner_; }  // j of pair k
   // transposed: pairs where particle j is the partner are
-  // by_partner_[by_partner_first_[j] .. by_partner_first_[j+1]]
-  std::vector<std::int64_t> by_partner_first_;
-  std::vector<int> by_partner_;  // pair indices (a list holds under 2^31 pairs: checked at the build)
-  std::vector<int> by_partner_particle_;  // the particle whose transposed row holds place s (the pair's partner)
-  std::vector<int> lowest_source_;        // per particle j: the lowest owner of a pair in its transposed row (else j)
+  // by_partner()[by_partner_first()[j] .. by_partner_first()[j+1]], pair indices (under 2^31: checked at the build)
+  const std::vector<std::int64_t> &by_partner_first() const { return by_partner_first_; }
+  const std::vector<int> &by_partner() const { return by_partner_; }
+  // the particle whose transposed row holds place s (the pair's partner)
+  const std::vector<int> &by_partner_particle() const { return by_partner_particle_; }
+  // per particle j: the lowest owner of a pair in its transposed row (else j)
+  const std::vector<int> &lowest_source() const { return lowest_source_; }
   // per row i: the lowest source of i and of its partners, and its highest partner (else i), so that a
   // run of rows can tell at once whether one thread computes every pair of every particle it touches
-  std::vector<int> row_lowest_source_, row_highest_partner_;
+  const std::vector<int> &row_lowest_source() const { return row_lowest_source_; }
+  const std::vector<int> &row_highest_partner() const { return row_highest_partner_; }
   // the same over each aligned run of 256 rows (the pair pass's blocks), so that a whole block's are one read
   static constexpr std::size_t kRowRun = 256;
-  std::vector<int> run_lowest_source_, run_highest_partner_;
+  const std::vector<int> &run_lowest_source() const { return run_lowest_source_; }
+  const std::vector<int> &run_highest_partner() const { return run_highest_partner_; }
 
  private:
+  std::vector<std::int64_t> first_;
+  std::vector<int> owner_;
+  std::vector<std::uint8_t> owner_low_;
+  std::vector<int> partner_;
+  std::vector<std::int64_t> by_partner_first_;
+  std::vector<int> by_partner_, by_partner_particle_;
+  std::vector<int> lowest_source_;
+  std::vector<int> row_lowest_source_, row_highest_partner_;
+  std::vector<int> run_lowest_source_, run_highest_partner_;
   void bin(const Particles &p, const Domain &domain, const CellLayout &layout);
 
   double skin_ = 0;

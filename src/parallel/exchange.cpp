@@ -206,13 +206,13 @@ void ParticleExchange::index_shared_pairs(const NeighborList &list, const Partic
     return static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), g) - first.begin()) - 1;
   };
   for (std::size_t k = 0; k < list.pair_count(); ++k) {
-    const auto i = static_cast<std::size_t>(list.owner_[k]), j = static_cast<std::size_t>(list.partner_[k]);
+    const auto i = static_cast<std::size_t>(list.owner()[k]), j = static_cast<std::size_t>(list.partner()[k]);
     if (i < n_owned_ && j >= n_owned_) pairs_out_[rank_of(j)].push_back(k);
     else if (i >= n_owned_) pairs_in_[rank_of(i)].push_back(k);
   }
   auto by_ids = [&](std::size_t x, std::size_t y) {
-    const std::int64_t ax = p.id[static_cast<std::size_t>(list.owner_[x])], ay = p.id[static_cast<std::size_t>(list.owner_[y])];
-    return ax < ay || (ax == ay && p.id[static_cast<std::size_t>(list.partner_[x])] < p.id[static_cast<std::size_t>(list.partner_[y])]);
+    const std::int64_t ax = p.id[static_cast<std::size_t>(list.owner()[x])], ay = p.id[static_cast<std::size_t>(list.owner()[y])];
+    return ax < ay || (ax == ay && p.id[static_cast<std::size_t>(list.partner()[x])] < p.id[static_cast<std::size_t>(list.partner()[y])]);
   };
   for (std::size_t r = 0; r < ranks; ++r) {
     std::sort(pairs_out_[r].begin(), pairs_out_[r].end(), by_ids);

@@ -151,9 +151,9 @@ void BlockSchedule::claim_blocks(const NeighborList &list, std::int64_t own_begi
   const std::int64_t *work = work_.data();
   const int threads_here = omp_get_num_threads();
   const int test_take_over = take_over_every_;
-  const int *partner = list.partner_.data();
-  const int *row_lowest = list.row_lowest_source_.data(), *row_highest = list.row_highest_partner_.data();
-  const int *run_lowest = list.run_lowest_source_.data(), *run_highest = list.run_highest_partner_.data();
+  const int *partner = list.partner().data();
+  const int *row_lowest = list.row_lowest_source().data(), *row_highest = list.row_highest_partner().data();
+  const int *run_lowest = list.run_lowest_source().data(), *run_highest = list.run_highest_partner().data();
   constexpr auto kRun = static_cast<std::int64_t>(NeighborList::kRowRun);
   // each block's rows' lowest source and highest partner, found as it is claimed, and its highest
   // partner below the range's end (a row of the first slice reaches the last across the period)
@@ -183,7 +183,7 @@ void BlockSchedule::claim_blocks(const NeighborList &list, std::int64_t own_begi
         below = std::max(below, row_highest[i]);
         continue;
       }
-      for (std::int64_t k = list.first_[static_cast<std::size_t>(i)]; k < list.first_[static_cast<std::size_t>(i) + 1]; ++k)
+      for (std::int64_t k = list.first()[static_cast<std::size_t>(i)]; k < list.first()[static_cast<std::size_t>(i) + 1]; ++k)
         if (partner[k] < range_end) below = std::max(below, partner[k]);
     }
     lowest = lo, highest = hi;

@@ -25,7 +25,7 @@ void PartnerShares::prepare(const NeighborList &list, bool charging, int threads
 ShareRoute PartnerShares::route(const NeighborList &list, std::int64_t begin, std::int64_t end, bool fused,
                                 bool block_served) {
   return ShareRoute{share_.data(),           sum_.data(), share_dq_.empty() ? nullptr : share_dq_.data(),
-                    sum_dq_.empty() ? nullptr : sum_dq_.data(), list.lowest_source_.data(), begin, end, fused,
+                    sum_dq_.empty() ? nullptr : sum_dq_.data(), list.lowest_source().data(), begin, end, fused,
                     block_served};
 }
 
@@ -43,11 +43,11 @@ void PartnerShares::add_run(Particles &p, const NeighborList &list, std::int64_t
   // the block's transposed rows are one contiguous run, each row in its partners' id order; the
   // shares are read where the pair loop wrote them, in list order (scattered reads overlap, while
   // scattered writes would wait on each other)
-  const std::int64_t s0 = list.by_partner_first_[static_cast<std::size_t>(b0)];
-  const std::int64_t s1 = list.by_partner_first_[static_cast<std::size_t>(b1)];
+  const std::int64_t s0 = list.by_partner_first()[static_cast<std::size_t>(b0)];
+  const std::int64_t s1 = list.by_partner_first()[static_cast<std::size_t>(b1)];
   for (std::int64_t s = s0; s < s1; ++s) {
-    const auto k = static_cast<std::size_t>(list.by_partner_[static_cast<std::size_t>(s)]);
-    const std::int64_t local = list.by_partner_particle_[static_cast<std::size_t>(s)] - b0;
+    const auto k = static_cast<std::size_t>(list.by_partner()[static_cast<std::size_t>(s)]);
+    const std::int64_t local = list.by_partner_particle()[static_cast<std::size_t>(s)] - b0;
     f_acc[local] += share_[k].f;
     t_acc[local] += share_[k].t;
     if constexpr (Charging) dq_acc[local] += share_dq_[k];

@@ -52,7 +52,7 @@ TEST_P(NeighborListTest, FindsExactlyThePairsWithinTheCutOff) {
   list.rebuild(p, d);
   std::set<std::pair<int, int>> found;
   for (std::size_t k = 0; k < list.pair_count(); ++k) {
-    const int i = list.owner_[k], j = list.partner_[k];
+    const int i = list.owner()[k], j = list.partner()[k];
     EXPECT_LT(p.id[std::size_t(i)], p.id[std::size_t(j)]) << "a pair belongs to its lower id";
     EXPECT_TRUE(found.insert({std::min(i, j), std::max(i, j)}).second) << "pair listed twice";
   }
@@ -60,8 +60,8 @@ TEST_P(NeighborListTest, FindsExactlyThePairsWithinTheCutOff) {
   // the transposed index lists every pair once under its partner
   std::size_t total = 0;
   for (std::size_t j = 0; j < p.size(); ++j)
-    for (auto m = list.by_partner_first_[j]; m < list.by_partner_first_[j + 1]; ++m) {
-      EXPECT_EQ(list.partner_[static_cast<std::size_t>(list.by_partner_[static_cast<std::size_t>(m)])], int(j));
+    for (auto m = list.by_partner_first()[j]; m < list.by_partner_first()[j + 1]; ++m) {
+      EXPECT_EQ(list.partner()[static_cast<std::size_t>(list.by_partner()[static_cast<std::size_t>(m)])], int(j));
       ++total;
     }
   EXPECT_EQ(total, list.pair_count());
@@ -81,7 +81,7 @@ TEST(NeighborList, FindsEachPairOnceWhereAPeriodicAxisHoldsUnderThreeCells) {
   list.rebuild(p, d);
   std::set<std::pair<int, int>> found;
   for (std::size_t k = 0; k < list.pair_count(); ++k)
-    EXPECT_TRUE(found.insert({list.owner_[k], list.partner_[k]}).second) << "pair listed twice";
+    EXPECT_TRUE(found.insert({list.owner()[k], list.partner()[k]}).second) << "pair listed twice";
   EXPECT_EQ(found, brute_force(p, d, 0.3e-3));
 }
 
@@ -100,15 +100,15 @@ TEST(NeighborList, RowsRunInIdOrderWhateverTheStorageOrder) {
   list.rebuild(p, d);
   ASSERT_GT(list.pair_count(), 500u);
   for (std::size_t i = 0; i < p.size(); ++i) {
-    for (auto k = list.first_[i]; k < list.first_[i + 1]; ++k) {
-      EXPECT_EQ(list.owner_[std::size_t(k)], int(i));
-      if (k > list.first_[i]) {
-        EXPECT_LT(p.id[std::size_t(list.partner_[std::size_t(k - 1)])], p.id[std::size_t(list.partner_[std::size_t(k)])]);
+    for (auto k = list.first()[i]; k < list.first()[i + 1]; ++k) {
+      EXPECT_EQ(list.owner()[std::size_t(k)], int(i));
+      if (k > list.first()[i]) {
+        EXPECT_LT(p.id[std::size_t(list.partner()[std::size_t(k - 1)])], p.id[std::size_t(list.partner()[std::size_t(k)])]);
       }
     }
-    for (auto m = list.by_partner_first_[i] + 1; m < list.by_partner_first_[i + 1]; ++m)
-      EXPECT_LT(p.id[std::size_t(list.owner_[std::size_t(list.by_partner_[std::size_t(m - 1)])])],
-                p.id[std::size_t(list.owner_[std::size_t(list.by_partner_[std::size_t(m)])])]);
+    for (auto m = list.by_partner_first()[i] + 1; m < list.by_partner_first()[i + 1]; ++m)
+      EXPECT_LT(p.id[std::size_t(list.owner()[std::size_t(list.by_partner()[std::size_t(m - 1)])])],
+                p.id[std::size_t(list.owner()[std::size_t(list.by_partner()[std::size_t(m)])])]);
   }
 }
 
@@ -136,7 +136,7 @@ TEST(PairContacts, HistorySurvivesARebuild) {
   rebuild_keeping(list, pairs, p, d);
   ASSERT_EQ(list.pair_count(), 3u);
   for (std::size_t k = 0; k < list.pair_count(); ++k) {
-    const bool old_pair = list.owner_[k] == 0 && list.partner_[k] == 1;
+    const bool old_pair = list.owner()[k] == 0 && list.partner()[k] == 1;
     EXPECT_EQ(pairs[k].xi.y, old_pair ? 2e-6 : 0.0);
     EXPECT_EQ(pairs[k].area, old_pair ? 1e-9 : 0.0);
   }
@@ -220,8 +220,8 @@ TEST(PairContacts, KeepingThemRowByRowMatchesCarryingThemById) {
     keeping_pairs.carry_over(keeping, p, nullptr);
     by_id.build(p, d, p.size(), layout);
     by_id_pairs.carry_over(by_id, p, &contacts);
-    ASSERT_EQ(keeping.partner_, by_id.partner_);
-    ASSERT_EQ(keeping.owner_, by_id.owner_);
+    ASSERT_EQ(keeping.partner(), by_id.partner());
+    ASSERT_EQ(keeping.owner(), by_id.owner());
     std::size_t carried = 0;
     for (std::size_t k = 0; k < keeping.pair_count(); ++k) {
       const ContactHistory &a = keeping_pairs[k], &b = by_id_pairs[k];
