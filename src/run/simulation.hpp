@@ -143,7 +143,7 @@ class Simulation {
   std::vector<double> wall_charges(const RunState &state) const;  // C, taken by each wall so far; on the root
   Observables observe() const { return observe(gather()); }  // collective; on one rank, everything
   const ContactForces &contacts() const { return contacts_; }
-  ContactForces &contacts() { return contacts_; }  // (the tests pin the threads' split through it)
+  ContactForces &contacts() { return contacts_; }  // (the tests set the schedule's policy through it)
   // the mesh solver's cut-off and grid as chosen (none for other solvers)
   const std::optional<MeshParameters> &mesh_parameters() const { return field_.mesh; }
   // Collective: under MPI the mesh's grid is assembled on the root for field_grid().
