@@ -120,7 +120,6 @@ class ContactWorker {
       r0 = r1;
     }
   }
-  void done() {}
 
  private:
   // The particle's walls, then its sums: final when it is served (own + shares, as pass 2 adds

@@ -8,11 +8,11 @@
 #include <string_view>
 
 #include "laws/contact_geometry.hpp"
-#include "laws/law_traits.hpp"
-#include "laws/tangential.hpp"
 #include "laws/contact_model.hpp"
+#include "laws/law_traits.hpp"
 #include "laws/pair_material.hpp"
 #include "laws/restitution.hpp"
+#include "laws/tangential.hpp"
 
 namespace tribo {
 

@@ -179,11 +179,12 @@ void Simulation::distribute(std::vector<PairContact> *contacts, bool rebalance) 
   // one process: the histories carried over row by row (nothing migrates)
   if (!contacts) contacts_.pair_contacts().keep(list_, p_);
   const std::size_t nw = walls_.size();
-  std::vector<WallSlot> slots = contacts_.wall_slots();
+  // the wall contacts travel in their dense form; one process keeps its own (nothing migrates)
+  std::vector<WallSlot> slots = comm_.parallel() ? contacts_.wall_slots() : std::vector<WallSlot>{};
   std::vector<PairContact> none;
   exchange_.migrate(comm_, decomp_, p_, n_owned_, slots, nw, contacts ? *contacts : none);
   n_owned_ = p_.size();
-  contacts_.set_owned(n_owned_, slots);
+  if (comm_.parallel()) contacts_.set_owned(n_owned_, slots);
   exchange_.make_ghosts(comm_, decomp_, domain_, p_, reach_);
   layout_ = CellLayout{};
   const Region &mine = decomp_.region(comm_.rank());

@@ -61,7 +61,7 @@ class BlockSchedule {
   void update_work(const NeighborList &list, Weight &&weight);
 
   // Pass 1 over the list's owned particles: on each thread, worker = make_worker(thread), then
-  // worker.block(ClaimedBlock, deferred runs) for each block it claims, then worker.done(). With
+  // worker.block(ClaimedBlock, deferred runs) for each block it claims. With
   // `fuse`, then pass 2 for the deferred runs: add_run(b0, b1, thread), each thread a share.
   // `may_prefetch`: the pass may prefetch, as PrefetchChoice times it (prefetching() says).
   template <typename MakeWorker, typename AddRun>
@@ -132,7 +132,6 @@ void BlockSchedule::run(const NeighborList &list, bool fuse, bool may_prefetch, 
         std::vector<ParticleRun> deferred = std::move(deferred_[static_cast<std::size_t>(thread)]);
         auto worker = make_worker(thread);
         claim_blocks(list, own_begin, own_end, thread, deferred, worker);
-        worker.done();
         deferred_[static_cast<std::size_t>(thread)] = std::move(deferred);
       },
       waited, pace_.cut.data(), pace_.seconds.data());
