@@ -1,5 +1,7 @@
 #include "integrate/step_end.hpp"
 
+#include <cmath>
+
 #include "integrate/verlet.hpp"
 #include "charging/runaway.hpp"
 
@@ -13,6 +15,7 @@ void StepEnd::finished(std::int64_t b, std::int64_t e, Vec3 *f, Vec3 *t, bool st
   // (with charge relaxation the charges change after the step's forces: the run checks them itself)
   if (setup_.check_charges) check_charges(b, e);
   body_forces(b, e, f);
+  if (setup_.kick && setup_.quench > 0) quench(b, e, f, t);
   // the state keeps the forces unless the next step's first half kick spends them now
   if (!(setup_.kick && setup_.drift_next) && !stored)
     for (std::int64_t ii = b; ii < e; ++ii) {
@@ -42,6 +45,15 @@ void StepEnd::body_forces(std::int64_t b, std::int64_t e, Vec3 *f) const {
       fi += charge[i] * (setup_.particle_field ? ext + p_.efield[i] : ext);
     }
     f[ii - b] = fi;
+  }
+}
+
+void StepEnd::quench(std::int64_t b, std::int64_t e, Vec3 *f, Vec3 *t) const {
+  const double rate = 1.0 / setup_.quench;
+  for (std::int64_t ii = b; ii < e; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    f[ii - b] -= (p_.mass[i] * rate) * p_.v[i];
+    t[ii - b] -= (p_.inertia(i) * rate) * p_.w[i];
   }
 }
 

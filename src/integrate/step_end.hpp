@@ -22,6 +22,9 @@ struct StepEndSetup {
   bool kick = false;        // the second half kick (else the forces alone: settling's first pass)
   bool drift_next = false;  // with kick: the next step's first half kick, drift and rebuild test too
   bool check_charges = false;
+  // settling's quench: with the kick, a force -m v / quench and a torque -I w / quench on
+  // each grain (0: none)
+  double quench = 0;
   // the field on the charges: the external one (uniform, or at each centre), and the others' (Particles::efield)
   Vec3 external_uniform;
   const std::vector<Vec3> *external_at = nullptr;
@@ -41,6 +44,7 @@ class StepEnd final : public ForceSink {
 
  private:
   void body_forces(std::int64_t b, std::int64_t e, Vec3 *f) const;
+  void quench(std::int64_t b, std::int64_t e, Vec3 *f, Vec3 *t) const;
   void check_charges(std::int64_t b, std::int64_t e);
 
   Particles &p_;

@@ -134,9 +134,10 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
       step[k] = c.size[k] / nsite[k];
       start[k] = c.origin[k] + 0.5 * step[k];
     } else {
-      nsite[k] = std::max(0, static_cast<int>(std::floor((c.size[k] - 2 * 0.025 * rmax) / pitch)));
+      // a site fewer than fit, so that each layer can shift by up to a pitch (below)
+      nsite[k] = std::max(0, static_cast<int>(std::floor((c.size[k] - 2 * 0.025 * rmax) / pitch)) - 1);
       step[k] = pitch;
-      start[k] = c.origin[k] + 0.5 * (c.size[k] - nsite[k] * pitch) + 0.5 * pitch;
+      start[k] = c.origin[k] + 0.025 * rmax + 0.5 * pitch;
     }
   }
   if (!draws.empty() && (nsite[0] == 0 || nsite[1] == 0))
@@ -169,16 +170,26 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
   std::vector<std::int64_t> id(draws.size());
   for (std::size_t r = 0; r < order.size(); ++r) id[order[r].second] = static_cast<std::int64_t>(r);
 
+  // Each layer shifted sideways at random: a grain then rests off the top of the one below and
+  // the lattice falls into a random packing at once, not after its columns buckle slowly.
+  std::vector<std::array<double, 2>> shift(layers);
+  for (auto &s : shift)
+    for (int k = 0; k < 2; ++k)
+      s[static_cast<std::size_t>(k)] = c.periodic[k] ? rng.uniform(0, step[k])
+                                                     : rng.uniform(0, c.size[k] - 0.05 * rmax - nsite[k] * pitch);
   Particles p;
   for (std::size_t k = 0; k < draws.size(); ++k) {
     const auto site = site_of(k);
     const double r = draws[k].radius;
     const double room = std::max(0.0, 0.5 * std::min(step[0], pitch) - r) * 0.9;
-    Vec3 pos{start[0] + static_cast<double>(site[0]) * step[0], start[1] + static_cast<double>(site[1]) * step[1],
+    const auto &s = shift[site[2]];
+    Vec3 pos{start[0] + s[0] + static_cast<double>(site[0]) * step[0], start[1] + s[1] + static_cast<double>(site[1]) * step[1],
              c.origin.z + 0.5 * pitch + static_cast<double>(site[2]) * pitch};
     pos.x += rng.uniform(-room, room);
     pos.y += rng.uniform(-room, room);
     pos.z += rng.uniform(-room, room);
+    for (int a = 0; a < 2; ++a)
+      if (c.periodic[a] && pos[a] >= c.origin[a] + c.size[a]) pos[a] -= c.size[a];
     const double v0 = sc.initial_speed;
     const Vec3 vel{rng.uniform(-v0, v0), rng.uniform(-v0, v0), rng.uniform(-v0, v0)};
     const auto &sp = sc.species[static_cast<std::size_t>(draws[k].species)];

@@ -160,7 +160,8 @@ bool Run::settle() {
     const Comm &comm = sim_->comm();
     const auto t_settle = Clock::now();
     Progress progress(opt_.progress && !opt_.quiet, "settling");
-    rec_.settling = sim_->settle(SettleCriteria{sc.settle, sc.settle_rest_energy, sc.settle_window},
+    rec_.settling = sim_->settle(SettleCriteria{sc.settle, sc.settle_rest_energy, sc.settle_window,
+                                                  sim_->timestep_report().settle_dt, sc.settle_quench},
                                  [] { return StopSignals::caught() != 0; }, [&](std::int64_t s, std::int64_t n) {
                                    if (progress.update(*sim_, s, n))
                                      on_root(comm, [&] { write_run_json(opt_.out, sim_.get(), sc, rec_); });

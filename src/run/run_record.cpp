@@ -78,9 +78,11 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
     fmt::format_to(std::back_inserter(out),
                    "  \"settling\": {{\"ended\": \"{}\", \"time_s\": {:.6g}, \"max_time_s\": {:.6g}, "
                    "\"kinetic_energy_per_grain_J\": {:.6g}, \"kinetic_energy_per_mgd\": {:.6g}, "
-                   "\"rest_energy_per_mgd\": {:.6g}, \"rest_threshold_J\": {:.6g}}},\n",
+                   "\"rest_energy_per_mgd\": {:.6g}, \"rest_threshold_J\": {:.6g}, \"dt_s\": {:.6g}, "
+                   "\"quench_s\": {:.6g}}},\n",
                    settle_end_name(st->end), JsonNumber{st->time}, JsonNumber{sc.settle}, JsonNumber{st->energy},
-                   JsonNumber{st->energy_ratio}, JsonNumber{sc.settle_rest_energy}, JsonNumber{st->threshold});
+                   JsonNumber{st->energy_ratio}, JsonNumber{sc.settle_rest_energy}, JsonNumber{st->threshold},
+                   JsonNumber{sim ? sim->timestep_report().settle_dt : 0.0}, JsonNumber{sc.settle_quench});
   if (!r.final_csv.empty() && sim)
     fmt::format_to(std::back_inserter(out),
                    "  \"final_state\": {{\"time_s\": {:.9g}, \"particles_csv\": {}, \"particles_vtp\": {}, "

@@ -24,7 +24,11 @@ std::string describe_setup(const Scenario &sc) {
     fmt::format_to(std::back_inserter(out), "vibration     Gamma = {:.3g}, peak speed {:.3g} m/s\n", motion.gamma(sc.gravity),
                    motion.peak_speed());
   const double steps = sc.steps ? static_cast<double>(*sc.steps) : std::ceil(sc.duration / ts.dt);
-  fmt::format_to(std::back_inserter(out), "steps         {:.0f} (+ at most {:.0f} settling)\n", steps, std::ceil(sc.settle / ts.dt));
+  if (sc.settle > 0)
+    fmt::format_to(std::back_inserter(out), "settling      step {:.4g} s = {:.3f} T_R, t_c/dt = {:.1f}, then motion quenched in {:.3g} s\n",
+                   ts.settle_dt, ts.settle_dt / ts.rayleigh_time, ts.contact_time / ts.settle_dt, sc.settle_quench);
+  fmt::format_to(std::back_inserter(out), "steps         {:.0f} (+ at most {:.0f} settling)\n", steps,
+                 std::ceil(sc.settle / ts.settle_dt));
   for (const auto &w : ts.warnings) fmt::format_to(std::back_inserter(out), "warning: {}\n", w);
   return out;
 }

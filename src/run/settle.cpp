@@ -1,5 +1,8 @@
 // Settling before time zero: the container at rest, no charging, until the bed is
-// at rest by a kinetic-energy criterion or a maximum time has passed.
+// at rest by a kinetic-energy criterion or a maximum time has passed. Its collisions
+// are slower than the run's, so it takes a longer step; once the bed has fallen, a
+// viscous quench stops the grains that roll on the surface or spin about a contact's
+// normal (no contact law resists that spin), which would otherwise keep it from rest.
 #include <algorithm>
 #include <cmath>
 
@@ -48,6 +51,7 @@ SettleReport Simulation::settle(const SettleCriteria &c, const std::function<boo
   container_moving_ = false;
   contacts_.set_charging(false);
   const double t0 = time_;
+  if (c.dt > 0) use_step(c.dt);
   update_walls();
   SettleReport report;
   const auto n = static_cast<std::int64_t>(std::ceil(c.max_time / dt_ - 1e-9));
@@ -67,6 +71,7 @@ SettleReport Simulation::settle(const SettleCriteria &c, const std::function<boo
     }
     if (!check) continue;
     settle_energy(report, c.rest_energy);
+    if (report.energy_ratio < 100 * c.rest_energy) quench_ = c.quench;  // (the same on every rank)
     below = report.energy_ratio < c.rest_energy ? below + 1 : 0;
     if (below >= needed) {
       report.end = SettleReport::End::AtRest;
@@ -74,6 +79,8 @@ SettleReport Simulation::settle(const SettleCriteria &c, const std::function<boo
     }
   }
   report.time = static_cast<double>(s) * dt_;
+  use_step(timestep_.dt);
+  quench_ = 0;
   if (report.end == SettleReport::End::Interrupted) return report;  // (a new run is the way on)
   if (s % every != 0) settle_energy(report, c.rest_energy);
   const auto problem = particle_problem();

@@ -65,6 +65,7 @@ void Simulation::contact_pass(bool kick, bool drift_next) {
   end.gravity = sc_.gravity;
   end.dt = dt_;
   end.kick = kick;
+  end.quench = quench_;
   end.drift_next = kick && drift_next;
   // the runaway test of each charge, once it is final (with relaxation the charges change after
   // this: charge_problem() looks at them itself)

@@ -59,6 +59,10 @@ struct SettleCriteria {
   double max_time = 0;
   double rest_energy = 0;  // 0: settle for max_time
   double window = 0;
+  // settling's own mechanics, none from time zero: its step (0: the run's), and the decay time
+  // of the grains' motion once the mean energy is below 100 rest_energy (0: none)
+  double dt = 0;
+  double quench = 0;
 };
 
 struct SettleReport {
@@ -181,6 +185,8 @@ class Simulation {
   std::optional<Error> particle_problem() const;
   // The settling check's figures now: sets energy_ratio, energy and threshold (m g d from |g|, else 9.81)
   void settle_energy(SettleReport &r, double rest_energy) const;
+  // the step, and with it the charges' relaxation per step
+  void use_step(double dt);
   void relax_charges();
   std::optional<Error> charge_problem() const;
   bool runaway(std::size_t i) const;  // particle i's charge is past what a grain can hold
@@ -211,6 +217,7 @@ class Simulation {
   ContactForces contacts_;
   TimeStepReport timestep_;
   double dt_ = 0, time_ = 0;
+  double quench_ = 0;  // s, settling's (StepEndSetup::quench)
   std::int64_t steps_ = 0;
   bool container_moving_ = true;
   bool ahead_ = false;               // the next step's drift is done (see step())

@@ -132,8 +132,7 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
       p_.work_function[i] = m.work_function + (m.work_function_spread > 0 ? m.work_function_spread * spread.normal() : 0.0);
     relaxing_ = relaxing_ || m.charge_relaxation_time.has_value();
   }
-  for (const auto &m : sc_.materials)
-    relax_factor_.push_back(m.charge_relaxation_time ? std::exp(-dt_ / *m.charge_relaxation_time) : 1.0);
+  use_step(dt_);
   update_walls();
   if (const auto problem = particle_problem()) throw *problem;
   const std::size_t nw = walls_.size();
@@ -196,6 +195,13 @@ void Simulation::distribute(std::vector<PairContact> *contacts, bool rebalance) 
   list_.build(p_, domain_, n_owned_, layout_);
   contacts_.pair_contacts().carry_over(list_, p_, contacts);
   exchange_.index_shared_pairs(list_, p_);
+}
+
+void Simulation::use_step(double dt) {
+  dt_ = dt;
+  relax_factor_.clear();
+  for (const auto &m : sc_.materials)
+    relax_factor_.push_back(m.charge_relaxation_time ? std::exp(-dt_ / *m.charge_relaxation_time) : 1.0);
 }
 
 }  // namespace tribo

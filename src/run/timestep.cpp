@@ -72,9 +72,27 @@ TimeStepReport choose_time_step(const Scenario &sc, const ContainerMotion &motio
     rep.warnings.push_back(fmt::format("a contact at {:.3g} m/s lasts {:.3g} s = {:.1f} steps; 30 or more "
                                        "(dt <= {:.3g} s) resolves it well",
                                        rep.expected_speed, rep.contact_time, ratio_c, by_contact));
+  rep.settle_dt = settle_time_step(sc, rep);
   softened_warnings(sc, rep.warnings);
   series_aliasing_warnings(sc, rep.warnings);
   return rep;
+}
+
+double settle_time_step(const Scenario &sc, const TimeStepReport &rep) {
+  if (!sc.settle_dt) {
+    // grains thrown faster than the bed's collisions: the run's step
+    if (sc.initial_speed > rep.expected_speed) return rep.dt;
+    return std::max(rep.dt, std::min(0.4 * rep.rayleigh_time, rep.contact_time / 12.0));
+  }
+  const double dt = *sc.settle_dt, ratio_r = dt / rep.rayleigh_time, ratio_c = rep.contact_time / dt;
+  if (ratio_r > 0.5 || ratio_c < 10)
+    throw Error(fmt::format("placement.settle_dt = {:.3g} s is beyond the stable range: it is {:.2f} Rayleigh times "
+                            "(T_R = {:.3g} s) and resolves a contact (t_c = {:.3g} s at {:.3g} m/s) in {:.1f} steps; "
+                            "use settle_dt <= {:.3g} s",
+                            dt, ratio_r, rep.rayleigh_time, rep.contact_time, rep.expected_speed, ratio_c,
+                            std::min(0.5 * rep.rayleigh_time, rep.contact_time / 10.0)),
+                sc.place_of("placement.settle_dt"), "placement.settle_dt");
+  return dt;
 }
 
 void series_aliasing_warnings(const Scenario &sc, std::vector<std::string> &warnings) {

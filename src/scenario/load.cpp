@@ -160,6 +160,8 @@ Scenario build(Validated v, const std::string &file) {
   sc.settle = num(pl, "settle");
   sc.settle_rest_energy = num(pl, "settle_rest_energy");
   sc.settle_window = num(pl, "settle_window");
+  sc.settle_dt = opt_num(pl, "settle_dt");
+  sc.settle_quench = num(pl, "settle_quench");
   sc.initial_speed = num(pl, "initial_speed");
 
   const auto &ch = sub(r, "charging");

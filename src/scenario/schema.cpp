@@ -143,6 +143,15 @@ const KeySpec kSchema[] = {
      "settle_window. 1e-5 is a speed of about 0.8 mm/s for 3 mm grains. 0: settle for the whole settle time."},
     {"placement.settle_window", K::Quantity, "time", "0.02", false, 1e-6, 10, "",
      "How long the bed must stay at rest to count as settled (checked every tenth of it)."},
+    {"placement.settle_dt", K::Quantity, "time", "", false, 1e-12, 1, "",
+     "Time step while settling. Default: the largest step within 0.4 Rayleigh times that resolves a contact at "
+     "simulation.expected_speed in 12 steps, never below simulation.dt (settling's collisions are slower than "
+     "the run's). The run's own step applies from time zero."},
+    {"placement.settle_quench", K::Quantity, "time", "0.01", false, 0, 1e3, "",
+     "Once the settling bed has fallen (its mean kinetic energy below 100 settle_rest_energy), each grain's "
+     "velocity and spin decay with this time (a force -m v / tau, a torque -I w / tau): the last grains that "
+     "roll on the surface or spin about a contact's normal, which no contact law resists, stop. 0: none. "
+     "None from time zero."},
     {"placement.initial_speed", K::Quantity, "velocity", "0.0", false, 0, 1e3, "",
      "Each velocity component is drawn uniformly in [-v, v]."},
     // charging
