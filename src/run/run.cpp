@@ -36,13 +36,15 @@ void on_root(const Comm &comm, Fn &&fn) {
   else if (problem) throw *problem;
 }
 
-int set_threads(const Scenario &sc, const RunOptions &opt) {
-  // by default all cores, shared between the ranks on this machine (spinning
-  // threads on a core another rank also uses slow both down many times)
+// The user's count, or by default (then chosen as the run goes, ThreadChoice) all cores,
+// shared between the ranks on this machine (spinning threads on a core another rank
+// also uses slow both down many times).
+int set_threads(const Scenario &sc, const RunOptions &opt, std::optional<ThreadChoice> &choice) {
   const int cores = std::min(omp_get_num_procs(), static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   const int share = std::max(1, cores / std::max(1, Comm::world().ranks_here()));
   const int threads = opt.threads > 0 ? opt.threads : (sc.threads > 0 ? sc.threads : share);
   omp_set_num_threads(threads);
+  if (opt.threads <= 0 && sc.threads <= 0 && threads > 1) choice.emplace(threads);
   return threads;
 }
 
@@ -93,7 +95,7 @@ auto Run::recording_failure(const Scenario &sc, Fn &&fn) {
 
 Run::Run(const Scenario &sc, RunOptions opt) : opt_(std::move(opt)) {
   const Comm &comm = Comm::world();
-  rec_.threads = set_threads(sc, opt_);
+  rec_.threads = set_threads(sc, opt_, thread_choice_);
   open_run_folder(sc, opt_, lock_);
   recording_failure(sc, [&] {
     write_run_json(opt_.out, nullptr, sc, rec_);  // "running": a crash leaves that, and the scenario's hash
@@ -134,7 +136,7 @@ Run::Run(Resumed, const std::filesystem::path &dir, RunOptions opt) : opt_(std::
   const std::string checkpoint_text = r.string();
   if (checkpoint_text != resolved_text(sc)) throw scenario_mismatch(dir, checkpoint_text);
   warned_field_ = r.value<bool>();
-  rec_.threads = set_threads(sc, opt_);
+  rec_.threads = set_threads(sc, opt_, thread_choice_);
   sim_ = std::make_unique<Simulation>(std::move(sc), r);
   on_root(comm, [&] {
     out_.emplace(dir, *sim_, false);
@@ -163,6 +165,10 @@ bool Run::settle() {
     rec_.settling = sim_->settle(SettleCriteria{sc.settle, sc.settle_rest_energy, sc.settle_window,
                                                   sim_->timestep_report().settle_dt, sc.settle_quench},
                                  [] { return StopSignals::caught() != 0; }, [&](std::int64_t s, std::int64_t n) {
+                                   if (thread_choice_) {
+                                     thread_choice_->after_step();
+                                     thread_choice_->before_step();
+                                   }
                                    if (progress.update(*sim_, s, n))
                                      on_root(comm, [&] { write_run_json(opt_.out, sim_.get(), sc, rec_); });
                                  });
@@ -284,7 +290,9 @@ void Run::step_once(std::int64_t s, std::int64_t until) {
   const Scenario &sc = scenario();
   // When nothing reads the state after step s, step s + 1's drift is done inside it (Simulation::step).
   const bool follows = s < until && !hold_ && !due_at(s, false).any() && s != opt_.checkpoint_at_step;
+  if (thread_choice_) thread_choice_->before_step();
   sim_->step(follows);
+  if (thread_choice_) thread_choice_->after_step();
   hold_ = false;
   write_outputs(s, s == total_);
   if (progress_->update(*sim_, s, total_) && s < total_) {  // run.json kept current, for `tribodem plot` on a running run
@@ -350,6 +358,9 @@ void Run::complete() {
   std::error_code ec;
   std::filesystem::remove(opt_.out / "checkpoint.bin", ec);  // a finished run needs none
   std::filesystem::remove(opt_.out / "checkpoint.bin.prev", ec);
+  if (!opt_.quiet && thread_choice_ && thread_choice_->choices() > 0)
+    std::fprintf(stderr, "threads       %d of %d at the last of %lld timings (one is taken when it is faster)\n",
+                 thread_choice_->chosen(), rec_.threads, static_cast<long long>(thread_choice_->choices()));
   if (!opt_.quiet)
     std::fprintf(stderr, "done: %lld steps in %.3g s, %s%s; outputs in %s\n", static_cast<long long>(rec_.steps),
                  rec_.wall_s, speed_text(rec_).c_str(),

@@ -24,6 +24,7 @@
 #include "run/runner.hpp"
 #include "run/simulation.hpp"
 #include "run/stop_signals.hpp"
+#include "schedule/thread_choice.hpp"
 
 namespace tribo {
 
@@ -85,6 +86,7 @@ class Run {
   RunRecord rec_;
   std::optional<RunFolderLock> lock_;  // the root's, for as long as the run lives
   std::unique_ptr<Simulation> sim_;
+  std::optional<ThreadChoice> thread_choice_;  // with the default count only
   std::optional<RunOutputs> out_;      // the root's
   bool fresh_ = true;                  // from time zero, not from a checkpoint
   bool settled_ = false;

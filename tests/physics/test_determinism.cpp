@@ -105,6 +105,26 @@ TEST(Determinism, OneAndTwoThreadsAgreeBitForBit) {
   omp_set_num_threads(2);
 }
 
+// The run changes its thread count between steps when one thread is faster (ThreadChoice),
+// also between a step and the one whose drift it did: the bits are those of one thread.
+TEST(Determinism, ChangingTheThreadCountBetweenStepsChangesNoBit) {
+  const auto one = state_after(1, 2000, true);
+  omp_set_num_threads(2);
+  Simulation sim(parse_scenario(kBed, "bed"));
+  const int pattern[] = {2, 2, 1, 2, 1, 1, 2};
+  for (int s = 0; s < 2000; ++s) {
+    omp_set_num_threads(pattern[(s / 7) % 7]);
+    sim.step(s + 1 < 2000);
+  }
+  std::vector<double> switched;
+  const auto &p = sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (const Vec3 *v : {&p.x[i], &p.v[i], &p.w[i]}) switched.insert(switched.end(), {v->x, v->y, v->z});
+  ASSERT_EQ(one.size(), switched.size());
+  EXPECT_EQ(std::memcmp(one.data(), switched.data(), one.size() * sizeof(double)), 0);
+  omp_set_num_threads(2);
+}
+
 // The threads' ranges follow their measured pace, so where they fall differs from run to run:
 // pinned far apart (and on three threads), the bits are those of one thread.
 TEST(Determinism, WhereTheThreadsRangesFallChangesNoBit) {
