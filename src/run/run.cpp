@@ -204,10 +204,9 @@ bool Run::advance(std::int64_t steps) {
   });
 }
 
-bool Run::advance_to(double t) {
-  if (over()) return false;
+std::int64_t Run::steps_to(double t) const {
   const double steps = std::ceil((t - sim_->time()) / sim_->dt() - 1e-9);
-  return advance(steps > 0 ? static_cast<std::int64_t>(std::min(steps, 9e18)) : 0);
+  return steps > 0 ? static_cast<std::int64_t>(std::min(steps, 9e18)) : 0;
 }
 
 int Run::finish() {
@@ -217,6 +216,16 @@ int Run::finish() {
     if (!over()) recording_failure(scenario(), [&] { complete(); });
   }
   return exit_code();
+}
+
+void Run::checkpoint() {
+  if (over()) throw Error(fmt::format("the run in '{}' is over: no checkpoint to write", opt_.out.string()));
+  if (!settle()) return;
+  recording_failure(scenario(), [&] {
+    if (!begun_) begin();
+    write_checkpoint();
+    last_checkpoint_ = Clock::now();
+  });
 }
 
 void Run::begin() {

@@ -47,7 +47,9 @@ class Run {
   // to resume from after settling) and is over.
   bool advance(std::int64_t steps);
   // The same, until the simulated time reaches t (s).
-  bool advance_to(double t);
+  bool advance_to(double t) { return !over() && advance(steps_to(t)); }
+  // The steps from now until the simulated time reaches t (s): 0 when it has.
+  std::int64_t steps_to(double t) const;
   // The steps left, then the end: run.json "completed", the checkpoint removed, the summary
   // line. Returns the exit code, of the stop when the run stopped before its end.
   int finish();
@@ -55,7 +57,13 @@ class Run {
   bool over() const { return exit_code_.has_value(); }
   int exit_code() const { return exit_code_.value(); }  // once over
   std::int64_t total_steps() const { return total_; }
+  const std::filesystem::path &folder() const { return opt_.out; }
   const Simulation &simulation() const { return *sim_; }
+  // Between calls, to set charges or velocities (Simulation::set_charges, set_velocities).
+  Simulation &simulation() { return *sim_; }
+  // A checkpoint now (settling first, and step 0's outputs when not written yet), to resume
+  // from with Run::resume; the run goes on. Collective.
+  void checkpoint();
   const Scenario &scenario() const { return sim_->scenario(); }
 
  private:

@@ -162,6 +162,12 @@ class Simulation {
   void check_charge_conservation() const { check_charge_conservation(gather()); }
   double total_charge(const RunState &state) const;  // on the root
   double total_charge() const { return total_charge(gather()); }
+  // Between steps (not ahead()), in one process: the owned particles' charges (C) or velocities
+  // (m/s), in storage order, as a caller sets them (the Python module). Charges put on this way
+  // are brought in from outside: the charge accounts take the change, so conservation still holds.
+  // Each value must be finite; the forces of the new state are those of the next step.
+  void set_charges(const double *q);
+  void set_velocities(const Vec3 *v);
 
  private:
   void init(bool fresh, std::vector<WallSlot> slots, std::vector<PairContact> contacts);

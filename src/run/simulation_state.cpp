@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <fmt/format.h>
+
 #include "run/simulation.hpp"
 #include "run/simulation_parts.hpp"
 
@@ -170,6 +172,38 @@ void Simulation::save(ByteWriter &w) const {
   w.vector(collisions.started);
   w.vector(collisions.ended);
   w.vector(collisions.peak_area_sum);
+}
+
+namespace {
+
+// Why the state cannot be set now, or what is wrong with value i (labels name it).
+void check_settable(const Simulation &sim, const char *what) {
+  if (sim.comm().parallel()) throw Error(fmt::format("the {} are set in one process only, not under MPI", what));
+  if (sim.ahead()) throw Error(fmt::format("bug: the {} are set between the halves of a step", what));
+}
+
+void check_finite(bool finite, const Particles &p, std::size_t i, const char *what) {
+  if (!finite) throw Error(fmt::format("the {} of particle {} is not finite", what, p.label[i]));
+}
+
+}  // namespace
+
+void Simulation::set_charges(const double *q) {
+  check_settable(*this, "charges");
+  for (std::size_t i = 0; i < n_owned_; ++i) check_finite(std::isfinite(q[i]), p_, i, "charge");
+  double added = 0;
+  for (std::size_t i = 0; i < n_owned_; ++i) {
+    added += q[i] - p_.charge[i];
+    p_.charge[i] = q[i];
+  }
+  initial_charge_ += added;
+}
+
+void Simulation::set_velocities(const Vec3 *v) {
+  check_settable(*this, "velocities");
+  for (std::size_t i = 0; i < n_owned_; ++i)
+    check_finite(std::isfinite(v[i].x) && std::isfinite(v[i].y) && std::isfinite(v[i].z), p_, i, "velocity");
+  std::copy(v, v + n_owned_, p_.v.begin());
 }
 
 }  // namespace tribo

@@ -255,6 +255,10 @@ Scenario parse_scenario(std::string_view text, const std::string &name, const st
   return parse_document(parse_toml(text, name), name, overrides);
 }
 
+Scenario parse_scenario(toml::table doc, const std::string &name, const std::vector<std::string> &overrides) {
+  return parse_document(std::move(doc), name, overrides);
+}
+
 Scenario load_scenario(const std::filesystem::path &file, const std::vector<std::string> &overrides) {
   const std::string text = read_input(file, kMaxScenarioBytes, "the scenario file");
   return parse_document(parse_toml(text, file.string()), file.string(), overrides);

@@ -169,6 +169,8 @@ Scenario load_scenario(const std::filesystem::path &file, const std::vector<std:
 // The same from text, for tests; `name` stands for the file name in messages.
 Scenario parse_scenario(std::string_view text, const std::string &name,
                         const std::vector<std::string> &overrides = {});
+// The same from a document already parsed (the Python module's, built from a dict).
+Scenario parse_scenario(toml::table doc, const std::string &name, const std::vector<std::string> &overrides = {});
 // The resolved table as TOML, each float in the shortest form that reads back to
 // the same double (toml++ prints 17 digits: 0.80000000000000004 for 0.8).
 std::string resolved_toml(const Scenario &sc);
