@@ -47,8 +47,37 @@ if(TRIBODEM_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# The Python module (python/): pybind11 (Debian's pybind11-dev) for Debian's /usr/bin/python3
+# (python3-dev). Built when both are found; without them the rest builds as before.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python COMPONENTS Interpreter Development.Module QUIET)
+if(Python_FOUND)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+set(TRIBODEM_PYTHON_FOUND OFF)
+if(Python_FOUND AND pybind11_FOUND)
+  set(TRIBODEM_PYTHON_FOUND ON)
+endif()
+option(TRIBODEM_PYTHON "Build the Python module tribodem (pybind11-dev, python3-dev)" ${TRIBODEM_PYTHON_FOUND})
+if(TRIBODEM_PYTHON AND NOT TRIBODEM_PYTHON_FOUND)
+  message(WARNING "pybind11 or Python's headers not found (Debian: pybind11-dev python3-dev): building without "
+                  "the Python module")
+  set(TRIBODEM_PYTHON OFF)
+elseif(NOT TRIBODEM_PYTHON)
+  message(STATUS "building without the Python module (scripts/install-deps installs pybind11-dev and python3-dev)")
+endif()
+
 file(GLOB_RECURSE TRIBODEM_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(tribodem_core STATIC ${TRIBODEM_SOURCES})
+if(TRIBODEM_PYTHON)
+  # linked into the module too, so position independent; without interposition, GCC inlines
+  # and clones across a file's functions as it does for the executable
+  set_target_properties(tribodem_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(tribodem_core PRIVATE -fno-semantic-interposition)
+endif()
 target_include_directories(tribodem_core PUBLIC src)
 target_compile_definitions(tribodem_core PUBLIC TRIBODEM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(tribodem_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus PkgConfig::FFTW3
@@ -64,6 +93,9 @@ target_compile_definitions(tribodem PRIVATE TRIBODEM_SOURCE_DIR="${CMAKE_SOURCE_
 
 if(TRIBODEM_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+if(TRIBODEM_PYTHON)
+  add_subdirectory(python)
 endif()
 include(CTest)
 if(BUILD_TESTING)

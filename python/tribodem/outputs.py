@@ -1,0 +1,49 @@
+"""The files of a run folder as pandas DataFrames (every CSV there opens with plain
+pandas.read_csv: one header line, no comments)."""
+import glob
+import json
+import os
+
+import pandas as pd
+
+
+class RunData:
+    """What read_run gives: each table a DataFrame, or None when the run has not written it.
+
+    series      series.csv: time, energies, heights, contacts, charges, one row per output time
+    species     species.csv: per species and output time (q, q/m, ...)
+    collisions  collisions.csv: collisions by pair type (species-species, species-wall)
+    bins        bins.csv, once the separator writes one (None until then)
+    run         run.json as a dict (status, steps, the resolved scenario, ...)
+    particles_files, histogram_files: the paths of particles/*.csv and histograms/*.csv, in order
+    """
+
+    def __init__(self, folder):
+        self.folder = os.fspath(folder)
+        self.series = self._csv("series.csv")
+        self.species = self._csv("species.csv")
+        self.collisions = self._csv("collisions.csv")
+        self.bins = self._csv("bins.csv")
+        path = os.path.join(self.folder, "run.json")
+        self.run = json.load(open(path)) if os.path.exists(path) else None
+        self.particles_files = sorted(glob.glob(os.path.join(self.folder, "particles", "*.csv")))
+        self.histogram_files = sorted(glob.glob(os.path.join(self.folder, "histograms", "*.csv")))
+
+    def _csv(self, name):
+        path = os.path.join(self.folder, name)
+        return pd.read_csv(path) if os.path.exists(path) else None
+
+    def particles(self, index=-1):
+        """particles/NNNNNN.csv as a DataFrame: the last one by default."""
+        return pd.read_csv(self.particles_files[index])
+
+    def __repr__(self):
+        have = [k for k in ("series", "species", "collisions", "bins") if getattr(self, k) is not None]
+        return f"<tribodem.RunData {self.folder}: {', '.join(have)}, {len(self.particles_files)} particles files>"
+
+
+def read_run(folder):
+    """The series, species, collisions (and bins, once they exist) of a run folder as DataFrames."""
+    if not os.path.isdir(folder):
+        raise FileNotFoundError(f"no run folder '{folder}'")
+    return RunData(folder)
