@@ -68,3 +68,11 @@ endif()
 set_tests_properties(cli_outputs_and_vtk cli_bad_scenarios paper_case_shortened checkpoint_restart field_grid_vti
                      run_folder_and_messages plots_and_summary
                      PROPERTIES ENVIRONMENT "${TRIBODEM_TEST_ENV}")
+
+# The Python module (python/): its pytest tests, against this build's module and command line.
+if(TRIBODEM_PYTHON)
+  add_test(NAME python_module
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT
+                       "${TRIBODEM_TEST_ENV};TRIBODEM_PYTHONPATH=${CMAKE_BINARY_DIR}/python;TRIBODEM_EXE=$<TARGET_FILE:tribodem>")
+endif()
