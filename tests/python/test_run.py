@@ -3,8 +3,10 @@ callbacks, checkpoints and resume, and the GIL released while stepping."""
 import hashlib
 import json
 import os
+import signal
 import subprocess
 import threading
+import time
 
 import pytest
 
@@ -116,3 +118,23 @@ def test_a_run_folder_in_use_is_refused(tmp_path):
         tribodem.Run(sc, out, overwrite=True)
     del first
     tribodem.Run(sc, out, overwrite=True).finish()
+
+
+def test_ctrl_c_stops_with_a_checkpoint_and_keyboard_interrupt(tmp_path):
+    out = str(tmp_path / "run")
+    long = dict(SMALL, **{"simulation.duration": 1.0})  # some minutes: the signal comes first
+    run = tribodem.Run(tribodem.load_scenario(PAPC, long), out, threads=1)
+    run.settle()
+    threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    with pytest.raises(KeyboardInterrupt):
+        run.advance()
+    assert run.over and run.exit_code == 128 + signal.SIGINT and 0 < run.step < run.total_steps
+    step = run.step
+    del run
+    assert json.load(open(os.path.join(out, "run.json")))["status"] == "interrupted"
+    again = tribodem.Run.resume(out)
+    assert again.step == step and not again.over
+    del again
+    with pytest.raises(KeyboardInterrupt):  # Python's own handler is back
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(1)
