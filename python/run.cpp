@@ -8,7 +8,6 @@
 #include <string>
 
 #include <fmt/format.h>
-#include <pybind11/functional.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 

@@ -152,6 +152,7 @@ Run::Run(Resumed, const std::filesystem::path &dir, RunOptions opt) : opt_(std::
 }
 
 bool Run::settle() {
+  use_threads();
   if (over() || settled_) return !over();
   settled_ = true;
   const Scenario &sc = scenario();
@@ -191,8 +192,12 @@ void Run::interrupted_settling() {
   exit_code_ = 128 + sig;
 }
 
+// The thread count is the calling thread's (OpenMP's nthreads-var): set again on each call, so
+// that a run made in one thread and driven from another (a Python thread) keeps its count.
+void Run::use_threads() const { omp_set_num_threads(rec_.threads); }
+
 bool Run::advance(std::int64_t steps) {
-  if (!settle()) return false;  // (settles first when not asked to before)
+  if (!settle()) return false;  // (settles first when not asked to before; sets the threads)
   return recording_failure(scenario(), [&] {
     if (!begun_) begin();
     const std::int64_t until = std::min(total_, next_ - 1 + std::max<std::int64_t>(0, steps));

@@ -78,6 +78,7 @@ class Run {
   // What a call does, with run.json made to say "failed" and why when it throws Error.
   template <typename Fn>
   auto recording_failure(const Scenario &sc, Fn &&fn);
+  void use_threads() const;  // the run's thread count, for the calling thread
   void begin();  // the timed loop's start: step 0's outputs and first checkpoint (a fresh run)
   void step_once(std::int64_t s, std::int64_t until);  // step s, its outputs, signals and checkpoints
   Due due_at(std::int64_t s, bool last) const;

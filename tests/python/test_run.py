@@ -101,13 +101,17 @@ def test_the_gil_is_released_while_stepping(tmp_path):
     run = tribodem.Run(tribodem.load_scenario(PAPC, SMALL), str(tmp_path / "run"), threads=1)
     run.settle()
     worker = threading.Thread(target=run.advance, args=(1500,))
-    count = 0
+    count = refused = 0
     worker.start()
     while worker.is_alive():
         count += 1
+        try:
+            run.step
+        except RuntimeError:  # one call at a time: not while it steps
+            refused += 1
     worker.join()
     assert run.step == 1500
-    assert count > 1000  # the loop ran while the steps did
+    assert count > 1000 and refused > 0  # the loop ran while the steps did
 
 
 def test_a_run_folder_in_use_is_refused(tmp_path):
