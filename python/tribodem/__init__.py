@@ -13,12 +13,17 @@ The runs are the command line's own (`tribodem run`): the same code, the same fi
 docs/python.md has the whole interface.
 """
 import os
+import tomllib
 
 from ._tribodem import Error, Run, Scenario, __version__, check  # noqa: F401
 from . import _tribodem
 from .outputs import RunData, read_run  # noqa: F401
 
 __all__ = ["Error", "Run", "RunData", "Scenario", "check", "load_scenario", "read_run", "toml_value"]
+
+
+Scenario.resolved = property(lambda self: tomllib.loads(self.resolved_toml),
+                              doc="Every key as a dict (SI units, defaults filled), as scenario.resolved.toml has it.")
 
 
 def toml_value(value):

@@ -23,6 +23,8 @@ def test_overrides_as_strings_or_a_dict():
     as_text = tribodem.load_scenario(PAPC, [f"{k}={tribodem.toml_value(v)}" for k, v in SMALL.items()])
     assert as_dict.resolved_toml == as_text.resolved_toml
     assert as_dict.duration == pytest.approx(0.002)
+    assert as_dict.resolved["container"]["size"] == [0.02, 0.02, 0.04]
+    assert as_dict.resolved["species"][0]["mass"] == pytest.approx(1.5e-3)
     assert tribodem.check(as_dict) > 100
 
 
