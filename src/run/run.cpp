@@ -154,6 +154,7 @@ Run::Run(Resumed, const std::filesystem::path &dir, RunOptions opt) : opt_(std::
 }
 
 bool Run::settle() {
+  use_threads();
   if (over() || settled_) return !over();
   settled_ = true;
   const Scenario &sc = scenario();
@@ -198,8 +199,12 @@ void Run::interrupted_settling() {
   exit_code_ = 128 + sig;
 }
 
+// The thread count is the calling thread's (OpenMP's nthreads-var): set again on each call, so
+// that a run made in one thread and driven from another (a Python thread) keeps its count.
+void Run::use_threads() const { omp_set_num_threads(rec_.threads); }
+
 bool Run::advance(std::int64_t steps) {
-  if (!settle()) return false;  // (settles first when not asked to before)
+  if (!settle()) return false;  // (settles first when not asked to before; sets the threads)
   return recording_failure(scenario(), [&] {
     if (!begun_) begin();
     const std::int64_t until = std::min(total_, next_ - 1 + std::max<std::int64_t>(0, steps));
@@ -211,10 +216,9 @@ bool Run::advance(std::int64_t steps) {
   });
 }
 
-bool Run::advance_to(double t) {
-  if (over()) return false;
+std::int64_t Run::steps_to(double t) const {
   const double steps = std::ceil((t - sim_->time()) / sim_->dt() - 1e-9);
-  return advance(steps > 0 ? static_cast<std::int64_t>(std::min(steps, 9e18)) : 0);
+  return steps > 0 ? static_cast<std::int64_t>(std::min(steps, 9e18)) : 0;
 }
 
 int Run::finish() {
@@ -224,6 +228,16 @@ int Run::finish() {
     if (!over()) recording_failure(scenario(), [&] { complete(); });
   }
   return exit_code();
+}
+
+void Run::checkpoint() {
+  if (over()) throw Error(fmt::format("the run in '{}' is over: no checkpoint to write", opt_.out.string()));
+  if (!settle()) return;
+  recording_failure(scenario(), [&] {
+    if (!begun_) begin();
+    write_checkpoint();
+    last_checkpoint_ = Clock::now();
+  });
 }
 
 void Run::begin() {
