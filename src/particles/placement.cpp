@@ -1,4 +1,6 @@
 #include "particles/placement.hpp"
+
+#include "particles/numbering.hpp"
 #include "particles/initial_state.hpp"
 
 #include <algorithm>
@@ -151,25 +153,11 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
                             draws.size(), layers, top - c.origin.z, c.size.z),
                 sc.place_of("container.size"), "container.size");
 
-  // Numbered slice by slice across the longer horizontal axis (layer by layer within a slice, then
-  // along the other axis), though filled layer by layer: the threads take runs of ids, which then
-  // meet over a small vertical plane instead of a whole layer. (Two threads at N = 20000: 0.93 of
-  // the time of ids layer by layer, one thread the same.)
   // draw k's site: along x, along y, and its layer
   auto site_of = [&](std::size_t k) {
     const std::size_t in_layer = k % per_layer, nx = static_cast<std::size_t>(nsite[0]);
     return std::array<std::size_t, 3>{in_layer % nx, in_layer / nx, k / per_layer};
   };
-  const int slow = c.size[0] >= c.size[1] ? 0 : 1;
-  std::vector<std::pair<std::array<std::size_t, 3>, std::size_t>> order(draws.size());
-  for (std::size_t k = 0; k < draws.size(); ++k) {
-    const auto site = site_of(k);
-    order[k] = {{site[static_cast<std::size_t>(slow)], site[2], site[static_cast<std::size_t>(1 - slow)]}, k};
-  }
-  std::sort(order.begin(), order.end());
-  std::vector<std::int64_t> id(draws.size());
-  for (std::size_t r = 0; r < order.size(); ++r) id[order[r].second] = static_cast<std::int64_t>(r);
-
   // Each layer shifted sideways at random: a grain then rests off the top of the one below and
   // the lattice falls into a random packing at once, not after its columns buckle slowly.
   std::vector<std::array<double, 2>> shift(layers);
@@ -194,9 +182,14 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
     const Vec3 vel{rng.uniform(-v0, v0), rng.uniform(-v0, v0), rng.uniform(-v0, v0)};
     const auto &sp = sc.species[static_cast<std::size_t>(draws[k].species)];
     const double q = sp.initial_charge + (sp.initial_charge_std > 0 ? sp.initial_charge_std * rng.normal() : 0.0);
-    p.add(id[k], draws[k].species, sp.material, pos, vel, r,
+    p.add(static_cast<std::int64_t>(k), draws[k].species, sp.material, pos, vel, r,
           sc.materials[static_cast<std::size_t>(sp.material)].density, q);
   }
+  // Numbered slice by slice across the longer horizontal axis, as a bed read from a file is: the
+  // threads take runs of ids, which then meet over a small vertical plane instead of a whole layer.
+  // (Two threads at N = 20000: 0.93 of the time of ids layer by layer, one thread the same.)
+  number_by_slices(p, c);
+  p.label = p.id;
   check_initial_state(sc, p, {});
   return p;
 }

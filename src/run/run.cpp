@@ -201,7 +201,7 @@ void Run::interrupted_settling() {
 
 // The thread count is the calling thread's (OpenMP's nthreads-var): set again on each call, so
 // that a run made in one thread and driven from another (a Python thread) keeps its count.
-void Run::use_threads() const { omp_set_num_threads(rec_.threads); }
+void Run::use_threads() const { omp_set_num_threads(thread_choice_ ? thread_choice_->threads() : rec_.threads); }
 
 bool Run::advance(std::int64_t steps) {
   if (!settle()) return false;  // (settles first when not asked to before; sets the threads)
