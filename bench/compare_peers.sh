@@ -19,7 +19,8 @@
 #                        before the peers: runs of a minute each, in turn, see different phases of a host
 #                        whose speed drifts by a third within minutes, while pieces of 10-20 s see nearly the
 #                        same. A run's ns are its pieces' loop times summed (set-up not counted, as for one run).
-#        FIELD_INTERVAL=100  tribodem charged: field.update_interval (steps between refreshes of the mesh field)
+#        FIELD_INTERVAL=    tribodem charged: field.update_interval (steps between refreshes of the mesh field);
+#                        unset, the default: refreshed when due (the displacement and charge criterion)
 #        Q_MEAN_PC=-5 Q_STD_PC=10  charged bed: every sphere gets a charge drawn from a normal distribution (pC,
 #                        seed 1), written into the bed CSV that both codes read, so both carry the very same charges
 #        RUNDIR=dir      output folder (default runs/compare_peers_<date>); an existing bed_N is reused
@@ -28,7 +29,7 @@
 #        THREADS=1       tribodem threads = LIGGGHTS / LAMMPS MPI ranks
 # Box per N (periodic x,y, min corner at 0,0; z to 0.15 m): 2000: 40x40 mm, 20000: 200x80 mm, 200000: 400x400 mm.
 # Charged tribodem = bench/bed/vibrate.toml with --set field.solver=mesh container.electrical=grounded (the floor is
-# the only face: periodic x,y, open top) charging.enabled=true field.update_interval=FIELD_INTERVAL, reading the
+# the only face: periodic x,y, open top) charging.enabled=true [field.update_interval=FIELD_INTERVAL], reading the
 # charged copy of the bed (bed_N_charged.csv; the CSV's charge column wins over species.initial_charge).
 # LAMMPS: bench/lammps/in.vib.lammps and in.vib_coul.lammps (restitution argument 0.7292 = measured 0.8 with its
 # tsuji damping); coul/cut is a plain pair sum without the floor's images, tribodem's mesh field has them.
@@ -45,7 +46,7 @@ peers=${PEERS:-liggghts lammps}
 charged=${CHARGED:-0}
 charging=${CHARGING:-0}
 coul=${COUL:-1}
-field_interval=${FIELD_INTERVAL:-100}
+field_interval=${FIELD_INTERVAL:-}
 segments=${SEGMENTS:-1}
 q_mean=${Q_MEAN_PC:--5}
 q_std=${Q_STD_PC:-10}
@@ -130,8 +131,8 @@ ours_setup() {  # CODE: the bed (ours_csv) and the settings (ours_extra) of that
         tribodem_charging) ours_csv=$bed ours_extra=(--set charging.enabled=true) ;;
         tribodem_charged)
             ours_csv=$qbed
-            ours_extra=(--set field.solver=mesh --set container.electrical=grounded --set charging.enabled=true
-                        --set "field.update_interval=$field_interval") ;;
+            ours_extra=(--set field.solver=mesh --set container.electrical=grounded --set charging.enabled=true)
+            if [[ -n $field_interval ]]; then ours_extra+=(--set "field.update_interval=$field_interval"); fi ;;
     esac
 }
 
@@ -244,7 +245,7 @@ peers_text=$(IFS=,; echo "${names[*]:-no peer}" | sed 's/,/, /g')
 {
     echo "# tribodem ($threads threads) vs $peers_text ($threads MPI ranks), $steps steps, dt = 1e-6 s, $reps alternating repetitions"
     [[ $charged == 1 ]] && echo "# charged: every sphere q ~ normal($q_mean pC, $q_std pC), seed 1, the same in both codes;" \
-        "tribodem field.solver = mesh, field.update_interval = $field_interval, floor grounded, charging on" \
+        "tribodem field.solver = mesh, field.update_interval = ${field_interval:-unset (when due)}, floor grounded, charging on" \
         "$([[ $coul == 1 ]] && echo "; LAMMPS granular + coul/cut 15 mm (charges fixed)")"
     [[ $charging == 1 ]] && echo "# charging: tribodem with charging.enabled = true on the uncharged bed (field none)"
     echo "# date: $(date -u '+%Y-%m-%d %H:%M:%S UTC')   host: $(hostname)   cpu: $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1)${PIN_CPU:+   pinned to CPU $PIN_CPU}"

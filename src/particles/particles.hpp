@@ -22,6 +22,8 @@ struct Particles {
   std::vector<double> work_function;  // V (Phi / e), the material's plus this grain's spread
   std::vector<double> charge_sent_to_ground;  // C, by charge relaxation, cumulative
   std::vector<Vec3> x_listed;  // position at the last neighbour-list build (m), wrapped into periodic directions
+  std::vector<Vec3> x_field;   // position at the last whole refresh of the granules' field (m)
+  std::vector<double> charge_field;  // charge then (C): FieldRefresh measures from both
   // per step, not state
   std::vector<Vec3> f, t;      // force (N), torque (N m)
   std::vector<Vec3> efield;    // field of the other charges and the images at the centre (V/m)
@@ -54,7 +56,7 @@ struct Particles {
   static void fields(Self &s, Fn &fn) {
     fn(s.id); fn(s.label); fn(s.species); fn(s.material); fn(s.x); fn(s.v); fn(s.w);
     fn(s.radius); fn(s.mass); fn(s.charge); fn(s.work_function); fn(s.charge_sent_to_ground);
-    fn(s.x_listed);
+    fn(s.x_listed); fn(s.x_field); fn(s.charge_field);
     fn(s.f); fn(s.t); fn(s.efield); fn(s.efield_far); fn(s.efield_grad);
   }
 };

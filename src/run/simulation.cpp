@@ -34,19 +34,24 @@ void Simulation::update_walls() {
   }
 }
 
-void Simulation::update_field_if_due() {
-  // the field of the charges as they are before this step's exchange
-  // (the far part every field.update_interval steps; the near part alone in between, when asked)
-  const bool whole = steps_ % sc_.field_update_interval == 0;
-  const bool near = !whole && sc_.short_range_interval > 0 && steps_ % sc_.short_range_interval == 0;
-  if (!solver_ || !(whole || near)) return;
+Vec3 Simulation::container_offset() const { return container_moving_ ? motion_.offset(time_) : Vec3{}; }
+
+void Simulation::update_field_if_due(bool first) {
+  // the field of the charges as they are before this step's exchange: the whole of it when
+  // FieldRefresh says (every field.update_interval steps, or once the particles moved or the
+  // charges changed too far), the near part alone in between every short_range_interval steps
+  if (!solver_) return;
   const auto t0 = std::chrono::steady_clock::now();
-  update_field(near);
+  const bool whole = first || refresh_.due(steps_, p_, n_owned_, domain_, container_offset(), comm_);
+  const bool near = !whole && sc_.short_range_interval > 0 && steps_ % sc_.short_range_interval == 0;
+  if (whole || near) update_field(near);
+  if (whole) ++field_refreshes_;
+  if (whole && !refresh_.fixed()) refresh_.mark(p_, container_offset());
   times_.field += seconds_since(t0);
 }
 
 void Simulation::compute_forces(bool kick, bool drift_next) {
-  update_field_if_due();
+  update_field_if_due(true);
   contact_pass(kick, drift_next);
 }
 

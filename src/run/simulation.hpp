@@ -15,6 +15,7 @@
 #include "field/field_solver.hpp"
 #include "field/image_order.hpp"
 #include "field/mesh_solver.hpp"
+#include "field/refresh_criterion.hpp"
 #include "core/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "parallel/comm.hpp"
@@ -131,6 +132,9 @@ class Simulation {
   std::int64_t migrations() const { return migrations_; }
   std::size_t ghosts() const { return p_.size() - n_owned_; }
   const StepTimes &times() const { return times_; }
+  // Whole refreshes of the granules' field since the start of this process (not saved).
+  std::int64_t field_refreshes() const { return field_refreshes_; }
+  const FieldRefresh &field_refresh() const { return refresh_; }
   // Collective: everything gathered on the root.
   RunState gather() const;
   const std::vector<Wall> &walls() const { return walls_; }
@@ -174,7 +178,9 @@ class Simulation {
   // the steps of step(), in order
   bool kick_and_drift();  // true: a particle moved far enough for a new list
   void refresh_or_rebuild(bool moved);
-  void update_field_if_due();
+  // `first`: the whole field, whatever the criterion says (at the start, after settling)
+  void update_field_if_due(bool first = false);
+  Vec3 container_offset() const;  // now (zero while settling)
   // the contact forces and charging at the current positions, each run of particles ended by StepEnd
   void contact_pass(bool kick, bool drift_next);
   void check_charges();
@@ -188,7 +194,8 @@ class Simulation {
   // The field solver the scenario asks for (none, direct or mesh), with the conducting walls chosen.
   void make_field_solver(double rmax);
   void update_field(bool near_only = false);
-  std::vector<ConductingPlane> rest_planes() const;  // the imaged walls, the container at rest
+  std::vector<ConductingPlane> rest_planes() const;
+  std::string direct_report(std::int64_t particles) const;  // the direct sum's images and their cost  // the imaged walls, the container at rest
   void follow_particles_top();
 
   const Scenario sc_;  // first: the members after it are made from it
@@ -227,9 +234,11 @@ class Simulation {
   std::unique_ptr<FieldSolver> solver_;
   bool field_gradient_ = false;  // the solver gives the field's gradient too (charging reads it)
   std::optional<ImageOrderChoice> image_order_;  // the direct sum's, when chosen from the accuracy
+  FieldRefresh refresh_;  // when the field is due (its reference state: the particles' x_field, charge_field)
   FieldState field_;  // the mesh's grids, and under MPI the charges gathered for the solver
   std::vector<ConductingPlane> planes_;
   double field_energy_ = 0;
+  std::int64_t field_refreshes_ = 0;
 };
 
 }  // namespace tribo

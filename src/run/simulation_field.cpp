@@ -85,6 +85,11 @@ std::vector<ConductingPlane> Simulation::rest_planes() const {
 }
 
 std::string Simulation::field_report(std::int64_t particles) const {
+  if (!solver_) return {};
+  return refresh_.describe() + direct_report(particles);
+}
+
+std::string Simulation::direct_report(std::int64_t particles) const {
   if (sc_.field_solver != FieldSolverKind::Direct || !sc_.field_images) return {};
   const auto &c = sc_.container;
   const ImageOrderChoice choice =
@@ -107,8 +112,10 @@ std::string Simulation::field_report(std::int64_t particles) const {
   const double terms = n * n * (1.0 + static_cast<double>(choice.images));
   if (terms > 1e9)
     out += fmt::format("warning: each refresh of the direct field sums {:.2g} charge-image terms (about {:.0f} s at 1e9 "
-                       "a second; field.update_interval = {}): lower field.image_order, or use field.solver = \"mesh\"\n",
-                       terms, terms / 1e9, sc_.field_update_interval);
+                       "a second; {}): lower field.image_order, or use field.solver = \"mesh\"\n",
+                       terms, terms / 1e9,
+                       refresh_.fixed() ? fmt::format("field.update_interval = {}", refresh_.interval())
+                                        : std::string("refreshed when due"));
   return out;
 }
 

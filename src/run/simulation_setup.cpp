@@ -134,6 +134,11 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   }
   for (const auto &m : sc_.materials)
     relax_factor_.push_back(m.charge_relaxation_time ? std::exp(-dt_ / *m.charge_relaxation_time) : 1.0);
+  // when the field is due: a conducting face left behind by the moving container counts its motion
+  bool static_conductor = false;
+  for (const Wall &w : walls_) static_conductor = static_conductor || (w.imaged && !w.moves && !c.vibration.empty());
+  refresh_ = FieldRefresh(sc_.field_update_interval, refresh_limits(sc_.field_accuracy, 0.5 * dmin),
+                          sc_.charging.enabled || relaxing_, static_conductor, static_cast<std::int64_t>(p_.size()));
   update_walls();
   if (const auto problem = particle_problem()) throw *problem;
   const std::size_t nw = walls_.size();

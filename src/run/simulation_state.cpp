@@ -30,6 +30,7 @@ Simulation::Simulation(Scenario sc, ByteReader &r) : sc_(std::move(sc)) {
   balanced_at_ = r.value<std::int64_t>();
   field_energy_ = r.value<double>();
   initial_charge_ = r.value<double>();
+  const Vec3 field_frame = r.value<Vec3>();
   const auto n = r.value<std::uint64_t>();
   p_.for_each_field([&](auto &a) { r.vector(a); });
   bool ok = true;
@@ -40,6 +41,7 @@ Simulation::Simulation(Scenario sc, ByteReader &r) : sc_(std::move(sc)) {
          p_.mass[i] > 0 && std::isfinite(p_.mass[i]) &&
          std::isfinite(p_.charge[i]) && std::isfinite(p_.work_function[i]) && std::isfinite(p_.charge_sent_to_ground[i]) &&
          std::isfinite(p_.x_listed[i].x + p_.x_listed[i].y + p_.x_listed[i].z) && (i == 0 || p_.id[i - 1] < p_.id[i]);
+  ok = ok && std::isfinite(field_frame.x + field_frame.y + field_frame.z);
   ok = ok && std::isfinite(time_) && steps_ >= 0 && balanced_at_ >= 0 && balanced_at_ <= steps_ && std::isfinite(initial_charge_);
   if (!ok) throw Error("the checkpoint's particles are inconsistent with its scenario (damaged file)");
   const auto builds = r.value<std::int64_t>();
@@ -61,6 +63,7 @@ Simulation::Simulation(Scenario sc, ByteReader &r) : sc_(std::move(sc)) {
   r.vector(counts.peak_area_sum);
   list_.set_builds(builds);
   init(false, std::move(slots), std::move(contacts));
+  refresh_.set_frame(field_frame);
   // the counts live on one rank, so that their sum over the ranks is the checkpoint's
   if (comm_.root()) contacts_.set_collisions(counts);
 }
@@ -157,6 +160,7 @@ void Simulation::save(ByteWriter &w) const {
   w.value(balanced_at_);
   w.value(field_energy_);
   w.value(initial_charge_);
+  w.value(refresh_.frame());
   w.value<std::uint64_t>(n);
   particles.for_each_field([&](const auto &a) { w.vector_prefix(a, n); });
   w.value(list_.builds());

@@ -184,7 +184,7 @@ Scenario build(Validated v, const std::string &file) {
   sc.field_order = static_cast<int>(fld["order"].value<std::int64_t>().value());
   sc.field_images = fld["images"].value<bool>().value();
   if (const auto order = fld["image_order"].value<std::int64_t>()) sc.image_order = static_cast<int>(*order);
-  sc.field_update_interval = static_cast<int>(fld["update_interval"].value<std::int64_t>().value());
+  if (const auto every = fld["update_interval"].value<std::int64_t>()) sc.field_update_interval = static_cast<int>(*every);
   sc.short_range_interval = static_cast<int>(fld["short_range_interval"].value<std::int64_t>().value());
   each(fld, "electrode", [&](const toml::table &t, std::size_t i) {
     ElectrodeSpec e;

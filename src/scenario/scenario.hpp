@@ -135,7 +135,7 @@ struct Scenario {
   FieldSolverKind field_solver = FieldSolverKind::None;
   bool field_images = true;
   std::optional<int> image_order;  // unset: chosen from field_accuracy (field/image_order.hpp)
-  int field_update_interval = 1;
+  std::optional<int> field_update_interval;  // unset: refreshed when due (field/refresh_criterion.hpp)
   int short_range_interval = 0;  // mesh: refresh the erfc part alone every this many steps (0: with the whole field)
   double field_accuracy = 1e-4;
   double field_cutoff = 0;  // m; 0: chosen from the particle size

@@ -185,8 +185,10 @@ const KeySpec kSchema[] = {
      "direct: reflections of each charge across the conducting planes (1: one image per plane). Unset: the "
      "lowest order whose estimated relative rms field error is within field.accuracy, up to 16; `check` "
      "prints the order and the error it gives."},
-    {"field.update_interval", K::Integer, "", "1", false, 1, 1e6, "",
-     "Steps between refreshes of the granules' field (the pair's own term at contacts is evaluated every step)."},
+    {"field.update_interval", K::Integer, "", "", false, 1, 1e6, "",
+     "Steps between refreshes of the granules' field (the pair's own term at contacts is evaluated every step). "
+     "Unset: the field is refreshed once a particle has moved, or the charges have changed, as far as keeps the "
+     "stale field within field.accuracy (10 field.accuracy added, docs/model.md); `check` prints the limits."},
     {"field.short_range_interval", K::Integer, "", "0", false, 0, 1e6, "",
      "mesh: steps between refreshes of the field's short-range (erfc) part alone, on top of the smooth part "
      "kept from the last whole refresh; 1 refreshes it every step. 0: only with the whole field."},
