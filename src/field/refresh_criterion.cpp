@@ -47,18 +47,21 @@ RefreshMeasure FieldRefresh::measure(const Particles &p, std::size_t owned, cons
   if (most[1] == 0) return m;  // no charge then or now: the field is zero
   m.displacement = most[0] + (static_conductor_ ? norm(shift) : 0.0);
   if (!charges_change_) return m;
-  // the sums in integers of 2^-scale C, the largest charge times the count under 2^61, so that
-  // they are exact in any order, on any rank count
+  // the sums of squares in integers: each charge (and change) in units of a power of two that
+  // puts twice the largest under 2^30 / sqrt(count), so that every sum stays under 2^60 and is
+  // exact in any order, on any rank count
   int exponent = 0;
-  std::frexp(most[1] * static_cast<double>(particles_), &exponent);
-  const double unit = std::ldexp(1.0, 61 - exponent);  // a power of two: the products are exact
+  std::frexp(2 * most[1] * std::sqrt(static_cast<double>(particles_)), &exponent);
+  const double unit = std::ldexp(1.0, 30 - exponent);  // a power of two: the products are exact
   std::vector<std::int64_t> sums{0, 0};
   for (std::size_t i = 0; i < owned; ++i) {
-    sums[0] += std::llrint(std::abs(p.charge[i] - p.charge_field[i]) * unit);
-    sums[1] += std::llrint(std::abs(p.charge_field[i]) * unit);
+    const std::int64_t change = std::llrint((p.charge[i] - p.charge_field[i]) * unit);
+    const std::int64_t then = std::llrint(p.charge_field[i] * unit);
+    sums[0] += change * change;
+    sums[1] += then * then;
   }
   comm.sum(sums);
-  if (sums[1] > 0) m.charge_change = static_cast<double>(sums[0]) / static_cast<double>(sums[1]);
+  if (sums[1] > 0) m.charge_change = std::sqrt(static_cast<double>(sums[0]) / static_cast<double>(sums[1]));
   else if (sums[0] > 0) m.charge_change = std::numeric_limits<double>::infinity();
   return m;
 }
@@ -75,7 +78,7 @@ std::string FieldRefresh::describe() const {
                      "{} since the last (from field.accuracy; field.update_interval fixes the steps)\n",
                      limits_.displacement, limits_.displacement / limits_.length,
                      static_conductor_ ? " plus the container's motion" : "",
-                     charges_change_ ? fmt::format(", or the charges changed by {:.2g} of sum |q|", limits_.charge_change)
+                     charges_change_ ? fmt::format(", or the charges changed by {:.2g} of their rms", limits_.charge_change)
                                      : std::string());
 }
 

@@ -4,7 +4,7 @@
 //  - a particle moved more than `displacement` since then, measured in the container's
 //    frame (the conducting faces move with it), with the container's own motion added
 //    when a conducting face stands still;
-//  - the charges changed, sum |q - q_then|, by more than `charge_change` of sum |q_then|.
+//  - the charges changed, in rms, by more than `charge_change` of their rms then.
 // The field's error from a stale position grows as the displacement over the nearest
 // distance between a charge and a point where the field is taken (2 R_min); from stale
 // charges as the change over the charges. The coefficients are in refresh_criterion.cpp.
@@ -24,10 +24,9 @@ namespace tribo {
 
 // The error model, calibrated on a charged vibrated bed (tests/physics/test_field_refresh.cpp):
 // a stale field's relative rms error is at most kStaleDisplacementError times the largest
-// displacement over 2 R_min, and kStaleChargeError times sum |dq| over sum |q| (1: charges that
-// grow together scale the field with them).
-inline constexpr double kStaleDisplacementError = 0.08;
-inline constexpr double kStaleChargeError = 1.0;
+// displacement over 2 R_min, and kStaleChargeError times the charges' rms change over their rms.
+inline constexpr double kStaleDisplacementError = 1.0;
+inline constexpr double kStaleChargeError = 1.25;
 // The stale field may add this many times field.accuracy to the solver's own error, half from
 // the motion and half from the charges.
 inline constexpr double kStaleBudget = 10.0;
@@ -35,7 +34,7 @@ inline constexpr double kStaleBudget = 10.0;
 struct RefreshLimits {
   double length = 0;         // m: the nearest a charge comes to a point where the field is taken
   double displacement = 0;   // m: refresh once a particle moved this far
-  double charge_change = 0;  // refresh once sum |q - q_then| passes this fraction of sum |q_then|
+  double charge_change = 0;  // refresh once the rms of q - q_then passes this fraction of the rms of q_then
 };
 
 // The limits that keep the stale field's relative rms error within `accuracy`, for
@@ -45,7 +44,7 @@ RefreshLimits refresh_limits(double accuracy, double min_radius);
 // What the test measured against the limits.
 struct RefreshMeasure {
   double displacement = 0;  // m, the largest since the last refresh (the frame's motion included)
-  double charge_change = 0; // sum |q - q_then| over sum |q_then| (infinite when that was 0 and q changed)
+  double charge_change = 0; // rms of q - q_then over rms of q_then (infinite when that was 0 and q changed)
 };
 
 class FieldRefresh {

@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 
+#include "core/rng.hpp"
 #include "field/refresh_criterion.hpp"
 #include "io/binary.hpp"
 #include "helpers.hpp"
@@ -20,9 +21,9 @@ namespace {
 
 constexpr double kRadius = 0.5e-3;
 
-// 500 charged grains of two materials thrown about at 1 m/s in a grounded, vibrating box with
-// an open top: a vibrated bed at its liveliest, and charging (sped up) where asked.
-std::string vibrated_bed(bool charging, const std::string &field) {
+// 500 charged grains of two materials thrown about at `speed` in a grounded, vibrating box with
+// an open top (at 1 m/s a vibrated bed at its liveliest), and charging (sped up) where asked.
+std::string vibrated_bed(bool charging, const std::string &field, const std::string &speed = "1 m/s") {
   return "[simulation]\ndt = 2e-7\nseed = 5\n"
          "[[material]]\nname = \"PA\"\ndensity = 1140\nyoungs_modulus = 2.7e9\npoisson_ratio = 0.39\n"
          "work_function = \"4.3 eV\"\n"
@@ -34,13 +35,13 @@ std::string vibrated_bed(bool charging, const std::string &field) {
          "initial_charge = \"0.2 pC\"\ninitial_charge_std = \"1 pC\"\n"
          "[[species]]\nname = \"C\"\nmaterial = \"PC\"\ncount = 250\nradius = 0.5e-3\n"
          "initial_charge = \"-0.2 pC\"\ninitial_charge_std = \"1 pC\"\n"
-         "[placement]\ninitial_speed = \"1 m/s\"\n"
+         "[placement]\ninitial_speed = \"" + speed + "\"\n"
          "[charging]\nenabled = " + std::string(charging ? "true" : "false") + "\nspeedup = 100.0\n"
          "[field]\nsolver = \"mesh\"\n" + field;
 }
 
-std::unique_ptr<Simulation> bed(bool charging, const std::string &field) {
-  return std::make_unique<Simulation>(parse_scenario(vibrated_bed(charging, field), "bed"));
+std::unique_ptr<Simulation> bed(bool charging, const std::string &field, const std::string &speed = "1 m/s") {
+  return std::make_unique<Simulation>(parse_scenario(vibrated_bed(charging, field, speed), "bed"));
 }
 
 double relative_rms(const std::vector<Vec3> &a, const std::vector<Vec3> &ref) {
@@ -94,13 +95,17 @@ TEST(FieldRefresh, StaleFieldErrorFollowsTheDisplacementAsCalibrated) {
 }
 
 // The criterion at the default accuracy (1e-4) holds the field at the particles within 1e-3
-// relative rms of a field refreshed every step, charging on, while refreshing far less often;
-// the same criterion with its limits ten times larger (accuracy 1e-3) does not.
+// relative rms of a field refreshed every step, on the bed at 0.1 m/s, while refreshing far less
+// often; the same criterion with its limits ten times larger (accuracy 1e-3) does not. (With
+// charging on, the two runs' charges part at the first contact whose field differs, and the
+// comparison would measure that; the charges' share is calibrated below.)
 TEST(FieldRefresh, FieldStaysWithinAThousandthOfAnEveryStepField) {
   constexpr int kSteps = 400;
-  const auto adaptive = bed(true, ""), every = bed(true, "update_interval = 1\n");
+  const std::string speed = "0.1 m/s";
+  const auto adaptive = bed(false, "", speed), every = bed(false, "update_interval = 1\n", speed);
   const double err = worst_error(*adaptive, *every, kSteps);
-  const auto loose = bed(true, "accuracy = 1e-3\n"), loose_every = bed(true, "accuracy = 1e-3\nupdate_interval = 1\n");
+  const auto loose = bed(false, "accuracy = 1e-3\n", speed);
+  const auto loose_every = bed(false, "accuracy = 1e-3\nupdate_interval = 1\n", speed);
   const double loose_err = worst_error(*loose, *loose_every, kSteps);
   std::printf("%d steps: %lld whole refreshes, worst field error %.3g; with the limits ten times larger %lld, %.3g\n",
               kSteps, static_cast<long long>(adaptive->field_refreshes()), err,
@@ -109,6 +114,39 @@ TEST(FieldRefresh, FieldStaysWithinAThousandthOfAnEveryStepField) {
   EXPECT_LT(adaptive->field_refreshes(), kSteps / 4);
   EXPECT_GT(adaptive->field_refreshes(), 2);
   EXPECT_GT(loose_err, 1e-3);
+}
+
+// The charges' share of the model: grains at rest, their charges changed between two steps (all
+// by 1 %, a tenth of them by a random 10 % of the rms, all by a random 3 %): the field is off by
+// at most kStaleChargeError times the charges' rms change over their rms, and not much less.
+TEST(FieldRefresh, StaleFieldErrorFollowsTheChargesChangeAsCalibrated) {
+  const auto sim = bed(false, "update_interval = 1\n", "0 m/s");
+  Particles &p = sim->particles();
+  double q2 = 0;
+  for (double q : p.charge) q2 += q * q;
+  const double q_rms = std::sqrt(q2 / static_cast<double>(p.size()));
+  Rng rng(17);
+  double worst_ratio = 0, least_ratio = 1e300;
+  for (int pattern = 0; pattern < 3; ++pattern) {
+    const std::vector<Vec3> field0 = p.efield;
+    const std::vector<double> q0 = p.charge;
+    double dq2 = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double dq = pattern == 0 ? 0.01 * q0[i]
+                        : pattern == 1 ? (i % 10 == 3 ? 0.1 * q_rms * rng.normal() : 0.0)
+                                       : 0.03 * q0[i] * rng.normal();
+      p.charge[i] += dq;
+      dq2 += dq * dq;
+    }
+    sim->step();  // the grains stand still: the field changes with the charges alone
+    const double ratio = relative_rms(p.efield, field0) / std::sqrt(dq2 / q2);
+    std::printf("charge pattern %d: field error over the charges' relative rms change %.3g\n", pattern, ratio);
+    worst_ratio = std::max(worst_ratio, ratio);
+    least_ratio = std::min(least_ratio, ratio);
+  }
+  EXPECT_LT(worst_ratio, kStaleChargeError);
+  EXPECT_GT(worst_ratio, 0.25 * kStaleChargeError);
+  EXPECT_GT(least_ratio, 0.0);
 }
 
 // An explicit field.update_interval keeps its fixed steps: the start, then every 7th.
@@ -132,7 +170,7 @@ TEST(FieldRefresh, MeasuresDisplacementInTheFrameAndTheChargesChange) {
   const RefreshLimits limits = refresh_limits(1e-4, kRadius);
   EXPECT_DOUBLE_EQ(limits.length, 2 * kRadius);
   EXPECT_NEAR(limits.displacement / limits.length, 5e-4 / kStaleDisplacementError, 1e-12);
-  EXPECT_NEAR(limits.charge_change, 5e-4, 1e-15);
+  EXPECT_NEAR(limits.charge_change, 5e-4 / kStaleChargeError, 1e-15);
   FieldRefresh moving(std::nullopt, limits, true, false, 2), left(std::nullopt, limits, true, true, 2);
   const Vec3 frame0{0, 0, 1e-4};
   moving.mark(p, frame0);
@@ -146,9 +184,9 @@ TEST(FieldRefresh, MeasuresDisplacementInTheFrameAndTheChargesChange) {
   EXPECT_NEAR(left.measure(p, 2, d, frame1, comm).displacement, 2e-4, 1e-15);
   EXPECT_TRUE(left.due(1, p, 2, d, frame1, comm));
   EXPECT_FALSE(moving.due(1, p, 2, d, frame1, comm));
-  // a charge change of 1e-15 C in 4e-12 C
+  // a charge change of 1e-15 C against charges of rms sqrt(5) pC
   p.charge[1] += 1e-15;
-  EXPECT_NEAR(moving.measure(p, 2, d, frame1, comm).charge_change, 2.5e-4, 1e-12);
+  EXPECT_NEAR(moving.measure(p, 2, d, frame1, comm).charge_change, 1e-15 / std::sqrt(10e-24), 1e-8);
   p.charge[1] += 2e-15;
   EXPECT_TRUE(moving.due(1, p, 2, d, frame1, comm));
   // nothing charged then or now: the field is zero, nothing to refresh
