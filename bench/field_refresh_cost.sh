@@ -2,12 +2,14 @@
 # What the granules' own field costs at default settings: the bundled PA/PC vibrated bed
 # (examples/pa_pc_vibrated_bed/scenario.toml, charging on from uncharged grains) with
 # field.solver = "mesh" against the same case with field.solver = "none", in turn, REPS times.
-# Each figure is ns_per_particle_step from run.json (the stepping loop; set-up and settling
-# left out); the mesh runs also give their whole refreshes of the field (field_refreshes).
+# Every run starts from the same settled bed (settled once, field "none", its particles at time
+# zero read back with placement.from_csv). Each figure is ns_per_particle_step from run.json (the
+# stepping loop, set-up left out), with the field's share of the mesh runs' loop (time_split_s).
 #
 # usage: bench/field_refresh_cost.sh
 # env:   REPS=2            alternating repetitions (none, mesh, none, mesh, ...)
 #        DURATION=0.05     simulated seconds after settling
+#        SETTLED=csv       the settled bed to start from (default: settled here, into RUNDIR)
 #        THREADS=1         tribodem threads
 #        INTERVAL=         field.update_interval for the mesh runs (unset: refreshed when due)
 #        TRIBODEM=build/tribodem
@@ -23,23 +25,29 @@ tribodem=${TRIBODEM:-build/tribodem}
 rundir=${RUNDIR:-runs/field_refresh_$(date +%Y%m%d_%H%M%S)}
 case=examples/pa_pc_vibrated_bed/scenario.toml
 mkdir -p "$rundir"
+settled=${SETTLED:-}
+if [[ -z $settled ]]; then
+    "$tribodem" run "$case" --out "$rundir/settle" --overwrite --quiet --threads "$threads" --set simulation.duration=1e-5
+    settled=$rundir/settle/particles/000000.csv
+fi
 
 run_case() {  # SOLVER OUT: one run; prints its ns per particle step and its refreshes
     local solver=$1 out=$2
     local extra=(--set "field.solver=\"$solver\"")
     if [[ $solver == mesh && -n $interval ]]; then extra+=(--set "field.update_interval=$interval"); fi
     "$tribodem" run "$case" --out "$out" --overwrite --quiet --threads "$threads" \
-        --set "simulation.duration=$duration" "${extra[@]}"
+        --set "simulation.duration=$duration" --set "placement.from_csv=\"$settled\"" --set placement.settle=0 \
+        "${extra[@]}"
     /usr/bin/python3 -c 'import json, sys; r = json.load(open(sys.argv[1]))
-print(r["ns_per_particle_step"], r.get("field_refreshes", "-"))' "$out/run.json"
+print(r["ns_per_particle_step"], "%.3f" % (r["time_split_s"]["field"] / r["wall_time_s"]))' "$out/run.json"
 }
 
 echo "# $case, duration $duration s after settling, $threads thread(s), mesh field.update_interval = ${interval:-unset (when due)}"
 echo "# date: $(date -u '+%Y-%m-%d %H:%M:%S UTC')   commit: $(git rev-parse --short HEAD 2>/dev/null || echo '?')"
-echo "rep  none_ns  mesh_ns  mesh_refreshes  mesh/none"
+echo "rep  none_ns  mesh_ns  mesh_field_share  mesh/none"
 for r in $(seq 1 "$reps"); do
     read -r none_ns _ < <(run_case none "$rundir/none_$r")
-    read -r mesh_ns refreshes < <(run_case mesh "$rundir/mesh_$r")
+    read -r mesh_ns share < <(run_case mesh "$rundir/mesh_$r")
     ratio=$(/usr/bin/python3 -c "print(f'{$mesh_ns / $none_ns:.3f}')")
-    echo "$r  $none_ns  $mesh_ns  $refreshes  $ratio"
+    echo "$r  $none_ns  $mesh_ns  $share  $ratio"
 done
