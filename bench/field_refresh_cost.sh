@@ -10,6 +10,9 @@
 # env:   REPS=2            alternating repetitions (none, mesh, none, mesh, ...)
 #        DURATION=0.05     simulated seconds after settling
 #        SETTLED=csv       the settled bed to start from (default: settled here, into RUNDIR)
+#        EXTRA="k=v ..."   more --set overrides for every run (no spaces in a value)
+#        CHARGE_PC=        charged grains from the start: PA +CHARGE_PC, PC -CHARGE_PC pC (normal, a fifth of
+#                          that spread, seed 1), written into a copy of the settled bed (its charge column)
 #        THREADS=1         tribodem threads
 #        INTERVAL=         field.update_interval for the mesh runs (unset: refreshed when due)
 #        TRIBODEM=build/tribodem
@@ -31,9 +34,27 @@ if [[ -z $settled ]]; then
     settled=$rundir/settle/particles/000000.csv
 fi
 
+if [[ -n ${CHARGE_PC:-} ]]; then
+    /usr/bin/python3 - "$settled" "$rundir/settled_charged.csv" "$CHARGE_PC" <<'PY'
+import csv, random, sys
+rng = random.Random(1)
+q = float(sys.argv[3]) * 1e-12
+rows = list(csv.DictReader(open(sys.argv[1])))
+with open(sys.argv[2], "w", newline="") as f:
+    w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+    w.writeheader()
+    for r in rows:
+        mean = q if r["species"] == "PA" else -q
+        r["charge"] = repr(rng.gauss(mean, 0.2 * q))
+        w.writerow(r)
+PY
+    settled=$rundir/settled_charged.csv
+fi
+
 run_case() {  # SOLVER OUT: one run; prints its ns per particle step and its refreshes
     local solver=$1 out=$2
     local extra=(--set "field.solver=\"$solver\"")
+    for kv in ${EXTRA:-}; do extra+=(--set "$kv"); done
     if [[ $solver == mesh && -n $interval ]]; then extra+=(--set "field.update_interval=$interval"); fi
     "$tribodem" run "$case" --out "$out" --overwrite --quiet --threads "$threads" \
         --set "simulation.duration=$duration" --set "placement.from_csv=\"$settled\"" --set placement.settle=0 \
@@ -42,7 +63,7 @@ run_case() {  # SOLVER OUT: one run; prints its ns per particle step and its ref
 print(r["ns_per_particle_step"], "%.3f" % (r["time_split_s"]["field"] / r["wall_time_s"]))' "$out/run.json"
 }
 
-echo "# $case, duration $duration s after settling, $threads thread(s), mesh field.update_interval = ${interval:-unset (when due)}"
+echo "# $case ${EXTRA:-}${CHARGE_PC:+ grains charged +-$CHARGE_PC pC}, duration $duration s after settling, $threads thread(s), mesh field.update_interval = ${interval:-unset (when due)}"
 echo "# date: $(date -u '+%Y-%m-%d %H:%M:%S UTC')   commit: $(git rev-parse --short HEAD 2>/dev/null || echo '?')"
 echo "rep  none_ns  mesh_ns  mesh_field_share  mesh/none"
 for r in $(seq 1 "$reps"); do

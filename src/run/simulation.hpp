@@ -194,8 +194,8 @@ class Simulation {
   // The field solver the scenario asks for (none, direct or mesh), with the conducting walls chosen.
   void make_field_solver(double rmax);
   void update_field(bool near_only = false);
-  std::vector<ConductingPlane> rest_planes() const;
-  std::string direct_report(std::int64_t particles) const;  // the direct sum's images and their cost  // the imaged walls, the container at rest
+  std::vector<ConductingPlane> rest_planes() const;  // the imaged walls, the container at rest
+  std::string direct_report(std::int64_t particles) const;  // the direct sum's images and their cost
   void follow_particles_top();
 
   const Scenario sc_;  // first: the members after it are made from it
