@@ -19,8 +19,8 @@
 #                        before the peers: runs of a minute each, in turn, see different phases of a host
 #                        whose speed drifts by a third within minutes, while pieces of 10-20 s see nearly the
 #                        same. A run's ns are its pieces' loop times summed (set-up not counted, as for one run).
-#        FIELD_INTERVAL=    tribodem charged: field.update_interval (steps between refreshes of the mesh field);
-#                        unset, the default: refreshed when due (the displacement and charge criterion)
+#        FIELD_INTERVAL=100  tribodem charged: field.update_interval (steps between refreshes of the mesh field);
+#                        "due": left unset, refreshed when due (the displacement and charge criterion)
 #        Q_MEAN_PC=-5 Q_STD_PC=10  charged bed: every sphere gets a charge drawn from a normal distribution (pC,
 #                        seed 1), written into the bed CSV that both codes read, so both carry the very same charges
 #        RUNDIR=dir      output folder (default runs/compare_peers_<date>); an existing bed_N is reused
@@ -46,7 +46,7 @@ peers=${PEERS:-liggghts lammps}
 charged=${CHARGED:-0}
 charging=${CHARGING:-0}
 coul=${COUL:-1}
-field_interval=${FIELD_INTERVAL:-}
+field_interval=${FIELD_INTERVAL:-100}
 segments=${SEGMENTS:-1}
 q_mean=${Q_MEAN_PC:--5}
 q_std=${Q_STD_PC:-10}
@@ -132,7 +132,7 @@ ours_setup() {  # CODE: the bed (ours_csv) and the settings (ours_extra) of that
         tribodem_charged)
             ours_csv=$qbed
             ours_extra=(--set field.solver=mesh --set container.electrical=grounded --set charging.enabled=true)
-            if [[ -n $field_interval ]]; then ours_extra+=(--set "field.update_interval=$field_interval"); fi ;;
+            if [[ $field_interval != due ]]; then ours_extra+=(--set "field.update_interval=$field_interval"); fi ;;
     esac
 }
 
@@ -245,7 +245,7 @@ peers_text=$(IFS=,; echo "${names[*]:-no peer}" | sed 's/,/, /g')
 {
     echo "# tribodem ($threads threads) vs $peers_text ($threads MPI ranks), $steps steps, dt = 1e-6 s, $reps alternating repetitions"
     [[ $charged == 1 ]] && echo "# charged: every sphere q ~ normal($q_mean pC, $q_std pC), seed 1, the same in both codes;" \
-        "tribodem field.solver = mesh, field.update_interval = ${field_interval:-unset (when due)}, floor grounded, charging on" \
+        "tribodem field.solver = mesh, field.update_interval = $field_interval, floor grounded, charging on" \
         "$([[ $coul == 1 ]] && echo "; LAMMPS granular + coul/cut 15 mm (charges fixed)")"
     [[ $charging == 1 ]] && echo "# charging: tribodem with charging.enabled = true on the uncharged bed (field none)"
     echo "# date: $(date -u '+%Y-%m-%d %H:%M:%S UTC')   host: $(hostname)   cpu: $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1)${PIN_CPU:+   pinned to CPU $PIN_CPU}"
