@@ -133,6 +133,11 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
     relaxing_ = relaxing_ || m.charge_relaxation_time.has_value();
   }
   use_step(dt_);
+  // when the field is due: a conducting face left behind by the moving container counts its motion
+  bool static_conductor = false;
+  for (const Wall &w : walls_) static_conductor = static_conductor || (w.imaged && !w.moves && !c.vibration.empty());
+  refresh_ = FieldRefresh(sc_.field_update_interval, refresh_limits(sc_.field_accuracy, 0.5 * dmin),
+                          sc_.charging.enabled || relaxing_, static_conductor, static_cast<std::int64_t>(p_.size()));
   update_walls();
   if (const auto problem = particle_problem()) throw *problem;
   const std::size_t nw = walls_.size();
