@@ -150,7 +150,7 @@ struct Scenario {
   double settle_rest_energy = 1e-5;      // at rest below this mean kinetic energy per m g d
   double settle_window = 0.02;           // s, for this long
   std::optional<double> settle_dt;       // s, settling's step (unset: chosen, TimeStepReport::settle_dt)
-  double settle_quench = 0.01;           // s, motion's decay time once the settling bed has fallen (0: none)
+  double settle_quench = 0.002;          // s, motion's decay time once the settling bed has fallen (0: none)
 
   // output
   double series_every = 0.007, snapshot_every = 0.1, particles_csv_every = 0.1;

@@ -147,7 +147,7 @@ const KeySpec kSchema[] = {
      "Time step while settling. Default: the largest step within 0.4 Rayleigh times that resolves a contact at "
      "simulation.expected_speed in 12 steps, never below simulation.dt (settling's collisions are slower than "
      "the run's). The run's own step applies from time zero."},
-    {"placement.settle_quench", K::Quantity, "time", "0.01", false, 0, 1e3, "",
+    {"placement.settle_quench", K::Quantity, "time", "0.002", false, 0, 1e3, "",
      "Once the settling bed has fallen (its mean kinetic energy below 100 settle_rest_energy), each grain's "
      "velocity and spin decay with this time (a force -m v / tau, a torque -I w / tau): the last grains that "
      "roll on the surface or spin about a contact's normal, which no contact law resists, stop. 0: none. "

@@ -69,7 +69,7 @@ TEST(Settling, QuenchBringsABedToRestSooner) {
   };
   double quenched = 0, free = 0;
   for (int seed : {6, 7, 8}) {
-    quenched += settle_time(0.01, seed);
+    quenched += settle_time(0.002, seed);
     free += settle_time(0.0, seed);
   }
   std::printf("three beds settled in %.4g s with the quench, %.4g s without\n", quenched, free);
