@@ -373,7 +373,7 @@ void Run::complete() {
   std::filesystem::remove(opt_.out / "checkpoint.bin", ec);  // a finished run needs none
   std::filesystem::remove(opt_.out / "checkpoint.bin.prev", ec);
   if (!opt_.quiet && thread_choice_ && thread_choice_->choices() > 0)
-    std::fprintf(stderr, "threads       %d of %d at the last of %lld timings (one is taken when it is faster)\n",
+    std::fprintf(stderr, "threads       %d of %d at the last of %lld choices (fewer when other jobs keep the CPUs busy or one is faster)\n",
                  thread_choice_->chosen(), rec_.threads, static_cast<long long>(thread_choice_->choices()));
   if (!opt_.quiet)
     std::fprintf(stderr, "done: %lld steps in %.3g s, %s%s; outputs in %s\n", static_cast<long long>(rec_.steps),
