@@ -136,8 +136,10 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
       step[k] = c.size[k] / nsite[k];
       start[k] = c.origin[k] + 0.5 * step[k];
     } else {
-      // a site fewer than fit, so that each layer can shift by up to a pitch (below)
-      nsite[k] = std::max(0, static_cast<int>(std::floor((c.size[k] - 2 * 0.025 * rmax) / pitch)) - 1);
+      // a site fewer than fit, so that each layer can shift by up to a pitch (below), unless one
+      // is all that fits
+      const int fit = std::max(0, static_cast<int>(std::floor((c.size[k] - 2 * 0.025 * rmax) / pitch)));
+      nsite[k] = fit > 1 ? fit - 1 : fit;
       step[k] = pitch;
       start[k] = c.origin[k] + 0.025 * rmax + 0.5 * pitch;
     }
