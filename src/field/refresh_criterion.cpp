@@ -7,11 +7,14 @@
 
 #include <fmt/format.h>
 
+#include "core/constants.hpp"
+
 namespace tribo {
 
-RefreshLimits refresh_limits(double accuracy, double min_radius) {
+RefreshLimits refresh_limits(double accuracy, double min_radius, double field_floor) {
   RefreshLimits l;
   l.length = 2 * min_radius;
+  l.charge_floor = field_floor * l.length * l.length / kCoulomb;
   const double share = 0.5 * kStaleBudget * accuracy;
   l.displacement = share / kStaleDisplacementError * l.length;
   l.charge_change = share / kStaleChargeError;
@@ -61,8 +64,16 @@ RefreshMeasure FieldRefresh::measure(const Particles &p, std::size_t owned, cons
     sums[1] += then * then;
   }
   comm.sum(sums);
-  if (sums[1] > 0) m.charge_change = std::sqrt(static_cast<double>(sums[0]) / static_cast<double>(sums[1]));
-  else if (sums[0] > 0) m.charge_change = std::numeric_limits<double>::infinity();
+  const double count = static_cast<double>(particles_);
+  const double rms_then = std::sqrt(static_cast<double>(sums[1]) / count) / unit;
+  const double rms_change = std::sqrt(static_cast<double>(sums[0]) / count) / unit;
+  const double scale = std::max(rms_then, limits_.charge_floor);
+  if (scale > 0) {
+    m.charge_change = rms_change / scale;
+    m.displacement *= rms_then / scale;
+  } else if (sums[0] > 0) {
+    m.charge_change = std::numeric_limits<double>::infinity();
+  }
   return m;
 }
 
@@ -75,11 +86,18 @@ void FieldRefresh::mark(Particles &p, Vec3 frame) {
 std::string FieldRefresh::describe() const {
   if (interval_) return fmt::format("field refresh  every {} steps (field.update_interval)\n", *interval_);
   return fmt::format("field refresh  when a particle has moved {:.3g} m ({:.2g} of 2 R_min) in the container's frame{}"
-                     "{} since the last (from field.accuracy; field.update_interval fixes the steps)\n",
+                     "{}{} since the last (from field.accuracy; field.update_interval fixes the steps)\n",
                      limits_.displacement, limits_.displacement / limits_.length,
                      static_conductor_ ? " plus the container's motion" : "",
                      charges_change_ ? fmt::format(", or the charges changed by {:.2g} of their rms", limits_.charge_change)
-                                     : std::string());
+                                     : std::string(),
+                     limits_.charge_floor > 0
+                         ? fmt::format(" (the rms counted as at least {:.3g} C, whose field at 2 R_min, {:.3g} V/m, is "
+                                       "the largest work-function difference over charging.cutoff_distance; the "
+                                       "displacement scaled by rms / {:.3g} C below it)",
+                                       limits_.charge_floor, kCoulomb * limits_.charge_floor / (limits_.length * limits_.length),
+                                       limits_.charge_floor)
+                         : std::string());
 }
 
 }  // namespace tribo

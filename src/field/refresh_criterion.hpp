@@ -5,6 +5,12 @@
 //    frame (the conducting faces move with it), with the container's own motion added
 //    when a conducting face stands still;
 //  - the charges changed, in rms, by more than `charge_change` of their rms then.
+// With charging on, the error counts against the larger of the granules' field and the
+// field that the charging law weighs against the work functions: the largest difference
+// of work functions over charging.cutoff_distance. So the charges' rms counts as at least
+// `charge_floor`, the charge whose field at 2 R_min is that field, and the displacement as
+// its fraction rms / charge_floor when below (grains of a few pC charge with a field far
+// below the contact's, which a stale position changes by nothing that matters).
 // The field's error from a stale position grows as the displacement over the nearest
 // distance between a charge and a point where the field is taken (2 R_min); from stale
 // charges as the change over the charges. The coefficients are in refresh_criterion.cpp.
@@ -35,16 +41,19 @@ struct RefreshLimits {
   double length = 0;         // m: the nearest a charge comes to a point where the field is taken
   double displacement = 0;   // m: refresh once a particle moved this far
   double charge_change = 0;  // refresh once the rms of q - q_then passes this fraction of the rms of q_then
+  double charge_floor = 0;   // C: the rms of q_then counts as at least this (0: none)
 };
 
-// The limits that keep the stale field's relative rms error within `accuracy`, for
-// particles no smaller than `min_radius`.
-RefreshLimits refresh_limits(double accuracy, double min_radius);
+// The limits that keep the stale field's rms error within `accuracy` of the larger of its
+// rms and `field_floor` (V/m; 0: of its rms), for particles no smaller than `min_radius`.
+RefreshLimits refresh_limits(double accuracy, double min_radius, double field_floor = 0);
 
 // What the test measured against the limits.
 struct RefreshMeasure {
-  double displacement = 0;  // m, the largest since the last refresh (the frame's motion included)
-  double charge_change = 0; // rms of q - q_then over rms of q_then (infinite when that was 0 and q changed)
+  double displacement = 0;  // m, the largest since the last refresh (the frame's motion included), times
+                            // the rms of q_then over the floor when that is larger
+  double charge_change = 0; // rms of q - q_then over the rms of q_then or the floor (infinite when both
+                            // are 0 and q changed)
 };
 
 class FieldRefresh {

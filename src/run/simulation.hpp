@@ -199,6 +199,7 @@ class Simulation {
   void settle_energy(SettleReport &r, double rest_energy) const;
   // the step, and with it the charges' relaxation per step
   void use_step(double dt);
+  double charging_field_scale() const;  // V/m, the floor of the field refresh's error (FieldRefresh)
   void relax_charges();
   std::optional<Error> charge_problem() const;
   bool runaway(std::size_t i) const;  // particle i's charge is past what a grain can hold

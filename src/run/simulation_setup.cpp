@@ -136,7 +136,7 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   // when the field is due: a conducting face left behind by the moving container counts its motion
   bool static_conductor = false;
   for (const Wall &w : walls_) static_conductor = static_conductor || (w.imaged && !w.moves && !c.vibration.empty());
-  refresh_ = FieldRefresh(sc_.field_update_interval, refresh_limits(sc_.field_accuracy, 0.5 * dmin),
+  refresh_ = FieldRefresh(sc_.field_update_interval, refresh_limits(sc_.field_accuracy, 0.5 * dmin, charging_field_scale()),
                           sc_.charging.enabled || relaxing_, static_conductor, static_cast<std::int64_t>(p_.size()));
   update_walls();
   if (const auto problem = particle_problem()) throw *problem;
@@ -207,6 +207,20 @@ void Simulation::use_step(double dt) {
   relax_factor_.clear();
   for (const auto &m : sc_.materials)
     relax_factor_.push_back(m.charge_relaxation_time ? std::exp(-dt_ / *m.charge_relaxation_time) : 1.0);
+}
+
+// The field the charging law weighs against the work functions (V/m): the largest difference of
+// the materials' work functions, two spreads included, over the cut-off distance (0: no charging).
+double Simulation::charging_field_scale() const {
+  if (!sc_.charging.enabled || sc_.charging.cutoff <= 0) return 0;
+  double lowest = 0, highest = 0, spread = 0;
+  for (std::size_t k = 0; k < sc_.materials.size(); ++k) {
+    const auto &m = sc_.materials[k];
+    lowest = k == 0 ? m.work_function : std::min(lowest, m.work_function);
+    highest = k == 0 ? m.work_function : std::max(highest, m.work_function);
+    spread = std::max(spread, m.work_function_spread);
+  }
+  return (highest - lowest + 2 * spread) / sc_.charging.cutoff;
 }
 
 }  // namespace tribo

@@ -3,6 +3,8 @@
 // bed, and the field it keeps against a field refreshed every step.
 #include <gtest/gtest.h>
 
+#include "core/constants.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -197,6 +199,36 @@ TEST(FieldRefresh, MeasuresDisplacementInTheFrameAndTheChargesChange) {
   // the first charge after an uncharged refresh
   p.charge[0] = 1e-18;
   EXPECT_EQ(moving.measure(p, 2, d, frame1, comm).charge_change, std::numeric_limits<double>::infinity());
+}
+
+// With charging on, the error counts against the larger of the field and the field the
+// charging law weighs against the work functions: grains charged far below the floor's charge
+// have their displacement and charge change counted in units of the floor; above it, not at all.
+TEST(FieldRefresh, CountsSmallChargesAgainstTheChargingLawsField) {
+  const double field_floor = 1.2e6;  // V/m: 0.6 V over 500 nm
+  const RefreshLimits limits = refresh_limits(1e-4, kRadius, field_floor);
+  const double floor = field_floor * 4 * kRadius * kRadius / kCoulomb;
+  EXPECT_NEAR(limits.charge_floor, floor, 1e-12 * floor);
+  EXPECT_EQ(refresh_limits(1e-4, kRadius).charge_floor, 0.0);
+  Domain d;
+  d.lo = {-1, -1, -1};
+  d.hi = {1, 1, 1};
+  const Comm &comm = Comm::world();
+  for (const double q : {1e-12, 4 * floor}) {
+    Particles p;
+    p.add(0, 0, 0, {0, 0, 0}, {}, kRadius, 1000, q);
+    p.add(1, 0, 0, {1e-2, 0, 0}, {}, kRadius, 1000, -q);
+    FieldRefresh refresh(std::nullopt, limits, true, false, 2);
+    refresh.mark(p, {});
+    p.x[0].x += 2e-4;
+    p.charge[1] += 1e-3 * q;
+    const RefreshMeasure m = refresh.measure(p, 2, d, {}, comm);
+    const double scale = std::max(q, floor);  // (the rms of +-q is q)
+    EXPECT_NEAR(m.displacement, 2e-4 * q / scale, 1e-9 * 2e-4 * q / scale) << q;
+    // (the sums are in fixed point, units of about 2^-30 of the largest charge: a change of 1e-3 of
+    // it is known to about 1e-6 of itself)
+    EXPECT_NEAR(m.charge_change, 1e-3 * q / std::sqrt(2.0) / scale, 1e-5 * 1e-3 * q / scale) << q;
+  }
 }
 
 // A run resumed from a checkpoint refreshes at the same steps, so it continues bit for bit:
