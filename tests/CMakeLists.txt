@@ -18,7 +18,7 @@ tribodem_test(unit_tests unit/test_units.cpp unit/test_scenario.cpp unit/test_re
 tribodem_test(physics_tests physics/test_collision.cpp physics/test_friction.cpp physics/test_vibration.cpp
               physics/test_conservation.cpp physics/test_determinism.cpp physics/test_charging.cpp physics/test_instability.cpp physics/test_field.cpp physics/test_mesh.cpp
               physics/test_field_refresh.cpp
-              physics/test_electrodes.cpp physics/test_bed_file.cpp physics/test_settling.cpp)
+              physics/test_electrodes.cpp physics/test_bed_file.cpp physics/test_settling.cpp physics/test_drag.cpp)
 
 # The whole program: outputs read back by a real VTK reader, and bad scenarios named by line.
 find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

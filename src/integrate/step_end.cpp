@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "fluid/drag.hpp"
 #include "integrate/verlet.hpp"
 #include "charging/runaway.hpp"
 
@@ -15,6 +16,7 @@ void StepEnd::finished(std::int64_t b, std::int64_t e, Vec3 *f, Vec3 *t, bool st
   // (with charge relaxation the charges change after the step's forces: the run checks them itself)
   if (setup_.check_charges) check_charges(b, e);
   body_forces(b, e, f);
+  if (setup_.air) air_forces(b, e, f);
   if (setup_.kick && setup_.quench > 0) quench(b, e, f, t);
   // the state keeps the forces unless the next step's first half kick spends them now
   if (!(setup_.kick && setup_.drift_next) && !stored)
@@ -54,6 +56,16 @@ void StepEnd::quench(std::int64_t b, std::int64_t e, Vec3 *f, Vec3 *t) const {
     const std::size_t i = static_cast<std::size_t>(ii);
     f[ii - b] -= (p_.mass[i] * rate) * p_.v[i];
     t[ii - b] -= (p_.inertia(i) * rate) * p_.w[i];
+  }
+}
+
+void StepEnd::air_forces(std::int64_t b, std::int64_t e, Vec3 *f) const {
+  const AirSpec &air = *setup_.air;
+  for (std::int64_t ii = b; ii < e; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    Vec3 fi = drag_force(air.density, air.viscosity, air.velocity, p_.radius[i], p_.v[i]);
+    if (air.buoyancy) fi.z += buoyancy_force(air.density, p_.radius[i], setup_.gravity);
+    f[ii - b] += fi;
   }
 }
 

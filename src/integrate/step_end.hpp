@@ -1,6 +1,6 @@
 // The end of a step for a run of particles whose contact forces are final, done by
 // the contact pass's thread while the run is in its cache (a ForceSink): the body
-// forces (gravity along -z, q E on each charge), the runaway test of each charge,
+// forces (gravity along -z, q E on each charge, the air's drag), the runaway test of each charge,
 // then in a step the second half kick, and when the next step follows at once its
 // first half kick and drift and the neighbour list's rebuild test. The same
 // arithmetic as the separate loops, so the same bits.
@@ -13,6 +13,7 @@
 #include "neighbor/neighbor_list.hpp"
 #include "particles/force_sink.hpp"
 #include "particles/particles.hpp"
+#include "scenario/scenario.hpp"
 
 namespace tribo {
 
@@ -29,6 +30,7 @@ struct StepEndSetup {
   Vec3 external_uniform;
   const std::vector<Vec3> *external_at = nullptr;
   bool particle_field = false;
+  const AirSpec *air = nullptr;  // the air's drag (and buoyancy) on each grain; nullptr: none
 };
 
 class StepEnd final : public ForceSink {
@@ -44,6 +46,7 @@ class StepEnd final : public ForceSink {
 
  private:
   void body_forces(std::int64_t b, std::int64_t e, Vec3 *f) const;
+  void air_forces(std::int64_t b, std::int64_t e, Vec3 *f) const;
   void quench(std::int64_t b, std::int64_t e, Vec3 *f, Vec3 *t) const;
   void check_charges(std::int64_t b, std::int64_t e);
 

@@ -78,6 +78,7 @@ void Simulation::contact_pass(bool kick, bool drift_next) {
   end.external_uniform = e;
   end.external_at = local ? &external_at_ : nullptr;
   end.particle_field = solver_ != nullptr;
+  end.air = sc_.air.drag ? &sc_.air : nullptr;
   StepEnd step_end(p_, list_, end);
   const ContactStats stats = contacts_.compute(p_, list_, domain_, walls_, wall_states_, dt_, &step_end);
   moved_far_ = step_end.moved_far();

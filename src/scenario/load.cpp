@@ -175,6 +175,12 @@ Scenario build(Validated v, const std::string &file) {
   using C = ChargingSpec::Correction;
   sc.charging.correction = corr == "impact" ? C::Impact : corr == "static" ? C::Static : C::None;
   sc.charging.speedup = num(ch, "speedup");
+  const auto &air = sub(r, "air");
+  sc.air.drag = air["drag"].value<bool>().value();
+  sc.air.density = num(air, "density");
+  sc.air.viscosity = num(air, "viscosity");
+  sc.air.velocity = vec(air, "velocity");
+  sc.air.buoyancy = air["buoyancy"].value<bool>().value();
   const auto &fld = sub(r, "field");
   sc.uniform_field = vec(fld, "uniform");
   const std::string solver = str(fld, "solver");

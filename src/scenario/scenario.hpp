@@ -112,6 +112,15 @@ struct ChargingSpec {
   double speedup = 1.0;
 };
 
+// Still or uniformly moving air around the granules (no coupling back): its drag, and buoyancy.
+struct AirSpec {
+  bool drag = false;
+  double density = 1.2;       // kg/m^3
+  double viscosity = 1.8e-5;  // Pa s
+  Vec3 velocity;              // m/s
+  bool buoyancy = false;
+};
+
 struct Scenario {
   // simulation
   double duration = 1.0;
@@ -131,6 +140,7 @@ struct Scenario {
   std::vector<WallSpec> walls;
   std::vector<SpeciesSpec> species;
   ChargingSpec charging;
+  AirSpec air;
   Vec3 uniform_field;  // V/m
   FieldSolverKind field_solver = FieldSolverKind::None;
   bool field_images = true;

@@ -208,6 +208,16 @@ const KeySpec kSchema[] = {
      "{ waveform = \"ramp\", offset, rate } (rate in V/s, a plain number)."},
     {"field.uniform", K::Vector, "electric field", "[0.0, 0.0, 0.0]", false, -1e9, 1e9, "",
      "A uniform external field; it acts on every charge (q E) and at every contact."},
+    // air
+    {"air.drag", K::Boolean, "", "false", false, 0, 0, "",
+     "Drag of the air on each granule, Schiller-Naumann: F = 1/2 rho C_d pi r^2 |u - v| (u - v), "
+     "C_d = 24/Re (1 + 0.15 Re^0.687) below Re = 1000 and 0.44 above, Re = rho |u - v| 2r / mu."},
+    {"air.density", K::Quantity, "density", "1.2", false, 0, 1e4, "", "Density of the air (rho)."},
+    {"air.viscosity", K::Quantity, "viscosity", "1.8e-5", false, 1e-9, 1e3, "", "Dynamic viscosity of the air (mu)."},
+    {"air.velocity", K::Vector, "velocity", "[0.0, 0.0, 0.0]", false, -1e3, 1e3, "",
+     "The air's velocity u, uniform (still air by default)."},
+    {"air.buoyancy", K::Boolean, "", "false", false, 0, 0, "",
+     "Buoyancy too: rho V g upwards on each granule (with air.drag)."},
     // output
     {"output.series_every", K::Quantity, "time", "0.007", false, 0, 1e7, "",
      "Interval of series.csv rows (0: none). Not a multiple or a small fraction of a vibration period, "

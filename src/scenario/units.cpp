@@ -67,6 +67,7 @@ const NamedDimension kNamed[] = {
     {"voltage", "10 kV", D(2, 1, -3, -1)},
     {"electric field", "3 MV/m", D(1, 1, -3, -1)},
     {"stiffness", "1000 N/m", D(0, 1, -2, 0)},
+    {"viscosity", "18 uPa s", D(-1, 1, -1, 0)},
     {"angle", "90 deg", D(0, 0, 0, 0)},
 };
 
