@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
@@ -14,12 +15,21 @@
 namespace tribo {
 namespace {
 
-std::filesystem::path fresh_dir(const std::string &name) {
-  const auto d = std::filesystem::temp_directory_path() / ("tribodem_checkpoint_test_" + name);
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+// A folder of this process's own (two suites run at once, from two checkouts, must not
+// share one), removed when the test ends: its checkpoints are some MB each.
+struct ScratchDir {
+  std::filesystem::path path;
+  explicit ScratchDir(const std::string &name)
+      : path(std::filesystem::temp_directory_path() /
+             ("tribodem_checkpoint_test_" + std::to_string(getpid()) + "_" + name)) {
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
 
 // The payload: small values around arrays larger than a chunk, so that both the
 // buffered and the pass-through paths and their order are exercised.
@@ -34,7 +44,8 @@ void fill(ByteWriter &w, const std::vector<double> &big, const std::vector<int> 
 }
 
 TEST(CheckpointFile, StreamedPayloadEqualsTheInMemoryOneAndReadsBack) {
-  const auto dir = fresh_dir("stream");
+  const ScratchDir scratch("stream");
+  const auto dir = scratch.path;
   std::vector<double> big(1500000);  // 12 MB: three chunks
   std::iota(big.begin(), big.end(), 0.25);
   std::vector<int> mid(300000, -3);
@@ -52,7 +63,8 @@ TEST(CheckpointFile, StreamedPayloadEqualsTheInMemoryOneAndReadsBack) {
 }
 
 TEST(CheckpointFile, UnfinishedWriteLeavesTheLastGoodFile) {
-  const auto dir = fresh_dir("unfinished");
+  const ScratchDir scratch("unfinished");
+  const auto dir = scratch.path;
   std::vector<double> a(10, 1.0), b(2000000, 2.0);
   {
     CheckpointFile f(dir / "checkpoint.bin");
@@ -70,7 +82,8 @@ TEST(CheckpointFile, UnfinishedWriteLeavesTheLastGoodFile) {
 }
 
 TEST(CheckpointFile, AnUnwritableFolderThrowsAtFinishOnly) {
-  const auto dir = fresh_dir("missing") / "not_there";
+  const ScratchDir scratch("missing");
+  const auto dir = scratch.path / "not_there";
   CheckpointFile f(dir / "checkpoint.bin");  // must not throw: other ranks may be mid-gather
   f.payload().value(1.0);
   try {
@@ -82,7 +95,8 @@ TEST(CheckpointFile, AnUnwritableFolderThrowsAtFinishOnly) {
 }
 
 TEST(CheckpointFile, DamageIsCaughtByTheChecksum) {
-  const auto dir = fresh_dir("damaged");
+  const ScratchDir scratch("damaged");
+  const auto dir = scratch.path;
   {
     CheckpointFile f(dir / "checkpoint.bin");
     f.payload().vector(std::vector<double>(1000000, 3.0));
@@ -98,7 +112,8 @@ TEST(CheckpointFile, DamageIsCaughtByTheChecksum) {
 }
 
 TEST(CheckpointFile, ThePreviousOneIsKeptWholeAsPrev) {
-  const auto dir = fresh_dir("prev");
+  const ScratchDir scratch("prev");
+  const auto dir = scratch.path;
   const std::vector<double> a(1000, 1.0), b(3000, 2.0);
   ByteWriter first, second;
   first.vector(a);
@@ -121,7 +136,8 @@ TEST(CheckpointFile, ThePreviousOneIsKeptWholeAsPrev) {
 
 // A folder, a device or a FIFO as the checkpoint: a clear Error, not a read without end.
 TEST(CheckpointFile, OnlyRegularFilesAreRead) {
-  const auto dir = fresh_dir("special");
+  const ScratchDir scratch("special");
+  const auto dir = scratch.path;
   std::filesystem::create_directories(dir / "folder");
   ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0600), 0);
   const std::vector<std::pair<std::filesystem::path, std::string>> cases = {
