@@ -16,7 +16,7 @@ namespace tribo {
 // 3: particles carry their label; 4: the lengths of series.csv and species.csv, not their text
 // 5: particles carry the field's gradient; 6: the resolved text's floats are the shortest that round-trip
 // 7: particles carry their position and charge at the field's last refresh, with the container's offset then
-inline constexpr std::uint32_t kCheckpointFormat = 7;
+inline constexpr std::uint32_t kCheckpointFormat = 8;
 
 // The payload is streamed into the file as it is written (`payload()`), and
 // its size and checksum go into the head at finish(). Like AtomicFile, nothing

@@ -63,8 +63,8 @@ bool read_line(std::istream &in, std::string &line, const SourcePlace &where) {
 
 }  // namespace
 
-Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &file) {
-  std::ifstream in = open_input(file, kMaxCsvBytes, "the particles CSV", "placement.from_csv");
+Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &file, const CsvReading &how) {
+  std::ifstream in = open_input(file, kMaxCsvBytes, "the particles CSV", how.key);
   const std::string fname = file.string();
   std::string line;
   int row = 1;
@@ -79,6 +79,10 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
     if (!col.count(name))
       throw Error(fmt::format("the header lacks column '{}' (wants [time_s,]id,x,y,z,vx,vy,vz[,wx,wy,wz],radius,species[,charge]; others are ignored)", name),
                   SourcePlace{fname, 1, 0});
+  if (how.charge_required && !col.count("charge"))
+    throw Error(fmt::format("the header lacks column 'charge': {} feeds charged grains (a run's particles/*.csv has it)",
+                            how.key),
+                SourcePlace{fname, 1, 0});
   Particles p;
   std::vector<std::pair<std::int64_t, int>> seen;  // (id, row): checked once all are read
   std::vector<int> rows;  // each particle's, for the messages of the initial state
@@ -135,7 +139,7 @@ Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &fi
     if (seen[k].first == seen[k - 1].first)
       throw Error(fmt::format("id {} appears again (first on row {})", seen[k].first, seen[k - 1].second),
                   SourcePlace{fname, seen[k].second, 0});
-  check_initial_state(sc, p, ParticleSource{file, std::move(rows)});
+  if (how.bed) check_initial_state(sc, p, ParticleSource{file, std::move(rows)});
   return p;
 }
 

@@ -11,6 +11,13 @@
 namespace tribo {
 
 std::string particles_csv(const Particles &p, const Scenario &sc, double time = 0.0);
-Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &file);
+// How a particles CSV is read: for a bed (placement.from_csv), its particles checked as they
+// stand at time zero; for a feeder, its grains alone, each with its charge.
+struct CsvReading {
+  std::string key = "placement.from_csv";  // the scenario key that names the file, for messages
+  bool bed = true;                         // check the particles' initial state (inside, no overlap)
+  bool charge_required = false;
+};
+Particles read_particles_csv(const Scenario &sc, const std::filesystem::path &file, const CsvReading &how = {});
 
 }  // namespace tribo

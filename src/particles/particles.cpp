@@ -7,7 +7,7 @@ void Particles::add(std::int64_t pid, int sp, int mat, Vec3 pos, Vec3 vel, doubl
   resize(i + 1);
   id[i] = pid; label[i] = pid; species[i] = sp; material[i] = mat; x[i] = pos; v[i] = vel;
   radius[i] = r;
-  mass[i] = density * 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+  mass[i] = sphere_mass(density, r);
   charge[i] = q;
 }
 

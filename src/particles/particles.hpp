@@ -9,6 +9,9 @@
 
 namespace tribo {
 
+// A solid sphere's mass (kg): the one expression, so that a grain fed later weighs the same bits.
+inline double sphere_mass(double density, double r) { return density * 4.0 / 3.0 * 3.14159265358979323846 * r * r * r; }
+
 struct Particles {
   // state
   std::vector<std::int64_t> id;     // the order of storage and of every sum (particles/numbering.hpp)

@@ -104,7 +104,7 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
     const auto &sp = sc.species[s];
     const double m = sc.materials[static_cast<std::size_t>(sp.material)].density * 4.0 / 3.0 * std::numbers::pi *
                      std::pow(sp.radius.min, 3);
-    expected += sp.count ? static_cast<double>(*sp.count) : *sp.mass / m;
+    expected += sp.count ? static_cast<double>(*sp.count) : sp.mass ? *sp.mass / m : 0.0;  // neither: fed grains
     check_memory(expected, sc.place_of(fmt::format("species[{}]", s)));
   }
   for (std::size_t s = 0; s < sc.species.size(); ++s) {
@@ -112,7 +112,7 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
     const double density = sc.materials[static_cast<std::size_t>(sp.material)].density;
     if (sp.count) {
       for (std::int64_t k = 0; k < *sp.count; ++k) draws.push_back({static_cast<int>(s), draw_radius(sp.radius, rng)});
-    } else {
+    } else if (sp.mass) {
       double mass = 0;
       while (mass < *sp.mass) {
         const double r = draw_radius(sp.radius, rng);

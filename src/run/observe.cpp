@@ -26,7 +26,9 @@ double wall_charge_of(const RunState &st, std::size_t nw, std::size_t w) {
 
 std::vector<double> Simulation::wall_charges(const RunState &st) const {
   std::vector<double> out;
-  for (std::size_t w = 0; w < walls_.size(); ++w) out.push_back(wall_charge_of(st, walls_.size(), w) + 0.0);
+  // with the parts of grains that left since
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    out.push_back(wall_charge_of(st, walls_.size(), w) + (flow_.on ? flow_.departed_wall_charge[w] : 0.0) + 0.0);
   return out;
 }
 
@@ -35,6 +37,10 @@ double Simulation::total_charge(const RunState &st) const {
   double sum = 0;
   for (std::size_t i = 0; i < p.size(); ++i) sum += p.charge[i] + p.charge_sent_to_ground[i];
   for (std::size_t w = 0; w < walls_.size(); ++w) sum += wall_charge_of(st, walls_.size(), w);
+  if (flow_.on) {  // what grains carried out, and their parts of the walls' accounts
+    sum += flow_.departed_charge;
+    for (double q : flow_.departed_wall_charge) sum += q;
+  }
   return sum;
 }
 
@@ -45,6 +51,8 @@ void Simulation::check_charge_conservation(const RunState &st) const {
     double scale = 0;
     for (std::size_t i = 0; i < p.size(); ++i) scale += std::fabs(p.charge[i]) + std::fabs(p.charge_sent_to_ground[i]);
     for (std::size_t w = 0; w < walls_.size(); ++w) scale += std::fabs(wall_charge_of(st, walls_.size(), w));
+    for (const Departure &d : flow_.departures) scale += std::fabs(d.charge) + std::fabs(d.charge_to_ground);
+    for (const Tally &t : flow_.fed) scale += std::fabs(t.charge);
     const double total = total_charge(st);
     const double drift = total - initial_charge_;
     if (std::fabs(drift) > 1e-12 * scale + 1e-30)

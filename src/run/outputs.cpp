@@ -12,7 +12,7 @@ namespace tribo {
 
 RunOutputs::RunOutputs(std::filesystem::path dir, const Simulation &sim, bool fresh)
     : dir_(std::move(dir)), particles_pvd_(dir_ / "particles.pvd"), walls_pvd_(dir_ / "walls.pvd"),
-      field_pvd_(dir_ / "field.pvd") {
+      field_pvd_(dir_ / "field.pvd"), flow_(dir_, sim, fresh) {
   for (const char *sub : {"particles", "snapshots", "histograms"}) {
     std::error_code ec;
     std::filesystem::create_directories(dir_ / sub, ec);
@@ -199,6 +199,7 @@ void RunOutputs::save(ByteWriter &w) {
       w.string(f);
     }
   }
+  flow_.save(w);
 }
 
 void RunOutputs::load(ByteReader &r) {
@@ -217,6 +218,7 @@ void RunOutputs::load(ByteReader &r) {
     }
     pvd->restore(std::move(entries));
   }
+  flow_.load(r);
 }
 
 }  // namespace tribo

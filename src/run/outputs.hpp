@@ -8,6 +8,7 @@
 
 #include "io/append_file.hpp"
 #include "io/vtk.hpp"
+#include "run/flow_outputs.hpp"
 #include "run/simulation.hpp"
 
 namespace tribo {
@@ -19,6 +20,8 @@ class RunOutputs {
   // One row of series.csv and species.csv, and collisions.csv anew; returns the observables.
   Observables series_row(const Simulation &sim, const RunState &st);
   void particles_csv(const Simulation &sim, const RunState &st);
+  // departures.csv, bins.csv and splitter.csv brought up to date (feeders or outlets)
+  void flow(const Simulation &sim) { flow_.update(sim); }
   void snapshot(const Simulation &sim, const RunState &st);
   // How long the appended files are (put on disk first) and the counters, for
   // checkpoints; load() cuts the files back to those lengths.
@@ -38,6 +41,7 @@ class RunOutputs {
   AppendFile series_, species_;
   int csv_count_ = 0, snapshot_count_ = 0;
   PvdCollection particles_pvd_, walls_pvd_, field_pvd_;
+  FlowOutputs flow_;  // departures.csv, bins.csv, splitter.csv (feeders or outlets)
 };
 
 }  // namespace tribo

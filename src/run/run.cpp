@@ -253,6 +253,7 @@ void Run::begin() {
     if (sc.checkpoint_every > 0) write_checkpoint();
   }
   first_ = next_ = sim_->steps_done() + 1;
+  particle_steps_at_start_ = sim_->particle_steps();
   t_start_ = sim_->times();
   t0_ = last_checkpoint_ = Clock::now();
   progress_.emplace(opt_.progress && !opt_.quiet, "run");
@@ -279,6 +280,7 @@ void Run::write_outputs(std::int64_t s, bool last) {
                              "(3 MV/m): real grains would discharge there\n", o.time, o.max_surface_field / 1e6);
       }
     }
+    if (due.series || last) out_->flow(*sim_);
     if (due.csv) out_->particles_csv(*sim_, st);
     if (due.snap) out_->snapshot(*sim_, st);
   });
@@ -334,6 +336,8 @@ void Run::step_once(std::int64_t s, std::int64_t until) {
 void Run::record_loop(std::int64_t s) {
   const Comm &comm = sim_->comm();
   rec_.steps = s - first_ + 1;
+  rec_.particle_steps = sim_->particle_steps() - particle_steps_at_start_;
+  rec_.particles = sim_->population();
   rec_.migrations = comm.sum(sim_->migrations());
   rec_.ghosts = comm.sum(static_cast<std::int64_t>(sim_->ghosts()));
   const StepTimes &t = sim_->times();

@@ -98,6 +98,7 @@ class Run {
   std::optional<ThreadChoice> thread_choice_;  // with the default count only
   std::optional<RunOutputs> out_;      // the root's
   bool fresh_ = true;                  // from time zero, not from a checkpoint
+  std::int64_t particle_steps_at_start_ = 0;  // Simulation::particle_steps() at the timed loop's start
   bool settled_ = false;
   bool warned_field_ = false;          // the warning of a field past air breakdown is given
   std::optional<int> exit_code_;       // once the run is over

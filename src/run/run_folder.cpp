@@ -54,9 +54,9 @@ namespace {
 
 bool written_by_tribodem(const std::string &name) {
   static const std::regex top(
-      "(scenario\\.resolved\\.toml|run\\.json|series\\.csv|species\\.csv|collisions\\.csv|checkpoint\\.bin|"
+      "(scenario\\.resolved\\.toml|run\\.json|series\\.csv|species\\.csv|collisions\\.csv|departures\\.csv|bins\\.csv|splitter\\.csv|checkpoint\\.bin|"
       "checkpoint\\.bin\\.prev|(particles|walls|field)\\.pvd|summary\\.json|"
-      "(charge_to_mass|histograms|bed|series)\\.png)(\\.tmp|\\.prev\\.tmp)?");
+      "(charge_to_mass|histograms|bed|series|landing|separation)\\.png)(\\.tmp|\\.prev\\.tmp)?");
   return std::regex_match(name, top);
 }
 

@@ -11,6 +11,7 @@
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
 #include "io/json.hpp"
+#include "run/flow_outputs.hpp"
 #include "run/run_folder.hpp"
 
 namespace tribo {
@@ -46,7 +47,7 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
   char host[256] = "unknown";
   gethostname(host, sizeof host - 1);
   const double n = static_cast<double>(r.particles);
-  const double ns = (n > 0 && r.steps > 0) ? r.wall_s * 1e9 / (n * static_cast<double>(r.steps)) : 0.0;
+  const double ns = ns_per_particle_step(r);
   std::string out = "{\n";
   fmt::format_to(std::back_inserter(out), "  \"program\": \"tribodem\",\n  \"version\": \"{}\",\n", TRIBODEM_VERSION);
   fmt::format_to(std::back_inserter(out), "  \"status\": {},\n  \"message\": {},\n", json_string(r.status), json_string(r.message));
@@ -69,6 +70,8 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
                    JsonNumber{sim->dt()}, JsonNumber{ts.rayleigh_time}, JsonNumber{ts.contact_time},
                    JsonNumber{sim->motion().gamma(sc.gravity)}, JsonNumber{sim->time()}, sim->neighbors().builds(),
                    sc.charging.enabled ? "true" : "false", JsonNumber{sc.charging.speedup});
+    if (sim->flow().on)
+      fmt::format_to(std::back_inserter(out), "  \"flow\": {},\n", flow_json(sc, sim->flow(), sim->population()));
     if (const auto &m = sim->mesh_parameters())
       fmt::format_to(std::back_inserter(out),
                      "  \"mesh\": {{\"cutoff_m\": {:.6g}, \"alpha_per_m\": {:.6g}, \"spacing_m\": {:.6g}, \"nodes\": [{}, {}, {}]}},\n",
@@ -98,11 +101,16 @@ void write_run_json(const std::filesystem::path &dir, const Simulation *sim, con
   write_file_atomically(dir / "run.json", out);
 }
 
+double ns_per_particle_step(const RunRecord &r) {
+  const double particle_steps =
+      r.particle_steps > 0 ? static_cast<double>(r.particle_steps) : static_cast<double>(r.particles) * static_cast<double>(r.steps);
+  return particle_steps > 0 ? r.wall_s * 1e9 / particle_steps : 0.0;
+}
+
 std::string speed_text(const RunRecord &r) {
-  if (r.particles <= 0) return "no particles";
+  if (r.particles <= 0 && r.particle_steps <= 0) return "no particles";
   if (r.steps <= 0) return "no steps";
-  return fmt::format("{:.4g} ns per particle-step",
-                     r.wall_s * 1e9 / (static_cast<double>(r.particles) * static_cast<double>(r.steps)));
+  return fmt::format("{:.4g} ns per particle-step", ns_per_particle_step(r));
 }
 
 }  // namespace tribo

@@ -116,10 +116,8 @@ std::optional<Error> Simulation::particle_problem() const {
                                "halve simulation.dt",
                                time_, steps_, p_.label[i]),
                    sc_.place_of("simulation.dt"), "simulation.dt");
-    bool outside = !(x.z >= lost_below_ && x.z <= lost_above_);
-    for (int k = 0; k < 2; ++k)  // sideways, where no period brings it back
-      outside = outside || (!domain_.periodic[k] && !(x[k] >= lost_lo_[k] && x[k] <= lost_hi_[k]));
-    if (outside)
+    // with outlets or feeders a grain out of the container is lost (find_departures), not an error
+    if (!flow_.on && outside_container(x))
       return Error(fmt::format("particle {} left the container at t = {:.6g} s (step {}): now at ({:.4g}, {:.4g}, {:.4g}) m. "
                                "If it was thrown out, close the top or lower the vibration; else halve simulation.dt",
                                p_.label[i], time_, steps_, x.x, x.y, x.z),
@@ -133,13 +131,15 @@ std::optional<Error> Simulation::particle_problem() const {
 void Simulation::step(bool next_follows) {
   const bool moved = kick_and_drift();  // 1. half kick and drift
   time_ += dt_;
+  const bool flow = flow_.on && find_departures();  // grains to leave, or to come in
   update_walls();                       // 2. the walls where they stand now
-  refresh_or_rebuild(moved);            // 3. the ghosts, or the neighbour list and the ranks' regions
+  refresh_or_rebuild(moved || flow);    // 3. the ghosts, or the neighbour list and the ranks' regions (grains in and out)
   update_field_if_due();                // 4. the field of the charges
   contact_pass(true, next_follows);     // 5. contact forces and charging, body forces, second half kick
   if (relaxing_) relax_charges();       // 6. charge relaxation
   check_charges();                      // 7. a runaway charge stops the run on every rank
   ++steps_;
+  particle_steps_ += population_;
   ahead_ = next_follows;
 }
 
@@ -164,14 +164,19 @@ void Simulation::refresh_or_rebuild(bool moved) {
   }
   const auto problem = particle_problem();
   comm_.agree(problem ? &*problem : nullptr);
+  // grains leave or come in (on any rank): the histories then go by id, as between ranks
+  const bool population = flow_.on && (comm_.any(!flow_.leaving.empty()) || flow_.feed_due(time_));
+  const bool by_id = comm_.parallel() || population;
   // the histories by id, before the particles move between ranks (one process: they stay in the list)
   std::vector<PairContact> contacts;
-  if (comm_.parallel()) contacts = contacts_.pair_contacts().contacts(list_, p_, n_owned_);
+  if (by_id) contacts = contacts_.pair_contacts().contacts(list_, p_, n_owned_);
   for (std::size_t i = 0; i < n_owned_; ++i) {
     domain_.wrap(p_.x[i]);
     p_.x_listed[i] = p_.x[i];
   }
-  distribute(comm_.parallel() ? &contacts : nullptr, steps_ - balanced_at_ >= sc_.rebalance_every);
+  std::vector<WallSlot> slots;
+  if (population) change_population(slots);
+  distribute(by_id ? &contacts : nullptr, steps_ - balanced_at_ >= sc_.rebalance_every, population ? &slots : nullptr);
   migrations_ += static_cast<std::int64_t>(exchange_.sent());
   times_.rebuild += seconds_since(t0);
 }

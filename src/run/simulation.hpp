@@ -16,6 +16,7 @@
 #include "field/image_order.hpp"
 #include "field/mesh_solver.hpp"
 #include "field/refresh_criterion.hpp"
+#include "flow/flow.hpp"
 #include "core/domain.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "parallel/comm.hpp"
@@ -176,11 +177,23 @@ class Simulation {
   // Each value must be finite; the forces of the new state are those of the next step.
   void set_charges(const double *q);
   void set_velocities(const Vec3 *v);
+  // The grains fed and departed so far (the same on every rank).
+  const Flow &flow() const { return flow_; }
+  // particles on all ranks now, and the particles of each step since this process began, summed
+  std::int64_t population() const { return population_; }
+  std::int64_t particle_steps() const { return particle_steps_; }
 
  private:
   void init(bool fresh, std::vector<WallSlot> slots, std::vector<PairContact> contacts);
   // histories from `contacts` (by id), or, where null, from the list as it is (one process: nothing migrates)
-  void distribute(std::vector<PairContact> *contacts, bool rebalance);
+  void distribute(std::vector<PairContact> *contacts, bool rebalance, std::vector<WallSlot> *slots = nullptr);
+  // grains coming and going (simulation_flow.cpp): after the drift, whether any leave or a
+  // feeder is due; at the build, the leavers out and the fed grains in, with their wall slots
+  bool find_departures();
+  bool outside_container(const Vec3 &x) const;
+  void change_population(std::vector<WallSlot> &slots);
+  void remove_leavers(std::vector<WallSlot> &slots);
+  void feed(std::vector<WallSlot> &slots);
   void update_walls();
   // The field when due, then the contact pass; `kick`: then the second half kick.
   // `drift_next` (with `kick`): then the next step's first half kick and drift too.
@@ -253,6 +266,9 @@ class Simulation {
   std::vector<ConductingPlane> planes_;
   double field_energy_ = 0;
   std::int64_t field_refreshes_ = 0;
+  Flow flow_;
+  std::int64_t population_ = 0, particle_steps_ = 0;
+  std::vector<bool> flow_warned_;  // per feeder: said it found no room (not saved)
 };
 
 }  // namespace tribo

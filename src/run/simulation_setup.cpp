@@ -78,12 +78,18 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   domain_.lo = c.origin;
   domain_.hi = c.origin + c.size;
   for (int k = 0; k < 2; ++k) domain_.periodic[k] = c.periodic[k];
+  if (fresh) flow_ = Flow(sc_);  // a resumed run's came from its checkpoint
+  flow_warned_.assign(flow_.feeders.size(), false);
   double dmin = 1e300, rmax = 0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     dmin = std::min(dmin, 2 * p_.radius[i]);
     rmax = std::max(rmax, p_.radius[i]);
   }
-  list_.set_skin(sc_.skin.value_or(p_.size() ? 0.1 * dmin : 0.0));
+  if (!flow_.feeders.empty()) {  // the grains to come count too
+    dmin = std::min(dmin, 2 * flow_.min_fed_radius());
+    rmax = std::max(rmax, flow_.max_fed_radius());
+  }
+  list_.set_skin(sc_.skin.value_or(dmin < 1e300 ? 0.1 * dmin : 0.0));
   for (int k = 0; k < 2; ++k)
     if (domain_.periodic[k] && domain_.length(k) <= 2 * (2 * rmax + list_.skin()))
       throw Error(fmt::format("a periodic direction must be longer than twice the neighbour cut-off ({:.3g} m)",
@@ -141,6 +147,13 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   update_walls();
   if (const auto problem = particle_problem()) throw *problem;
   const std::size_t nw = walls_.size();
+  if (fresh && flow_.on) {
+    // fed grains take ids (and labels) after every particle's
+    std::int64_t top = -1;
+    for (std::size_t i = 0; i < p_.size(); ++i) top = std::max({top, p_.id[i], p_.label[i]});
+    flow_.next_id = top + 1;
+    flow_.departed_wall_charge.assign(walls_.size(), 0.0);
+  }
   if (fresh) {
     double q = 0;
     for (std::size_t i = 0; i < p_.size(); ++i) q += p_.charge[i] + p_.charge_sent_to_ground[i];
@@ -151,6 +164,7 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
     }
     slots.assign(p_.size() * nw, WallSlot{});
   }
+  population_ = static_cast<std::int64_t>(p_.size());  // every rank holds them all here
   // this rank's block, then to the regions
   const auto [b, e] = block_of(comm_, p_.size());
   // in place: at 1e6 particles a copy of them is a quarter of the run's memory
@@ -164,7 +178,7 @@ void Simulation::init(bool fresh, std::vector<WallSlot> slots, std::vector<PairC
   if (fresh) compute_forces(false);  // a resumed run has them from its checkpoint
 }
 
-void Simulation::distribute(std::vector<PairContact> *contacts, bool rebalance) {
+void Simulation::distribute(std::vector<PairContact> *contacts, bool rebalance, std::vector<WallSlot> *given) {
   if (rebalance && comm_.parallel()) {
     std::vector<Vec3> x(p_.x_listed.begin(), p_.x_listed.begin() + static_cast<std::ptrdiff_t>(n_owned_));
     decomp_.balance(comm_, x, domain_);
@@ -184,11 +198,12 @@ void Simulation::distribute(std::vector<PairContact> *contacts, bool rebalance) 
   if (!contacts) contacts_.pair_contacts().keep(list_, p_);
   const std::size_t nw = walls_.size();
   // the wall contacts travel in their dense form; one process keeps its own (nothing migrates)
-  std::vector<WallSlot> slots = comm_.parallel() ? contacts_.wall_slots() : std::vector<WallSlot>{};
+  // unless grains came or went (`given`)
+  std::vector<WallSlot> slots = given ? std::move(*given) : comm_.parallel() ? contacts_.wall_slots() : std::vector<WallSlot>{};
   std::vector<PairContact> none;
   exchange_.migrate(comm_, decomp_, p_, n_owned_, slots, nw, contacts ? *contacts : none);
   n_owned_ = p_.size();
-  if (comm_.parallel()) contacts_.set_owned(n_owned_, slots);
+  if (comm_.parallel() || given) contacts_.set_owned(n_owned_, slots);
   exchange_.make_ghosts(comm_, decomp_, domain_, p_, reach_);
   layout_ = CellLayout{};
   const Region &mine = decomp_.region(comm_.rank());

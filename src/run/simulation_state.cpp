@@ -63,6 +63,8 @@ Simulation::Simulation(Scenario sc, ByteReader &r) : sc_(std::move(sc)) {
   r.vector(counts.started);
   r.vector(counts.ended);
   r.vector(counts.peak_area_sum);
+  flow_ = Flow(sc_);
+  flow_.load(r, make_walls(sc_).size());
   list_.set_builds(builds);
   init(false, std::move(slots), std::move(contacts));
   refresh_.set_frame(field_frame);
@@ -176,6 +178,7 @@ void Simulation::save(ByteWriter &w) const {
   w.vector(collisions.started);
   w.vector(collisions.ended);
   w.vector(collisions.peak_area_sum);
+  flow_.save(w);
 }
 
 namespace {

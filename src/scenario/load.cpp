@@ -5,6 +5,8 @@
 #include "laws/registry.hpp"
 #include "core/constants.hpp"
 #include "scenario/input_file.hpp"
+#include "scenario/load_flow.hpp"
+#include "scenario/resolved_read.hpp"
 #include "scenario/names.hpp"
 #include "scenario/scenario.hpp"
 #include "scenario/validate.hpp"
@@ -12,19 +14,7 @@
 namespace tribo {
 namespace {
 
-double num(const toml::table &t, const char *k) { return t[k].value<double>().value(); }
-std::optional<double> opt_num(const toml::table &t, const char *k) { return t[k].value<double>(); }
-std::string str(const toml::table &t, const char *k) { return t[k].value<std::string>().value_or(""); }
-const toml::table &sub(const toml::table &t, const char *k) { return *t[k].as_table(); }
-Vec3 vec(const toml::table &t, const char *k) {
-  const auto &a = *t[k].as_array();
-  return {a[0].value<double>().value(), a[1].value<double>().value(), a[2].value<double>().value()};
-}
-template <typename F>
-void each(const toml::table &t, const char *k, F &&f) {
-  if (const auto *arr = t[k].as_array())
-    for (std::size_t i = 0; i < arr->size(); ++i) f(*arr->get(i)->as_table(), i);
-}
+using namespace resolved;
 
 WallElectrical electrical(const std::string &kind) {
   return kind == "grounded" ? WallElectrical::Grounded : kind == "insulating" ? WallElectrical::Insulating : WallElectrical::Inert;
@@ -134,7 +124,9 @@ Scenario build(Validated v, const std::string &file) {
     s.count = t["count"].value<std::int64_t>();
     s.mass = opt_num(t, "mass");
     const std::string disp = fmt::format("species[{}]", i);
-    if (s.count.has_value() == s.mass.has_value() && sc.from_csv.empty() && !r["placement"]["from_csv"])
+    // a bed from a file, or grains that only feeders bring, need neither
+    const bool placed_elsewhere = r["placement"]["from_csv"] || r["feeder"];
+    if (s.count.has_value() == s.mass.has_value() && !placed_elsewhere)
       throw Error(fmt::format("species '{}' wants either 'count' or 'mass'", s.name), sc.place_of(disp), disp);
     const auto &rd = sub(t, "radius");
     const std::string kind = str(rd, "distribution");
@@ -215,6 +207,7 @@ Scenario build(Validated v, const std::string &file) {
     sc.electrodes.push_back(e);
   });
 
+  read_flow(sc);
   const auto &out = sub(r, "output");
   sc.series_every = num(out, "series_every");
   sc.snapshot_every = num(out, "snapshot_every");

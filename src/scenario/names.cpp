@@ -56,4 +56,16 @@ void check_names(const Scenario &sc) {
       }
 }
 
+void check_flow_names(const Scenario &sc) {
+  check_list(sc, sc.feeders, "feeder");
+  check_list(sc, sc.outlets, "outlet");
+  check_list(sc, sc.bins, "bin");
+  // "lost" stands in departures.csv's outlet column for grains that left elsewhere
+  for (std::size_t i = 0; i < sc.outlets.size(); ++i)
+    if (sc.outlets[i].name == "lost") {
+      const std::string key = fmt::format("outlet[{}].name", i);
+      throw Error("outlet name 'lost' is taken: departures.csv names so the grains that left elsewhere", sc.place_of(key), key);
+    }
+}
+
 }  // namespace tribo

@@ -9,5 +9,7 @@ namespace tribo {
 // Throws an Error at the offending name key: a character outside the set, a
 // name given twice, or a wall named like a box face.
 void check_names(const Scenario &sc);
+// The same for feeders, outlets and bins.
+void check_flow_names(const Scenario &sc);
 
 }  // namespace tribo

@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "core/vec3.hpp"
 #include "laws/contact_model.hpp"
+#include "scenario/flow_spec.hpp"
 
 namespace tribo {
 
@@ -141,6 +142,9 @@ struct Scenario {
   std::vector<SpeciesSpec> species;
   ChargingSpec charging;
   AirSpec air;
+  std::vector<FeederSpec> feeders;
+  std::vector<OutletSpec> outlets;
+  std::vector<BinSpec> bins;
   Vec3 uniform_field;  // V/m
   FieldSolverKind field_solver = FieldSolverKind::None;
   bool field_images = true;
@@ -173,6 +177,8 @@ struct Scenario {
   std::map<std::string, SourcePlace> places;  // "species[1].radius" -> file:line:col
 
   SourcePlace place_of(const std::string &display_path) const;
+  // grains enter or leave during the run (feeders or outlets)
+  bool open_flow() const { return !feeders.empty() || !outlets.empty(); }
   int material_index(const std::string &name, const std::string &display_path) const;
 };
 

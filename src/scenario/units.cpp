@@ -68,6 +68,8 @@ const NamedDimension kNamed[] = {
     {"electric field", "3 MV/m", D(1, 1, -3, -1)},
     {"stiffness", "1000 N/m", D(0, 1, -2, 0)},
     {"viscosity", "18 uPa s", D(-1, 1, -1, 0)},
+    {"mass flow", "5 g/s", D(0, 1, -1, 0)},
+    {"charge per mass", "5 nC/g", D(0, -1, 1, 1)},
     {"angle", "90 deg", D(0, 0, 0, 0)},
 };
 
