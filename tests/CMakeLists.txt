@@ -14,11 +14,11 @@ endfunction()
 tribodem_test(unit_tests unit/test_units.cpp unit/test_scenario.cpp unit/test_restitution.cpp unit/test_neighbor.cpp unit/test_placement.cpp
               unit/test_pair_batch.cpp unit/test_checkpoint_file.cpp unit/test_bspline.cpp unit/test_range_steal.cpp
               unit/test_prefetch_choice.cpp unit/test_contact_field.cpp unit/test_run_folder.cpp
-              unit/test_contact_laws.cpp)
+              unit/test_contact_laws.cpp unit/test_products.cpp)
 tribodem_test(physics_tests physics/test_collision.cpp physics/test_friction.cpp physics/test_vibration.cpp
               physics/test_conservation.cpp physics/test_determinism.cpp physics/test_charging.cpp physics/test_instability.cpp physics/test_field.cpp physics/test_mesh.cpp
               physics/test_field_refresh.cpp
-              physics/test_electrodes.cpp physics/test_bed_file.cpp physics/test_settling.cpp physics/test_drag.cpp)
+              physics/test_electrodes.cpp physics/test_bed_file.cpp physics/test_settling.cpp physics/test_drag.cpp physics/test_flow.cpp)
 
 # The whole program: outputs read back by a real VTK reader, and bad scenarios named by line.
 find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

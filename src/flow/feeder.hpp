@@ -41,10 +41,15 @@ class Feeder {
   }
   std::int64_t count() const { return inserted_; }
   double mass() const { return mass_; }
-  void set_state(std::int64_t count, double mass) {
+  void set_state(std::int64_t count, double mass, bool waiting) {
     inserted_ = count;
     mass_ = mass;
+    waiting_ = waiting;
   }
+  // Its last grain found no room: it tries again at the next neighbour-list build that comes
+  // anyway (grains moved), rather than bringing one forward every step.
+  bool waiting() const { return waiting_; }
+  void set_waiting(bool w) { waiting_ = w; }
   // the radii it brings (m)
   double min_radius() const { return min_radius_; }
   double max_radius() const { return max_radius_; }
@@ -61,6 +66,7 @@ class Feeder {
   std::int64_t limit_ = 0;
   std::int64_t inserted_ = 0;
   double mass_ = 0;  // kg fed
+  bool waiting_ = false;
   double min_radius_ = 0, max_radius_ = 0;
 };
 

@@ -37,6 +37,7 @@ void Flow::save(ByteWriter &w) const {
   for (const Feeder &f : feeders) {
     w.value(f.count());
     w.value(f.mass());
+    w.value(f.waiting());
   }
   w.vector(departures);
   w.vector(fed);
@@ -51,8 +52,9 @@ void Flow::load(ByteReader &r, std::size_t walls) {
   for (Feeder &f : feeders) {
     const auto count = r.value<std::int64_t>();
     const auto mass = r.value<double>();
+    const auto waiting = r.value<bool>();
     if (count < 0 || !std::isfinite(mass) || mass < 0) throw Error("the checkpoint's feeders are inconsistent (damaged file)");
-    f.set_state(count, mass);
+    f.set_state(count, mass, waiting);
   }
   r.vector(departures);
   const std::size_t species = fed.size();

@@ -29,9 +29,10 @@ struct Flow {
   // this step's leavers on this rank: (owned particle, outlet or Departure::kLost)
   std::vector<std::pair<std::size_t, int>> leaving;
 
-  bool feed_due(double t) const {
+  // a feeder has a grain due (`waiting` too: one whose last grain found no room)
+  bool feed_due(double t, bool waiting = true) const {
     for (const Feeder &f : feeders)
-      if (f.due(t)) return true;
+      if (f.due(t) && (waiting || !f.waiting())) return true;
     return false;
   }
   std::int64_t fed_count() const;

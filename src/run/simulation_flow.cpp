@@ -1,6 +1,6 @@
 // Grains coming and going (src/flow/): after each step's drift the grains past an outlet, or
 // lost, are found; at the neighbour-list build that this brings forward (or that a feeder
-// due brings), they leave, with their records gathered on every rank, and the feeders' due
+// due brings; one that found no room waits for the next build), they leave, with their records gathered on every rank, and the feeders' due
 // grains come in on the root, then go to their ranks like any particle that moved.
 #include <algorithm>
 #include <numeric>
@@ -31,7 +31,7 @@ bool Simulation::find_departures() {
     if (outlet >= 0) flow_.leaving.emplace_back(i, outlet);
     else if (outside_container(x)) flow_.leaving.emplace_back(i, Departure::kLost);
   }
-  return !flow_.leaving.empty() || flow_.feed_due(time_);
+  return !flow_.leaving.empty() || flow_.feed_due(time_, false);
 }
 
 bool Simulation::outside_container(const Vec3 &x) const {
@@ -130,6 +130,7 @@ void Simulation::feed(std::vector<WallSlot> &slots) {
         const Vec3 x = f.position(rng);
         if (fits(x, g.radius)) at = x;
       }
+      f.set_waiting(!at);
       if (!at) {
         if (!flow_warned_[k] && comm_.root())
           fmt::print(stderr,

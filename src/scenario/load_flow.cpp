@@ -34,7 +34,8 @@ std::filesystem::path near_scenario(const Scenario &sc, const std::string &given
 void check_inlet(const Scenario &sc, const FeederSpec &f, std::size_t i) {
   const Vec3 lo = sc.container.origin, hi = sc.container.origin + sc.container.size;
   for (int k = 0; k < 3; ++k) {
-    const std::string key = fmt::format("feeder[{}].inlet_lo", i);
+    const bool low = f.inlet_lo[k] < lo[k] || !(f.inlet_lo[k] <= f.inlet_hi[k]);
+    const std::string key = fmt::format("feeder[{}].{}", i, low ? "inlet_lo" : "inlet_hi");
     if (!(f.inlet_lo[k] <= f.inlet_hi[k]))
       throw Error(fmt::format("feeder '{}': inlet_lo.{} = {:g} m is above inlet_hi.{} = {:g} m", f.name, "xyz"[k],
                               f.inlet_lo[k], "xyz"[k], f.inlet_hi[k]),
@@ -67,7 +68,8 @@ FeederSpec read_feeder(const Scenario &sc, const toml::table &t, std::size_t i) 
   f.velocity_spread = num(t, "velocity_spread");
   f.charge_to_mass = num(t, "charge_to_mass");
   f.charge_to_mass_spread = num(t, "charge_to_mass_spread");
-  if (!f.from.empty() && (t["charge_to_mass"] || t["charge_to_mass_spread"])) {
+  // (the resolved table has every default: the places say what the file gave)
+  if (!f.from.empty() && (sc.places.count(at + ".charge_to_mass") || sc.places.count(at + ".charge_to_mass_spread"))) {
     const std::string key = at + ".charge_to_mass";
     throw Error(fmt::format("feeder '{}' takes its grains' charges from its file: charge_to_mass is for a species feeder",
                             f.name),

@@ -12,7 +12,10 @@
 - A checkpoint written on 2 ranks resumes on 3 (and on 1) to the same files.
 - A collision whose particle crosses from one rank's region to the other's
   while in contact keeps its history: the same velocities after it as on one
-  rank, and the requested restitution."""
+  rank, and the requested restitution.
+- Feeders and outlets: grains fed, waiting for room, leaving and lost give the same
+  files (departures.csv, bins.csv, splitter.csv among them) on 1, 2 and 3 ranks, and
+  from a checkpoint on 2 ranks resumed on 3."""
 import csv
 import filecmp
 import json
@@ -192,5 +195,89 @@ with tempfile.TemporaryDirectory() as tmp:
     q = float(after["0"]["charge"])
     check(abs(e - 0.8) < 0.01, f"restitution of the collision across the ranks: {e:.4f} (requested 0.8)")
     check(q != 0 and q == -float(after["1"]["charge"]), f"the charge it exchanged, {q:.3e} C, is the partner's less")
+
+    # feeders and outlets: grains fed on the root go to their ranks; leavers are gathered in id order
+    flow = os.path.join(tmp, "flow.toml")
+    with open(flow, "w") as f:
+        f.write("""[simulation]
+seed = 3
+dt = 1e-6
+duration = 0.03
+[[material]]
+name = "PA"
+density = 1140
+youngs_modulus = 2.7e9
+poisson_ratio = 0.39
+work_function = "4.3 eV"
+[[material]]
+name = "PC"
+density = 1200
+youngs_modulus = 2.4e9
+poisson_ratio = 0.37
+work_function = "4.8 eV"
+[container]
+size = [0.06, 0.04, 0.08]
+origin = [-0.03, -0.02, 0.0]
+periodic = ["y"]
+material = "PA"
+[[species]]
+name = "PA"
+material = "PA"
+radius = 1.5e-3
+[[species]]
+name = "PC"
+material = "PC"
+radius = { distribution = "uniform", min = 1.2e-3, max = 1.6e-3 }
+[charging]
+enabled = true
+speedup = 100
+[[feeder]]
+name = "up"
+species = "PA"
+rate = 1000
+count = 6
+velocity = [0.0, 0.0, 4.0]
+inlet_lo = [-0.005, -0.02, 0.06]
+inlet_hi = [0.005, 0.02, 0.065]
+[[feeder]]
+species = "PC"
+mass_rate = 1.0
+count = 900
+charge_to_mass = -5e-6
+charge_to_mass_spread = 2e-6
+velocity = [0.0, 0.0, -0.8]
+velocity_spread = 0.3
+inlet_lo = [-0.028, -0.02, 0.03]
+inlet_hi = [0.028, 0.02, 0.045]
+[[outlet]]
+name = "floor"
+below = 0.01
+[[bin]]
+name = "left"
+from = -0.03
+to = 0.0
+[[bin]]
+name = "right"
+from = 0.0
+to = 0.03
+[output]
+series_every = 0.002
+snapshot_every = 0.01
+particles_csv_every = 0.01
+""")
+    fl = {n: os.path.join(tmp, f"flow{n}") for n in (1, 2, 3)}
+    for n in (1, 2, 3):
+        check(run(n, ["run", flow, "--out", fl[n]]) == 0, f"feeders and outlets run on {n} rank(s)")
+    info = json.load(open(os.path.join(fl[3], "run.json"))).get("flow", {})
+    check(info.get("collected", 0) > 50 and info.get("in_domain", 0) > 50 and
+          info.get("fed") == info.get("collected", 0) + info.get("in_domain", 0) + info.get("lost", 0),
+          f"3 ranks: fed {info.get('fed')} = collected {info.get('collected')} + in the domain {info.get('in_domain')} "
+          f"+ lost {info.get('lost')}")
+    same(fl[1], fl[2], "feeders and outlets, 1 and 2 ranks", least=10)
+    same(fl[1], fl[3], "feeders and outlets, 1 and 3 ranks", least=10)
+    c = os.path.join(tmp, "flowckpt")
+    check(run(2, ["run", flow, "--out", c, "--checkpoint-at-step", "12000"]) == 0 and run(3, ["resume", c]) == 0,
+          "feeders and outlets: a checkpoint on 2 ranks resumed on 3")
+    same(fl[1], c, "feeders and outlets, 2 ranks + checkpoint + resume on 3", least=10)
 
 check.finish()
