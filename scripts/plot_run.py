@@ -11,9 +11,11 @@ Writes into RUN:
                             last particles CSV, coloured by charge, one panel per species
   wall_effects.png          q/m against the distance to the nearest wall, per species
   series.png                kinetic energy and bed height against time
+  landing.png, separation.png   with outlets and bins: see plot_separation.py
   summary.json              per species: the fit with uncertainties, its rms residual, a status,
                             the peak and the last value; collision rates by pair type, the
-                            charging speed-up, wall time (strict JSON: null, never NaN)
+                            charging speed-up, wall time (strict JSON: null, never NaN); with
+                            outlets, "separation": purity and recovery (plot_separation.py)
 
 A running or interrupted run (or one with files missing or cut short) is plotted as far
 as its files go; what is missing is said on stderr and in summary.json's "missing".
@@ -31,6 +33,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_separation import separation  # noqa: E402
 
 
 def read_csv(path):
@@ -318,7 +323,8 @@ def particle_arrays(run, path):
 def plot_charge_to_mass(run, summary, species_rows, names, speedup):
     fig, ax = plt.subplots(figsize=(8.5, 4.8))
     for name in names:
-        rows = [r for r in species_rows if r["species"] == name]
+        # (no figures in a row with none of the species in the domain: before a feeder, after the outlets)
+        rows = [r for r in species_rows if r["species"] == name and r["charge_to_mass_nC_per_g"] != ""]
         t = np.array([float(r["time_s"]) for r in rows])
         q = np.array([float(r["charge_to_mass_nC_per_g"]) for r in rows])
         a = analyse(t, q)
@@ -624,6 +630,9 @@ def main(path):
         run.missing.append("particles/: no particles CSV: no bed.png, wall_effects.png, histograms_q_over_m.png")
     if attempt(run, "series.png", plot_series, run) and os.path.exists(run.file("series.png")):
         wrote.append("series.png")
+
+    if os.path.exists(run.file("departures.csv")):
+        attempt(run, "separation (landing.png, separation.png)", separation, run, summary, wrote)
 
     coll = run.file("collisions.csv")
     if os.path.exists(coll):

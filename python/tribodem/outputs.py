@@ -13,7 +13,9 @@ class RunData:
     series      series.csv: time, energies, heights, contacts, charges, one row per output time
     species     species.csv: per species and output time (q, q/m, ...)
     collisions  collisions.csv: collisions by pair type (species-species, species-wall)
-    bins        bins.csv, once the separator writes one (None until then)
+    departures  departures.csv: every grain that left by an outlet or was lost (feeders, outlets)
+    bins        bins.csv: each product's grains, purity and recovery by species (with outlets)
+    splitter    splitter.csv: purity and recovery against a splitter's position (with bins)
     run         run.json as a dict (status, steps, the resolved scenario, ...)
     particles_files, histogram_files: the paths of particles/*.csv and histograms/*.csv, in order
     """
@@ -23,7 +25,9 @@ class RunData:
         self.series = self._csv("series.csv")
         self.species = self._csv("species.csv")
         self.collisions = self._csv("collisions.csv")
+        self.departures = self._csv("departures.csv")
         self.bins = self._csv("bins.csv")
+        self.splitter = self._csv("splitter.csv")
         path = os.path.join(self.folder, "run.json")
         self.run = json.load(open(path)) if os.path.exists(path) else None
         self.particles_files = sorted(glob.glob(os.path.join(self.folder, "particles", "*.csv")))
@@ -38,12 +42,12 @@ class RunData:
         return pd.read_csv(self.particles_files[index])
 
     def __repr__(self):
-        have = [k for k in ("series", "species", "collisions", "bins") if getattr(self, k) is not None]
+        have = [k for k in ("series", "species", "collisions", "departures", "bins", "splitter") if getattr(self, k) is not None]
         return f"<tribodem.RunData {self.folder}: {', '.join(have)}, {len(self.particles_files)} particles files>"
 
 
 def read_run(folder):
-    """The series, species, collisions (and bins, once they exist) of a run folder as DataFrames."""
+    """The series, species, collisions (and with outlets departures, bins and splitter) of a run folder as DataFrames."""
     if not os.path.isdir(folder):
         raise FileNotFoundError(f"no run folder '{folder}'")
     return RunData(folder)

@@ -70,6 +70,10 @@ void RunOutputs::species_rows(const Simulation &sim, const RunState &st) {
     const double var = count ? std::max(0.0, sum2 / static_cast<double>(count) - mean * mean) : 0.0;
     // as a Faraday pail reports it: the species' total charge over its total mass, 1 C/kg = 1e6 nC/g
     const double q_over_m = mass > 0 ? sum / mass * 1e6 : 0.0;
+    if (count == 0) {  // none in the domain (yet, or any more: fed and departed grains): no figures
+      fmt::format_to(std::back_inserter(rows), "{:.9g},{},0,,,,,\n", sim.time(), sc.species[s].name);
+      continue;
+    }
     fmt::format_to(std::back_inserter(rows), "{:.9g},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", sim.time(),
                    sc.species[s].name, count, mean, q_over_m, std::sqrt(var), lo, hi);
   }

@@ -1,9 +1,11 @@
 #include "scenario/load_flow.hpp"
 
 #include <algorithm>
+#include <regex>
 
 #include <fmt/format.h>
 
+#include "scenario/input_file.hpp"
 #include "scenario/names.hpp"
 #include "scenario/resolved_read.hpp"
 
@@ -28,6 +30,25 @@ std::filesystem::path near_scenario(const Scenario &sc, const std::string &given
   if (p.is_relative() && sc.source_file.find('/') != std::string::npos && !std::filesystem::exists(p))
     p = std::filesystem::path(sc.source_file).parent_path() / p;
   return p;
+}
+
+// A run folder stands for its final state: the particles CSV its run.json names (the chain
+// from a charger to a separator), once that run has completed.
+std::filesystem::path final_state_of(const Scenario &sc, const std::filesystem::path &dir, const std::string &key) {
+  const std::filesystem::path json = dir / "run.json";
+  if (!std::filesystem::is_regular_file(json))
+    throw Error(fmt::format("'{}' is a folder without run.json: give a particles CSV or a run folder", dir.string()),
+                sc.place_of(key), key);
+  const std::string text = read_input(json, kMaxScenarioBytes * 64, "run.json");
+  static const std::regex status("\"status\": \"([a-z]+)\""), csv("\"particles_csv\": \"([^\"]+)\"");
+  std::smatch m;
+  if (!std::regex_search(text, m, status) || m[1] != "completed")
+    throw Error(fmt::format("the run in '{}' has not completed (run.json says {}): resume or rerun it first", dir.string(),
+                            m.empty() ? "nothing" : "\"" + m[1].str() + "\""),
+                sc.place_of(key), key);
+  if (!std::regex_search(text, m, csv))
+    throw Error(fmt::format("the run in '{}' wrote no particles CSV at its end", dir.string()), sc.place_of(key), key);
+  return dir / m[1].str();
 }
 
 // The inlet must lie inside the container, so that a grain is placed where the walls hold it.
@@ -55,7 +76,10 @@ FeederSpec read_feeder(const Scenario &sc, const toml::table &t, std::size_t i) 
     throw Error(fmt::format("feeder '{}' wants either 'from' (a particles CSV) or 'species'", f.name), sc.place_of(at), at);
   if (t["rate"].is_value() == t["mass_rate"].is_value())
     throw Error(fmt::format("feeder '{}' wants either 'rate' (grains/s) or 'mass_rate'", f.name), sc.place_of(at), at);
-  if (t["from"]) f.from = near_scenario(sc, str(t, "from"));
+  if (t["from"]) {
+    f.from = near_scenario(sc, str(t, "from"));
+    if (std::filesystem::is_directory(f.from)) f.from = final_state_of(sc, f.from, at + ".from");
+  }
   if (t["species"]) f.species = species_index(sc, str(t, "species"), at + ".species");
   f.random_order = str(t, "order") == "random";
   f.rate = opt_num(t, "rate");

@@ -223,9 +223,10 @@ const KeySpec kSchema[] = {
      "Grains entering during the run through an inlet box; one [[feeder]] each."},
     {"feeder[].name", K::String, "", "", false, 0, 0, "", "Name in the outputs. Default: feeder0, feeder1, ..."},
     {"feeder[].from", K::String, "", "", false, 0, 0, "",
-     "A particles CSV, as a run writes (particles/NNNNNN.csv): each grain keeps its species, radius, charge and "
-     "spin; its position and velocity are the feeder's. The chain from a charger to a separator. A path relative "
-     "to the scenario's folder, or to the working directory. Give `from` or `species`."},
+     "A particles CSV, as a run writes (particles/NNNNNN.csv), or a completed run's folder (its final state): each "
+     "grain keeps its species, radius, charge and spin; its position and velocity are the feeder's. The chain from a "
+     "charger to a separator. A path relative to the working directory, else to the scenario's folder. Give `from` "
+     "or `species`."},
     {"feeder[].order", K::Choice, "", "\"file\"", false, 0, 0, "file|random",
      "The file's grains in its row order, or in a seeded random order (each grain once)."},
     {"feeder[].species", K::String, "", "", false, 0, 0, "",
