@@ -35,7 +35,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_separation import separation  # noqa: E402
+from plot_separation import describe, separation  # noqa: E402
 
 
 def read_csv(path):
@@ -666,6 +666,8 @@ def main(path):
         if fit:
             line += f"; {fit['model']} fit, rms residual {num(fit['rms_residual_nC_per_g'], '.2g')} nC/g"
         print(line)
+    if "separation" in summary:
+        print("\n".join(describe(summary["separation"])))
     for m in run.missing:
         print(f"note: {m}", file=sys.stderr)
     print(f"wrote {', '.join(wrote)} in {path}")

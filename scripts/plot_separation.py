@@ -31,6 +31,19 @@ def _bins_of(scenario):
     return scenario.get("bin", []) if isinstance(scenario.get("bin", []), list) else []
 
 
+def describe(sep):
+    """Lines for the terminal: each bin's grains with their purity and recovery."""
+    lines = [f"separation: fed {sep.get('fed')}, collected {sep.get('collected')}, lost {sep.get('lost')}, "
+             f"in the domain {sep.get('in_domain')}"]
+    for p in sep.get("products", []):
+        if not p.get("bin") or not p.get("mass_kg"):
+            continue
+        parts = [f"{s['species']} {s['count']} (purity {s['purity']:.4f}, recovery {s['recovery']:.4f})"
+                 for s in p["species"] if s.get("count")]
+        lines.append(f"  {p['outlet']}/{p['bin']}: " + ", ".join(parts))
+    return lines
+
+
 def separation(run, summary, wrote):
     """Adds summary["separation"] and writes landing.png and separation.png (when there are bins)."""
     flow = run.meta.get("flow") or {}

@@ -48,6 +48,9 @@ add_test(NAME paper_case_shortened
 add_test(NAME checkpoint_restart
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_restart.py $<TARGET_FILE:tribodem>
                  ${CMAKE_SOURCE_DIR}/examples/pa_pc_vibrated_bed/scenario.toml)
+add_test(NAME separator_files_and_plots
+         COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_separator.py $<TARGET_FILE:tribodem>
+                 ${CMAKE_SOURCE_DIR}/scripts/plot_run.py)
 add_test(NAME plots_and_summary
          COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_plots.py ${CMAKE_SOURCE_DIR}/scripts/plot_run.py)
 add_test(NAME run_folder_and_messages
@@ -67,7 +70,7 @@ if(TRIBODEM_MPI)
 endif()
 
 set_tests_properties(cli_outputs_and_vtk cli_bad_scenarios paper_case_shortened checkpoint_restart field_grid_vti
-                     run_folder_and_messages plots_and_summary
+                     run_folder_and_messages plots_and_summary separator_files_and_plots
                      PROPERTIES ENVIRONMENT "${TRIBODEM_TEST_ENV}")
 
 # The Python module (python/): its pytest tests, against this build's module and command line.

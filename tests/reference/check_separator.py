@@ -1,0 +1,159 @@
+#!/usr/bin/python3
+"""A small free-fall separator, from the command line to the plots: two species feeders
+(PA at +5 nC/g, PC at -8 nC/g) between plates at +-10 kV, a collection plane with two bins.
+- run.json's "flow": fed = collected + in the domain + lost.
+- departures.csv has a row per grain that left; bins.csv's counts, masses, purities and
+  recoveries are those worked out here from departures.csv and the masses fed.
+- PA lands on the -10 kV side, PC on the +10 kV side, each about (q/m) E h / g off the middle.
+- `tribodem plot` writes landing.png, separation.png and summary.json's "separation".
+- A run stopped with a checkpoint and resumed writes the same departures, bins and splitter."""
+import csv
+import filecmp
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import Checks  # noqa: E402
+
+exe, plot = sys.argv[1], sys.argv[2]
+check = Checks()
+SCENARIO = """[simulation]
+duration = 0.5
+seed = 4
+expected_speed = 3.5
+[[material]]
+name = "PA"
+density = 1140
+youngs_modulus = 2.7e9
+mechanical_youngs_modulus = 5e7
+poisson_ratio = 0.39
+[[material]]
+name = "PC"
+density = 1200
+youngs_modulus = 2.4e9
+mechanical_youngs_modulus = 5e7
+poisson_ratio = 0.37
+[container]
+size = [0.2, 0.03, 0.6]
+origin = [-0.1, -0.015, 0.0]
+periodic = ["y"]
+material = "PA"
+electrical = "insulating"
+[[field.electrode]]
+face = "x-"
+potential = "10 kV"
+[[field.electrode]]
+face = "x+"
+potential = "-10 kV"
+[air]
+drag = true
+[[species]]
+name = "PA"
+material = "PA"
+radius = "1.5 mm"
+[[species]]
+name = "PC"
+material = "PC"
+radius = { distribution = "uniform", min = "1.2 mm", max = "1.6 mm" }
+[[feeder]]
+species = "PA"
+rate = "800 Hz"
+count = 120
+charge_to_mass = "5 nC/g"
+charge_to_mass_spread = "3 nC/g"
+inlet_lo = [-0.01, -0.015, 0.5]
+inlet_hi = [0.01, 0.015, 0.55]
+velocity = [0.0, 0.0, -0.2]
+[[feeder]]
+species = "PC"
+rate = "800 Hz"
+count = 120
+charge_to_mass = "-8 nC/g"
+charge_to_mass_spread = "3 nC/g"
+inlet_lo = [-0.01, -0.015, 0.5]
+inlet_hi = [0.01, 0.015, 0.55]
+velocity = [0.0, 0.0, -0.2]
+[[outlet]]
+name = "collector"
+below = 0.15
+[[bin]]
+name = "PC_side"
+from = -0.1
+to = 0.0
+[[bin]]
+name = "PA_side"
+from = 0.0
+to = 0.1
+[output]
+series_every = 0.01
+snapshot_every = 0.1
+particles_csv_every = 0.25
+"""
+
+
+def rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def run(args):
+    r = subprocess.run([exe] + args + ["--quiet"], capture_output=True, text=True)
+    if r.returncode:
+        print(r.stderr[-2000:])
+    return r.returncode
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    scenario = os.path.join(tmp, "separator.toml")
+    open(scenario, "w").write(SCENARIO)
+    out = os.path.join(tmp, "sep")
+    check(run(["run", scenario, "--out", out]) == 0, "the separator runs")
+    flow = json.load(open(os.path.join(out, "run.json")))["flow"]
+    check(flow["fed"] == 240 and flow["fed"] == flow["collected"] + flow["in_domain"] + flow["lost"]
+          and flow["collected"] > 150,
+          f"fed {flow['fed']} = collected {flow['collected']} + in the domain {flow['in_domain']} + lost {flow['lost']}")
+    left = rows(os.path.join(out, "departures.csv"))
+    check(len(left) == flow["collected"] + flow["lost"], f"departures.csv: {len(left)} rows, one per grain that left")
+    fed = {s["species"]: s["mass_kg"] for s in flow["fed_species"]}
+    bins = rows(os.path.join(out, "bins.csv"))
+    worst = 0.0
+    for b in bins:
+        if not b["bin"]:
+            continue
+        here = [d for d in left if d["bin"] == b["bin"]]
+        mass = {s: sum(float(d["mass_kg"]) for d in here if d["species"] == s) for s in fed}
+        mine = mass[b["species"]]
+        total = sum(mass.values())
+        count = sum(1 for d in here if d["species"] == b["species"])
+        purity = mine / total if total else None
+        recovery = mine / fed[b["species"]]
+        ok = int(b["count"]) == count and abs(float(b["mass_kg"]) - mine) <= 1e-8 * (mine + 1e-12)
+        ok = ok and (purity is None and b["purity"] == "" or abs(float(b["purity"]) - purity) < 1e-6)
+        ok = ok and abs(float(b["recovery"]) - recovery) < 1e-6
+        worst = max(worst, 0 if ok else 1)
+    check(worst == 0, "bins.csv: counts, masses, purity and recovery as worked out from departures.csv")
+    pa = [float(d["x"]) for d in left if d["species"] == "PA" and d["outlet"] == "collector"]
+    pc = [float(d["x"]) for d in left if d["species"] == "PC" and d["outlet"] == "collector"]
+    # about (q/m) E h / g from rest (0.35 to 0.4 m of fall; drag leaves the path of a grain from rest straight)
+    mean_pa, mean_pc = sum(pa) / len(pa), sum(pc) / len(pc)
+    check(0.012 < mean_pa < 0.03 and -0.045 < mean_pc < -0.02,
+          f"PA lands towards the -10 kV plate (mean x {mean_pa:.4f} m, about 5e-6 * 1e5 * 0.38 / 9.81 = 0.019), "
+          f"PC towards +10 kV ({mean_pc:.4f} m, about -0.031)")
+    r = subprocess.run(["/usr/bin/python3", plot, out], capture_output=True, text=True)
+    summary = json.load(open(os.path.join(out, "summary.json"))) if r.returncode == 0 else {}
+    sep = summary.get("separation", {})
+    curve = sep.get("splitter", {}).get("species", {})
+    check(r.returncode == 0 and all(os.path.exists(os.path.join(out, f)) for f in ("landing.png", "separation.png"))
+          and set(curve) == {"PA", "PC"} and curve["PA"]["product"] == "above" and len(curve["PA"]["purity"]) == 101,
+          f"plot: landing.png, separation.png, summary.json's separation ({r.stderr.strip()[-300:]})")
+    check("separation: fed 240" in r.stdout, "plot prints the separation")
+    again = os.path.join(tmp, "again")
+    check(run(["run", scenario, "--out", again, "--checkpoint-at-step", "40000"]) == 0 and
+          run(["resume", again]) == 0, "stopped at step 40000 with a checkpoint, and resumed")
+    same = all(filecmp.cmp(os.path.join(out, f), os.path.join(again, f), shallow=False)
+               for f in ("departures.csv", "bins.csv", "splitter.csv", "series.csv"))
+    check(same, "the resumed run's departures.csv, bins.csv, splitter.csv and series.csv are the straight run's")
+check.finish()
