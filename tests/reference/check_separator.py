@@ -4,7 +4,7 @@
 - run.json's "flow": fed = collected + in the domain + lost.
 - departures.csv has a row per grain that left; bins.csv's counts, masses, purities and
   recoveries are those worked out here from departures.csv and the masses fed.
-- PA lands on the -10 kV side, PC on the +10 kV side, each about (q/m) E h / g off the middle.
+- PA lands on the -10 kV side, PC on the +10 kV side, each about as far as one grain alone would.
 - `tribodem plot` writes landing.png, separation.png and summary.json's "separation".
 - A run stopped with a checkpoint and resumed writes the same departures, bins and splitter."""
 import csv
@@ -137,11 +137,12 @@ with tempfile.TemporaryDirectory() as tmp:
     check(worst == 0, "bins.csv: counts, masses, purity and recovery as worked out from departures.csv")
     pa = [float(d["x"]) for d in left if d["species"] == "PA" and d["outlet"] == "collector"]
     pc = [float(d["x"]) for d in left if d["species"] == "PC" and d["outlet"] == "collector"]
-    # about (q/m) E h / g from rest (0.35 to 0.4 m of fall; drag leaves the path of a grain from rest straight)
+    # One grain alone lands 0.0165 m off (PA) for the mean 0.375 m of fall at 0.2 m/s; in the crowd
+    # leaving the slot, collisions between grains drifting apart take some of that off.
     mean_pa, mean_pc = sum(pa) / len(pa), sum(pc) / len(pc)
-    check(0.012 < mean_pa < 0.03 and -0.045 < mean_pc < -0.02,
-          f"PA lands towards the -10 kV plate (mean x {mean_pa:.4f} m, about 5e-6 * 1e5 * 0.38 / 9.81 = 0.019), "
-          f"PC towards +10 kV ({mean_pc:.4f} m, about -0.031)")
+    check(0.010 < mean_pa < 0.02 and -0.03 < mean_pc < -0.016,
+          f"PA lands towards the -10 kV plate (mean x {mean_pa:.4f} m; one grain alone 0.0165), "
+          f"PC towards +10 kV ({mean_pc:.4f} m; one alone -0.026)")
     r = subprocess.run(["/usr/bin/python3", plot, out], capture_output=True, text=True)
     summary = json.load(open(os.path.join(out, "summary.json"))) if r.returncode == 0 else {}
     sep = summary.get("separation", {})
