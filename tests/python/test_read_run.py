@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 import tribodem
-from conftest import PAPC, SMALL
+from conftest import PAPC, ROOT, SMALL
 
 
 def test_read_run_gives_the_tables(tmp_path):
@@ -28,87 +28,12 @@ def test_read_run_of_no_folder(tmp_path):
         tribodem.read_run(str(tmp_path / "none"))
 
 
-SEPARATOR = """[simulation]
-duration = 0.5
-seed = 4
-expected_speed = 3.5
-[[material]]
-name = "PA"
-density = 1140
-youngs_modulus = 2.7e9
-mechanical_youngs_modulus = 5e7
-poisson_ratio = 0.39
-[[material]]
-name = "PC"
-density = 1200
-youngs_modulus = 2.4e9
-mechanical_youngs_modulus = 5e7
-poisson_ratio = 0.37
-[container]
-size = [0.2, 0.03, 0.6]
-origin = [-0.1, -0.015, 0.0]
-periodic = ["y"]
-material = "PA"
-electrical = "insulating"
-[[field.electrode]]
-face = "x-"
-potential = "10 kV"
-[[field.electrode]]
-face = "x+"
-potential = "-10 kV"
-[air]
-drag = true
-[[species]]
-name = "PA"
-material = "PA"
-radius = "1.5 mm"
-[[species]]
-name = "PC"
-material = "PC"
-radius = { distribution = "uniform", min = "1.2 mm", max = "1.6 mm" }
-[[feeder]]
-species = "PA"
-rate = "800 Hz"
-count = 120
-charge_to_mass = "5 nC/g"
-charge_to_mass_spread = "3 nC/g"
-inlet_lo = [-0.01, -0.015, 0.5]
-inlet_hi = [0.01, 0.015, 0.55]
-velocity = [0.0, 0.0, -0.2]
-[[feeder]]
-species = "PC"
-rate = "800 Hz"
-count = 120
-charge_to_mass = "-8 nC/g"
-charge_to_mass_spread = "3 nC/g"
-inlet_lo = [-0.01, -0.015, 0.5]
-inlet_hi = [0.01, 0.015, 0.55]
-velocity = [0.0, 0.0, -0.2]
-[[outlet]]
-name = "collector"
-below = 0.15
-[[bin]]
-name = "PC_side"
-from = -0.1
-to = 0.0
-[[bin]]
-name = "PA_side"
-from = 0.0
-to = 0.1
-[output]
-series_every = 0.01
-snapshot_every = 0.1
-particles_csv_every = 0.25
-"""
-
-
 def test_read_run_of_a_separator(tmp_path):
     # grains fed between plates and collected in two bins: the tables of a separator, and the
     # particle arrays as grains come and go
-    scenario = tmp_path / "separator.toml"
-    scenario.write_text(SEPARATOR)
+    scenario = os.path.join(ROOT, "tests", "reference", "small_separator.toml")
     out = str(tmp_path / "sep")
-    run = tribodem.Run(tribodem.load_scenario(str(scenario), {"simulation.duration": 0.4}), out, threads=1)
+    run = tribodem.Run(tribodem.load_scenario(scenario, {"simulation.duration": 0.4}), out, threads=1)
     run.advance(time=0.1)
     assert run.particles == len(run.positions) == len(run.charges) > 0  # fed so far, none collected yet
     run.finish()

@@ -20,78 +20,7 @@ from checks import Checks  # noqa: E402
 
 exe, plot = sys.argv[1], sys.argv[2]
 check = Checks()
-SCENARIO = """[simulation]
-duration = 0.5
-seed = 4
-expected_speed = 3.5
-[[material]]
-name = "PA"
-density = 1140
-youngs_modulus = 2.7e9
-mechanical_youngs_modulus = 5e7
-poisson_ratio = 0.39
-[[material]]
-name = "PC"
-density = 1200
-youngs_modulus = 2.4e9
-mechanical_youngs_modulus = 5e7
-poisson_ratio = 0.37
-[container]
-size = [0.2, 0.03, 0.6]
-origin = [-0.1, -0.015, 0.0]
-periodic = ["y"]
-material = "PA"
-electrical = "insulating"
-[[field.electrode]]
-face = "x-"
-potential = "10 kV"
-[[field.electrode]]
-face = "x+"
-potential = "-10 kV"
-[air]
-drag = true
-[[species]]
-name = "PA"
-material = "PA"
-radius = "1.5 mm"
-[[species]]
-name = "PC"
-material = "PC"
-radius = { distribution = "uniform", min = "1.2 mm", max = "1.6 mm" }
-[[feeder]]
-species = "PA"
-rate = "800 Hz"
-count = 120
-charge_to_mass = "5 nC/g"
-charge_to_mass_spread = "3 nC/g"
-inlet_lo = [-0.01, -0.015, 0.5]
-inlet_hi = [0.01, 0.015, 0.55]
-velocity = [0.0, 0.0, -0.2]
-[[feeder]]
-species = "PC"
-rate = "800 Hz"
-count = 120
-charge_to_mass = "-8 nC/g"
-charge_to_mass_spread = "3 nC/g"
-inlet_lo = [-0.01, -0.015, 0.5]
-inlet_hi = [0.01, 0.015, 0.55]
-velocity = [0.0, 0.0, -0.2]
-[[outlet]]
-name = "collector"
-below = 0.15
-[[bin]]
-name = "PC_side"
-from = -0.1
-to = 0.0
-[[bin]]
-name = "PA_side"
-from = 0.0
-to = 0.1
-[output]
-series_every = 0.01
-snapshot_every = 0.1
-particles_csv_every = 0.25
-"""
+SCENARIO = os.path.join(os.path.dirname(os.path.abspath(__file__)), "small_separator.toml")
 
 
 def rows(path):
@@ -107,8 +36,7 @@ def run(args):
 
 
 with tempfile.TemporaryDirectory() as tmp:
-    scenario = os.path.join(tmp, "separator.toml")
-    open(scenario, "w").write(SCENARIO)
+    scenario = SCENARIO
     out = os.path.join(tmp, "sep")
     check(run(["run", scenario, "--out", out]) == 0, "the separator runs")
     flow = json.load(open(os.path.join(out, "run.json")))["flow"]
