@@ -66,7 +66,8 @@ Feeder::Feeder(const Scenario &sc, std::size_t index) : spec_(sc.feeders[index])
 
 bool Feeder::due(double t) const {
   if (exhausted() || t < spec_.start) return false;
-  const double since = t - spec_.start;
+  double since = t - spec_.start;
+  if (spec_.every > 0) since = std::floor(since / spec_.every) * spec_.every;  // the last batch's time
   if (spec_.rate) return *spec_.rate * since >= static_cast<double>(inserted_ + 1);
   return mass_ < *spec_.mass_rate * since;
 }

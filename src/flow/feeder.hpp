@@ -1,6 +1,7 @@
 // A feeder: grains entering the run through an inlet box. By time t after its start it has
 // inserted floor(rate (t - start)) grains, or, with a mass rate, grains while the mass fed is
-// below mass_rate (t - start); at most `count`, and each grain of a file once. Grain n draws
+// below mass_rate (t - start); at most `count`, and each grain of a file once. With `every`,
+// t counts only at start + k every: the grains due go in together then. Grain n draws
 // everything it needs (its size and charge for a species feeder, its velocity, its work
 // function's spread, then the positions it tries) from a generator of its own seeded by the
 // scenario's seed, the feeder and n: so a run and its restart, on any rank count, feed the

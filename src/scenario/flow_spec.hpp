@@ -20,6 +20,7 @@ struct FeederSpec {
   std::optional<double> mass_rate; // kg/s
   std::optional<std::int64_t> count;  // at most this many grains (a file: at most its rows)
   double start = 0;                // s
+  double every = 0;                // s: the due grains go in together at start + k every (0: each when due)
   Vec3 inlet_lo, inlet_hi;         // the inlet box, where the grains' centres are placed (m)
   Vec3 velocity;                   // mean velocity of an inserted grain (m/s)
   double velocity_spread = 0;      // m/s, standard deviation of each component

@@ -86,6 +86,7 @@ FeederSpec read_feeder(const Scenario &sc, const toml::table &t, std::size_t i) 
   f.mass_rate = opt_num(t, "mass_rate");
   f.count = t["count"].value<std::int64_t>();
   f.start = num(t, "start");
+  f.every = num(t, "every");
   f.inlet_lo = vec(t, "inlet_lo");
   f.inlet_hi = vec(t, "inlet_hi");
   f.velocity = vec(t, "velocity");

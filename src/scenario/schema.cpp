@@ -238,6 +238,9 @@ const KeySpec kSchema[] = {
     {"feeder[].count", K::Integer, "", "", false, 0, 1e12, "",
      "At most this many grains. Default: a file's rows; no limit for a species."},
     {"feeder[].start", K::Quantity, "time", "0.0", false, 0, 1e7, "", "When the feeder starts (after settling)."},
+    {"feeder[].every", K::Quantity, "time", "0.0", false, 0, 1e7, "",
+     "Insert the grains due in batches, at start, start + every, ... (as LIGGGHTS' insert_every): fewer "
+     "neighbour-list builds at high rates. 0: each grain at the step it is due."},
     {"feeder[].inlet_lo", K::Vector, "length", "", true, -1e3, 1e3, "",
      "Lower corner of the inlet box, inside the container; each grain's centre is drawn uniformly in it, "
      "again while the grain would overlap another grain or a wall (grains wait for room)."},

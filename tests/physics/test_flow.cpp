@@ -294,3 +294,20 @@ TEST(Flow, AFileFeederKeepsEachGrainsSpeciesRadiusAndCharge) {
   }
   std::remove(csv.c_str());
 }
+
+TEST(Flow, AFeederInBatchesInsertsTheGrainsDueAtEachBatchTime) {
+  // 10000 grains a second in batches every 1 ms: 10 at t = 1 ms, 20 at 2 ms, none between
+  const std::string text = separator("[[feeder]]\nspecies = \"PA\"\nrate = 10000\nevery = 0.001\nstart = 0.0\n"
+                                     "inlet_lo = [-0.19, -0.025, 0.5]\ninlet_hi = [0.19, 0.025, 1.1]\n");
+  Simulation sim(parse_scenario(text, "batches"));
+  std::int64_t builds_before = 0;
+  while (sim.time() < 0.0025) {
+    sim.step();
+    const double t = sim.time();
+    const std::int64_t batches = static_cast<std::int64_t>(std::floor(t / 0.001 + 1e-9));
+    ASSERT_EQ(sim.flow().feeders[0].count(), std::min<std::int64_t>(10 * batches, 10 * batches)) << "t = " << t;
+    if (t < 0.001) builds_before = sim.neighbors().builds();
+  }
+  EXPECT_EQ(sim.flow().feeders[0].count(), 20);
+  EXPECT_LE(builds_before, 2);  // nothing fed, nothing moved far: no build brought forward
+}
