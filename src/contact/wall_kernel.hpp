@@ -32,6 +32,14 @@ class WallKernel {
     const PlaneAtStep *planes = planes_;
     const std::size_t nw = nw_;
     bool any = contacts_.count(i) != 0;  // a contact at the last step, or since
+    if (!any) {
+      // Most grains touch no wall, and none in a dilute flow: one branch-free pass with the
+      // state in registers tells, before the loop below (whose slow paths make the compiler
+      // keep its values in memory) runs at all. Its test is the loop's, a NaN included.
+      bool near = false;
+      for (std::size_t w = 0; w < nw; ++w) near |= !(planes[w].distance(xi) >= ri);
+      if (!near) return;
+    }
     for (std::size_t w = 0; w < nw; ++w) {
       const double dist = planes[w].distance(xi);
       const int wall = static_cast<int>(w);
