@@ -89,6 +89,11 @@ void NeighborList::bin(const Particles &p, const Domain &domain, const CellLayou
     nc_[k] = std::max(1, nc_[k] / 2);
     total = static_cast<double>(nc_[0]) * nc_[1] * nc_[2];
   }
+  // Cells are laid out slowest along the longer horizontal axis, then up, as the grains are
+  // numbered (particles/numbering.cpp), so that the cells the sweep reads for one row and the
+  // next lie close in memory.
+  const int slow = domain.length(0) >= domain.length(1) ? 0 : 1;
+  axis_[0] = slow, axis_[1] = 2, axis_[2] = 1 - slow;
   cell_lo_ = lo;
   double inv[3];
   for (int k = 0; k < 3; ++k) {
@@ -103,7 +108,7 @@ void NeighborList::bin(const Particles &p, const Domain &domain, const CellLayou
     const Vec3 x = place(i);
     int c[3];
     for (int k = 0; k < 3; ++k) c[k] = std::clamp(static_cast<int>((x[k] - lo[k]) * inv[k]), 0, nc_[k] - 1);
-    cell_of_[i] = (c[2] * nc_[1] + c[1]) * nc_[0] + c[0];
+    cell_of_[i] = (c[axis_[0]] * nc_[axis_[1]] + c[axis_[1]]) * nc_[axis_[2]] + c[axis_[2]];
     ++cell_start_[static_cast<std::size_t>(cell_of_[i]) + 1];
   }
   for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
@@ -121,7 +126,9 @@ void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n
   n_owned_ = n_owned;
   bin(p, domain, layout);
 
-  const int nx = nc_[0], ny = nc_[1], nz = nc_[2];
+  // the axes from the slowest in the cells' layout to the fastest
+  const int a0 = axis_[0], a1 = axis_[1], a2 = axis_[2];
+  const int n0 = nc_[a0], n1 = nc_[a1], n2 = nc_[a2];
   const double skin = skin_;
   // Appends to `found` each candidate j with a higher id within the cut-off of particle i, one
   // of the two owned here, from the distinct cells around i's cell (in any order: each row is
@@ -129,27 +136,27 @@ void NeighborList::build(const Particles &p, const Domain &domain, std::size_t n
   const bool repeat = cells_repeat_;
   auto find_near = [&](std::size_t i, std::vector<int> &found) {
     const int c = cell_of_[i];
-    const int cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+    const int c2 = c % n2, c1 = (c / n2) % n1, c0 = c / (n2 * n1);
     const std::int64_t id_i = p.id[i];
     const bool owned_i = i < n_owned;
     const Vec3 xi = p.x_listed[i];
     const double ri = p.radius[i];
-    // the cells, as runs of consecutive ones (the three along x of a row, unless x wraps)
+    // the cells, as runs of consecutive ones (the three along the fastest axis, unless it wraps)
     std::int64_t run_b[27], run_e[27];
     int seen[27];
     int nseen = 0, nrun = 0, last = -2;
     std::int64_t candidates = 0;
     auto wrap = [](int v, int n, bool w) { return w ? (v < 0 ? v + n : (v >= n ? v - n : v)) : v; };
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int z = wrap(cz + dz, nz, layout.wrap[2]);
-      if (z < 0 || z >= nz) continue;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int y = wrap(cy + dy, ny, layout.wrap[1]);
-        if (y < 0 || y >= ny) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x = wrap(cx + dx, nx, layout.wrap[0]);
-          if (x < 0 || x >= nx) continue;
-          const int cell = (z * ny + y) * nx + x;
+    for (int d0 = -1; d0 <= 1; ++d0) {
+      const int q0 = wrap(c0 + d0, n0, layout.wrap[a0]);
+      if (q0 < 0 || q0 >= n0) continue;
+      for (int d1 = -1; d1 <= 1; ++d1) {
+        const int q1 = wrap(c1 + d1, n1, layout.wrap[a1]);
+        if (q1 < 0 || q1 >= n1) continue;
+        for (int d2 = -1; d2 <= 1; ++d2) {
+          const int q2 = wrap(c2 + d2, n2, layout.wrap[a2]);
+          if (q2 < 0 || q2 >= n2) continue;
+          const int cell = (q0 * n1 + q1) * n2 + q2;
           if (repeat) {
             if (std::find(seen, seen + nseen, cell) != seen + nseen) continue;
             seen[nseen++] = cell;

@@ -115,6 +115,7 @@ class NeighborList {
   Vec3 cell_lo_;
   double cell_size_ = 0;
   int nc_[3] = {1, 1, 1};
+  int axis_[3] = {2, 1, 0};  // the cells' layout, from its slowest axis to its fastest
   std::vector<int> cell_of_;
   std::vector<std::int64_t> cell_start_;
   // the particles in cell order, as the sweep reads them: one stream, not a gather by index

@@ -85,6 +85,30 @@ TEST(NeighborList, FindsEachPairOnceWhereAPeriodicAxisHoldsUnderThreeCells) {
   EXPECT_EQ(found, brute_force(p, d, 0.3e-3));
 }
 
+// A tall, mostly empty box: a bunch on the floor and strays up to 1 m, so the cells' count is
+// capped and they get longer; y the longer horizontal axis and x periodic, so the cells' layout
+// runs slowest along y and its runs of cells break where x wraps.
+TEST(NeighborList, FindsExactlyThePairsInATallSparseBoxWhoseCellsAreCapped) {
+  Rng rng(13);
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = {0.01, 0.03, 1.0};
+  d.periodic[0] = true;
+  Domain floor = d;
+  floor.hi.z = 0.01;
+  Particles p = random_particles(500, rng, floor);
+  Particles strays = random_particles(100, rng, d);
+  for (std::size_t i = 0; i < strays.size(); ++i)
+    p.add(500 + static_cast<std::int64_t>(i), 0, 0, strays.x[i], {}, strays.radius[i], 1000, 0);
+  NeighborList list;
+  list.set_skin(0.3e-3);
+  list.rebuild(p, d);
+  std::set<std::pair<int, int>> found;
+  for (std::size_t k = 0; k < list.pair_count(); ++k)
+    EXPECT_TRUE(found.insert({list.owner()[k], list.partner()[k]}).second) << "pair listed twice";
+  EXPECT_EQ(found, brute_force(p, d, 0.3e-3));
+}
+
 // The sums over a particle's partners run in id order whatever the storage order:
 // what makes the results the same on any rank count.
 TEST(NeighborList, RowsRunInIdOrderWhateverTheStorageOrder) {
