@@ -165,6 +165,7 @@ void Simulation::refresh_or_rebuild(bool moved) {
   const auto problem = particle_problem();
   comm_.agree(problem ? &*problem : nullptr);
   // grains leave or come in (on any rank): the histories then go by id, as between ranks
+  if (flow_.on) find_lost();
   const bool population = flow_.on && (comm_.any(!flow_.leaving.empty()) || flow_.feed_due(time_));
   const bool by_id = comm_.parallel() || population;
   // the histories by id, before the particles move between ranks (one process: they stay in the list)

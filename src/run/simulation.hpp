@@ -187,9 +187,10 @@ class Simulation {
   void init(bool fresh, std::vector<WallSlot> slots, std::vector<PairContact> contacts);
   // histories from `contacts` (by id), or, where null, from the list as it is (one process: nothing migrates)
   void distribute(std::vector<PairContact> *contacts, bool rebalance, std::vector<WallSlot> *slots = nullptr);
-  // grains coming and going (simulation_flow.cpp): after the drift, whether any leave or a
-  // feeder is due; at the build, the leavers out and the fed grains in, with their wall slots
+  // grains coming and going (simulation_flow.cpp): after the drift, whether any leave by an
+  // outlet or a feeder is due; at the build, the lost found, the leavers out and the fed grains in, with their wall slots
   bool find_departures();
+  void find_lost();  // at a build
   bool outside_container(const Vec3 &x) const;
   void change_population(std::vector<WallSlot> &slots);
   void remove_leavers(std::vector<WallSlot> &slots);

@@ -1,5 +1,5 @@
-// Grains coming and going (src/flow/): after each step's drift the grains past an outlet, or
-// lost, are found; at the neighbour-list build that this brings forward (or that a feeder
+// Grains coming and going (src/flow/): after each step's drift the grains past an outlet are
+// found, and at each build the grains lost (out of the container elsewhere); at the neighbour-list build that this brings forward (or that a feeder
 // due brings; one that found no room waits for the next build), they leave, with their records gathered on every rank, and the feeders' due
 // grains come in on the root, then go to their ranks like any particle that moved.
 #include <algorithm>
@@ -25,13 +25,18 @@ struct NearGrain {
 
 bool Simulation::find_departures() {
   flow_.leaving.clear();
-  for (std::size_t i = 0; i < n_owned_; ++i) {
-    const Vec3 &x = p_.x[i];
-    const int outlet = flow_.outlets.hit(x);
-    if (outlet >= 0) flow_.leaving.emplace_back(i, outlet);
-    else if (outside_container(x)) flow_.leaving.emplace_back(i, Departure::kLost);
-  }
+  if (!flow_.outlets.empty())
+    for (std::size_t i = 0; i < n_owned_; ++i) {
+      const int outlet = flow_.outlets.hit(p_.x[i]);
+      if (outlet >= 0) flow_.leaving.emplace_back(i, outlet);
+    }
   return !flow_.leaving.empty() || flow_.feed_due(time_, false);
+}
+
+void Simulation::find_lost() {
+  // at a build: a grain moves less than half the skin between two, so none gets far
+  for (std::size_t i = 0; i < n_owned_; ++i)
+    if (outside_container(p_.x[i]) && flow_.outlets.hit(p_.x[i]) < 0) flow_.leaving.emplace_back(i, Departure::kLost);
 }
 
 bool Simulation::outside_container(const Vec3 &x) const {
