@@ -128,8 +128,10 @@ class PairKernel {
                 BlockSums &own, CollisionCounts &counts, ContactTally &tally) {
     gather(blk, pending, count);
     pair_forces<Law>(batch_, s_.dt);
-    if constexpr (Charging)
+    if constexpr (Charging) {
+      if (s_.fields.efield) others_fields(blk, pending);
       pair_charges(batch_, BatchCharging{s_.law, s_.fields.e_uniform, s_.fields.e_local != nullptr, s_.fields.efield != nullptr});
+    }
     apply(blk, route, pending, own, counts, tally);
   }
 
@@ -152,11 +154,11 @@ class PairKernel {
       batch.wjx[q] = wj.x, batch.wjy[q] = wj.y, batch.wjz[q] = wj.z;
       batch.xix[q] = xi.x, batch.xiy[q] = xi.y, batch.xiz[q] = xi.z;
       if (!batch.uniform) batch.set_material(q, (*s_.table)(p.material[i], p.material[j]));
-      if constexpr (Charging) gather_charging(q, i, j, k, d);
+      if constexpr (Charging) gather_charging(q, i, j, k);
     }
   }
 
-  TRIBO_KERNEL void gather_charging(int q, std::size_t i, std::size_t j, std::size_t k, const Vec3 &d) {
+  TRIBO_KERNEL void gather_charging(int q, std::size_t i, std::size_t j, std::size_t k) {
     const Particles &p = *s_.p;
     PairBatch &batch = batch_;
     batch.qi[q] = p.charge[i], batch.qj[q] = p.charge[j];
@@ -166,7 +168,25 @@ class PairKernel {
       const Vec3 e = s_.fields.external_at_pair(i, j);
       batch.ex[q] = e.x, batch.ey[q] = e.y, batch.ez[q] = e.z;
     }
-    if (s_.fields.efield) {
+  }
+
+  // The others' field at each contact of the batch (its area known): only where the contact
+  // exchanges charge. Under the growing and new-area rules a contact whose area did not grow
+  // exchanges none whatever the field (a zero times it), so its field is left at zero.
+  TRIBO_KERNEL void others_fields(const ClaimedBlock &blk, const std::int64_t *pending) {
+    const Particles &p = *s_.p;
+    PairBatch &batch = batch_;
+    const OwnerInBlock owner_of(blk.b0);
+    const TransferRule rule = s_.law.rule;
+    for (int q = 0; q < batch.n; ++q) {
+      const double since = rule == TransferRule::NewArea ? batch.area_peak[q] : batch.area_before[q];
+      if (rule != TransferRule::Reversible && !(batch.area[q] > since)) {
+        batch.pex[q] = batch.pey[q] = batch.pez[q] = 0;
+        continue;
+      }
+      const std::size_t k = static_cast<std::size_t>(pending[q]);
+      const std::size_t i = owner_of(s_.list->owner_low()[k]), j = static_cast<std::size_t>(s_.list->partner()[k]);
+      const Vec3 d{batch.dx[q], batch.dy[q], batch.dz[q]};
       const double li = p.radius[i] - 0.5 * (p.radius[i] + p.radius[j] - std::sqrt(norm2(d)));
       const Vec3 e = s_.fields.others_at_pair(i, j, d, li);
       batch.pex[q] = e.x, batch.pey[q] = e.y, batch.pez[q] = e.z;

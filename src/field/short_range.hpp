@@ -49,6 +49,11 @@ class ShortRangeField {
   int cell_coord(int k, double x) const;
   Vec3 sum_around(const Vec3 &y) const;
   Sym3 gradient_around(const Vec3 &y) const;
+  // its sum, compiled for processors with fused multiply-adds (the kernel's polynomials call
+  // std::fma, otherwise a library call) and without: the same bits
+  Sym3 gradient_sum(const Vec3 &y) const;
+  Sym3 gradient_fma(const Vec3 &y) const;
+  Sym3 gradient_plain(const Vec3 &y) const;
   // fn(y, sign, flip) for each reflection y of x across a subset of the conducting planes
   // within r_c of it (the images' sources seen from x are the charges seen from y), with the
   // image charges' sign and the axes the reflection turns over (flip_k = -1)

@@ -7,11 +7,13 @@
 
 #include "charging/charging_law.hpp"
 #include "core/parallel.hpp"
+#include "core/simd.hpp"
 #include "field/short_range.hpp"
 
 namespace tribo {
 
-Sym3 ShortRangeField::gradient_around(const Vec3 &y) const {
+// (inlined into each of the two builds below)
+__attribute__((always_inline)) inline Sym3 ShortRangeField::gradient_sum(const Vec3 &y) const {
   Sym3 g;
   for (int k = 0; k < 3; ++k)
     if (y[k] < lo_[k] - rc_ || y[k] > hi_[k] + rc_) return g;
@@ -44,6 +46,14 @@ Sym3 ShortRangeField::gradient_around(const Vec3 &y) const {
       }
     }
   return g;
+}
+
+TRIBO_TARGET_AVX2 Sym3 ShortRangeField::gradient_fma(const Vec3 &y) const { return gradient_sum(y); }
+Sym3 ShortRangeField::gradient_plain(const Vec3 &y) const { return gradient_sum(y); }
+
+Sym3 ShortRangeField::gradient_around(const Vec3 &y) const {
+  static const bool fma = best_isa() >= Isa::Avx2Fma;
+  return fma ? gradient_fma(y) : gradient_plain(y);
 }
 
 void ShortRangeField::add_gradient(const std::vector<Vec3> &x, const std::vector<ConductingPlane> &planes,

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 
 #include <fmt/format.h>
 
@@ -21,47 +20,52 @@ constexpr std::uint64_t kGolden = 0x9e3779b97f4a7c15ULL;
 Feeder::Feeder(const Scenario &sc, std::size_t index) : spec_(sc.feeders[index]) {
   seed_ = sc.seed ^ (kGolden * (index + 1)) ^ 0xfeedfeedfeedULL;
   limit_ = spec_.count.value_or(std::numeric_limits<std::int64_t>::max());
-  const auto material_of = [&](int species) { return sc.species[static_cast<std::size_t>(species)].material; };
-  if (!spec_.from.empty()) {
-    CsvReading how;
-    how.key = fmt::format("feeder[{}].from", index);
-    how.bed = false;
-    how.charge_required = true;
-    const Particles p = read_particles_csv(sc, spec_.from, how);
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      FedGrain g;
-      g.species = p.species[i];
-      g.material = material_of(g.species);
-      g.radius = p.radius[i];
-      g.density = sc.materials[static_cast<std::size_t>(g.material)].density;
-      g.charge = p.charge[i];
-      g.work_function = sc.materials[static_cast<std::size_t>(g.material)].work_function;
-      g.w = p.w[i];
-      file_.push_back(g);
-    }
-    limit_ = std::min<std::int64_t>(limit_, static_cast<std::int64_t>(file_.size()));
-    order_.resize(file_.size());
-    for (std::size_t k = 0; k < order_.size(); ++k) order_[k] = static_cast<std::int64_t>(k);
-    if (spec_.random_order) {  // Fisher-Yates
-      Rng rng(seed_ ^ 0x5eedULL);
-      for (std::size_t k = order_.size(); k > 1; --k) std::swap(order_[k - 1], order_[rng.below(k)]);
-    }
-    min_radius_ = std::numeric_limits<double>::infinity();
-    for (const FedGrain &g : file_) {
-      min_radius_ = std::min(min_radius_, g.radius);
-      max_radius_ = std::max(max_radius_, g.radius);
-    }
-  } else {
-    const SpeciesSpec &s = sc.species[static_cast<std::size_t>(spec_.species)];
-    radius_ = s.radius;
-    kind_.species = spec_.species;
-    kind_.material = s.material;
-    kind_.density = sc.materials[static_cast<std::size_t>(s.material)].density;
-    kind_.work_function = sc.materials[static_cast<std::size_t>(s.material)].work_function;
-    min_radius_ = s.radius.kind == RadiusDistribution::Kind::Fixed ? s.radius.mean : s.radius.min;
-    max_radius_ = s.radius.kind == RadiusDistribution::Kind::Fixed ? s.radius.mean : s.radius.max;
-  }
+  if (!spec_.from.empty()) read_file(sc, index);
+  else take_species(sc);
   for (const auto &m : sc.materials) work_function_spread_.push_back(m.work_function_spread);
+}
+
+void Feeder::read_file(const Scenario &sc, std::size_t index) {
+  CsvReading how;
+  how.key = fmt::format("feeder[{}].from", index);
+  how.bed = false;
+  how.charge_required = true;
+  const Particles p = read_particles_csv(sc, spec_.from, how);
+  min_radius_ = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    FedGrain g;
+    g.species = p.species[i];
+    g.material = sc.species[static_cast<std::size_t>(g.species)].material;
+    const MaterialSpec &m = sc.materials[static_cast<std::size_t>(g.material)];
+    g.radius = p.radius[i];
+    g.density = m.density;
+    g.charge = p.charge[i];
+    g.work_function = m.work_function;
+    g.w = p.w[i];
+    file_.push_back(g);
+    min_radius_ = std::min(min_radius_, g.radius);
+    max_radius_ = std::max(max_radius_, g.radius);
+  }
+  limit_ = std::min<std::int64_t>(limit_, static_cast<std::int64_t>(file_.size()));
+  order_.resize(file_.size());
+  for (std::size_t k = 0; k < order_.size(); ++k) order_[k] = static_cast<std::int64_t>(k);
+  if (spec_.random_order) {  // Fisher-Yates
+    Rng rng(seed_ ^ 0x5eedULL);
+    for (std::size_t k = order_.size(); k > 1; --k) std::swap(order_[k - 1], order_[rng.below(k)]);
+  }
+}
+
+void Feeder::take_species(const Scenario &sc) {
+  const SpeciesSpec &s = sc.species[static_cast<std::size_t>(spec_.species)];
+  const MaterialSpec &m = sc.materials[static_cast<std::size_t>(s.material)];
+  radius_ = s.radius;
+  kind_.species = spec_.species;
+  kind_.material = s.material;
+  kind_.density = m.density;
+  kind_.work_function = m.work_function;
+  const bool fixed = s.radius.kind == RadiusDistribution::Kind::Fixed;
+  min_radius_ = fixed ? s.radius.mean : s.radius.min;
+  max_radius_ = fixed ? s.radius.mean : s.radius.max;
 }
 
 bool Feeder::due(double t) const {

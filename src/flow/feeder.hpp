@@ -56,6 +56,8 @@ class Feeder {
   double max_radius() const { return max_radius_; }
 
  private:
+  void read_file(const Scenario &sc, std::size_t index);  // a file feeder's grains
+  void take_species(const Scenario &sc);                  // a species feeder's kind
   FeederSpec spec_;
   std::uint64_t seed_ = 0;
   std::vector<FedGrain> file_;        // a file feeder's grains, in the file's rows

@@ -116,7 +116,7 @@ std::optional<Error> Simulation::particle_problem() const {
                                "halve simulation.dt",
                                time_, steps_, p_.label[i]),
                    sc_.place_of("simulation.dt"), "simulation.dt");
-    // with outlets or feeders a grain out of the container is lost (find_departures), not an error
+    // with outlets or feeders a grain out of the container is lost (find_lost), not an error
     if (!flow_.on && outside_container(x))
       return Error(fmt::format("particle {} left the container at t = {:.6g} s (step {}): now at ({:.4g}, {:.4g}, {:.4g}) m. "
                                "If it was thrown out, close the top or lower the vibration; else halve simulation.dt",

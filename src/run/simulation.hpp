@@ -195,6 +195,13 @@ class Simulation {
   void change_population(std::vector<WallSlot> &slots);
   void remove_leavers(std::vector<WallSlot> &slots);
   void feed(std::vector<WallSlot> &slots);
+  struct NearGrain {
+    Vec3 x;
+    double r;
+  };
+  std::vector<NearGrain> near_inlets() const;  // collective
+  bool fits(const Vec3 &x, double r, const std::vector<NearGrain> &near) const;  // clear of grains and walls
+  void admit(Feeder &f, const FedGrain &g, const Vec3 &at, std::vector<WallSlot> &slots);  // with its accounts
   void update_walls();
   // The field when due, then the contact pass; `kick`: then the second half kick.
   // `drift_next` (with `kick`): then the next step's first half kick and drift too.

@@ -16,11 +16,6 @@ namespace {
 
 constexpr int kPlacementTries = 100;  // per grain and step: then it waits for room
 
-struct NearGrain {
-  Vec3 x;
-  double r;
-};
-
 }  // namespace
 
 bool Simulation::find_departures() {
@@ -99,31 +94,35 @@ void Simulation::remove_leavers(std::vector<WallSlot> &slots) {
   }
 }
 
-void Simulation::feed(std::vector<WallSlot> &slots) {
-  if (!flow_.feed_due(time_)) return;
-  // the grains near an inlet, from every rank
+// The grains of every rank whose centres lie within reach of an inlet: a fed grain must not
+// overlap them.
+std::vector<Simulation::NearGrain> Simulation::near_inlets() const {
   std::vector<NearGrain> mine;
-  const double margin = reach_;
   for (std::size_t i = 0; i < n_owned_; ++i)
     for (const Feeder &f : flow_.feeders) {
       const FeederSpec &s = f.spec();
       const Vec3 &x = p_.x[i];
       bool near = true;
-      for (int k = 0; k < 3; ++k) near = near && x[k] >= s.inlet_lo[k] - margin && x[k] <= s.inlet_hi[k] + margin;
+      for (int k = 0; k < 3; ++k) near = near && x[k] >= s.inlet_lo[k] - reach_ && x[k] <= s.inlet_hi[k] + reach_;
       if (near) {
         mine.push_back({x, p_.radius[i]});
         break;
       }
     }
-  std::vector<NearGrain> near = comm_.all_gather(mine);
-  const auto fits = [&](const Vec3 &x, double r) {
-    for (std::size_t w = 0; w < walls_.size(); ++w)
-      if (PlaneAtStep(walls_[w], wall_states_[w]).distance(x) < r) return false;
-    for (const NearGrain &g : near)
-      if (norm2(domain_.minimum_image(x - g.x)) < (r + g.r) * (r + g.r)) return false;
-    return true;
-  };
-  const std::size_t nw = walls_.size();
+  return comm_.all_gather(mine);
+}
+
+bool Simulation::fits(const Vec3 &x, double r, const std::vector<NearGrain> &near) const {
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    if (PlaneAtStep(walls_[w], wall_states_[w]).distance(x) < r) return false;
+  for (const NearGrain &g : near)
+    if (norm2(domain_.minimum_image(x - g.x)) < (r + g.r) * (r + g.r)) return false;
+  return true;
+}
+
+void Simulation::feed(std::vector<WallSlot> &slots) {
+  if (!flow_.feed_due(time_)) return;
+  std::vector<NearGrain> near = near_inlets();
   for (std::size_t k = 0; k < flow_.feeders.size(); ++k) {
     Feeder &f = flow_.feeders[k];
     while (f.due(time_)) {
@@ -133,7 +132,7 @@ void Simulation::feed(std::vector<WallSlot> &slots) {
       std::optional<Vec3> at;
       for (int a = 0; a < kPlacementTries && !at; ++a) {
         const Vec3 x = f.position(rng);
-        if (fits(x, g.radius)) at = x;
+        if (fits(x, g.radius, near)) at = x;
       }
       f.set_waiting(!at);
       if (!at) {
@@ -146,26 +145,30 @@ void Simulation::feed(std::vector<WallSlot> &slots) {
         break;
       }
       near.push_back({*at, g.radius});
-      const double m = sphere_mass(g.density, g.radius);
-      f.inserted(m);
-      Tally &t = flow_.fed[static_cast<std::size_t>(g.species)];
-      ++t.count;
-      t.mass += m;
-      t.charge += g.charge;
-      t.first = std::min(t.first, time_);
-      t.last = std::max(t.last, time_);
-      initial_charge_ += g.charge;  // brought in from outside
-      const std::int64_t id = flow_.next_id++;
-      if (!comm_.root()) continue;  // the root holds it first; the build sends it to its rank
-      p_.add(id, g.species, g.material, *at, g.v, g.radius, g.density, g.charge);
-      const std::size_t i = p_.size() - 1;
-      p_.w[i] = g.w;
-      p_.work_function[i] = g.work_function;
-      p_.x_listed[i] = p_.x_field[i] = *at;
-      p_.charge_field[i] = g.charge;
-      slots.resize(slots.size() + nw);
+      admit(f, g, *at, slots);
     }
   }
+}
+
+void Simulation::admit(Feeder &f, const FedGrain &g, const Vec3 &at, std::vector<WallSlot> &slots) {
+  const double m = sphere_mass(g.density, g.radius);
+  f.inserted(m);
+  Tally &t = flow_.fed[static_cast<std::size_t>(g.species)];
+  ++t.count;
+  t.mass += m;
+  t.charge += g.charge;
+  t.first = std::min(t.first, time_);
+  t.last = std::max(t.last, time_);
+  initial_charge_ += g.charge;  // brought in from outside
+  const std::int64_t id = flow_.next_id++;
+  if (!comm_.root()) return;  // the root holds it first; the build sends it to its rank
+  p_.add(id, g.species, g.material, at, g.v, g.radius, g.density, g.charge);
+  const std::size_t i = p_.size() - 1;
+  p_.w[i] = g.w;
+  p_.work_function[i] = g.work_function;
+  p_.x_listed[i] = p_.x_field[i] = at;
+  p_.charge_field[i] = g.charge;
+  slots.resize(slots.size() + walls_.size());
 }
 
 }  // namespace tribo
