@@ -124,6 +124,7 @@ Particles place_particles(const Scenario &sc, Rng &rng) {
   // mix the species: Fisher-Yates with the scenario's generator
   for (std::size_t k = draws.size(); k > 1; --k) std::swap(draws[k - 1], draws[rng.below(k)]);
 
+  if (draws.empty()) return Particles{};  // (the grains may all come from feeders)
   double rmax = 0;
   for (const auto &d : draws) rmax = std::max(rmax, d.radius);
   const auto &c = sc.container;
