@@ -75,6 +75,16 @@ ShortRangeField::ShortRangeField(double cutoff, double alpha, const PeriodicAxes
   // spheres at the default cut-off) to r_c, to a relative error under 1e-6
   fit_ = ErfcKernelFit::fit([this](double t) { return kernel(t * rc2_); }, 1e-6);
   slope_fit_ = ErfcKernelFit::fit([this](double t) { return kernel_slope(t * rc2_); }, 1e-6);
+  // the lower fit padded with zero coefficients up to the other's degree: Horner's steps from a zero
+  // give the same bits as the lower degree's
+  gradient_degree_ = std::max(fit_.degree, slope_fit_.degree);
+  const auto padded = [this](const ErfcKernelFit &f) {
+    std::vector<double> c(static_cast<std::size_t>((gradient_degree_ + 1) * ErfcKernelFit::kSegments), 0.0);
+    std::copy(f.coef.begin(), f.coef.end(), c.begin());
+    return c;
+  };
+  gradient_coef_ = padded(fit_);
+  gradient_slope_coef_ = padded(slope_fit_);
   coef_by_segment_.assign(static_cast<std::size_t>(ErfcKernelFit::kSegments * kBySegment), 0.0);
   for (int sg = 0; sg < ErfcKernelFit::kSegments; ++sg)
     for (int i = 0; i <= fit_.degree; ++i)

@@ -49,11 +49,6 @@ class ShortRangeField {
   int cell_coord(int k, double x) const;
   Vec3 sum_around(const Vec3 &y) const;
   Sym3 gradient_around(const Vec3 &y) const;
-  // its sum, compiled for processors with fused multiply-adds (the kernel's polynomials call
-  // std::fma, otherwise a library call) and without: the same bits
-  Sym3 gradient_sum(const Vec3 &y) const;
-  Sym3 gradient_fma(const Vec3 &y) const;
-  Sym3 gradient_plain(const Vec3 &y) const;
   // fn(y, sign, flip) for each reflection y of x across a subset of the conducting planes
   // within r_c of it (the images' sources seen from x are the charges seen from y), with the
   // image charges' sign and the axes the reflection turns over (flip_k = -1)
@@ -93,6 +88,9 @@ class ShortRangeField {
   ErfcKernelFit fit_;     // the kernel in r^2, as polynomials
   ErfcKernelFit slope_fit_;  // its slope dK / d(r^2), for the gradient
   std::vector<double> coef_by_segment_;  // fit_.coef segment after segment, for the AVX2 sum
+  // the gradient's polynomials, K and dK/d(r^2) both of the higher of the two fits' degrees
+  int gradient_degree_ = 0;
+  std::vector<double> gradient_coef_, gradient_slope_coef_;
   Sum sum_ = Sum::Fastest;
   // reused between calls
   std::vector<Vec3> scratch_x_;

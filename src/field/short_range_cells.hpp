@@ -23,6 +23,10 @@ struct Sources {
   int degree;
   double (*kernel)(double, const void *);  // K(r^2) itself, for the rare charges closer than the fit's start
   const void *kernel_arg;
+  // the gradient's sum only: dK/d(r^2) as polynomials of `degree` too (the lower fit padded with
+  // zeros: Horner's steps from a zero leading coefficient give the same bits), and itself
+  const double *slope_coef = nullptr;
+  double (*kernel_slope)(double, const void *) = nullptr;
 };
 
 constexpr int kLanes = 8;
@@ -101,6 +105,33 @@ SumCells of_degree(int degree, Fn &&fn) {
     default: return nullptr;
   }
 }
+
+// The gradient's sum: q [K delta_ab + 2 K' d_a d_b] over the same candidates, as the six entries of
+// a Sym3 (xx, yy, zz, xy, xz, yz), each in kLanes running sums added in a fixed order.
+using GradientCells = Sym3 (*)(const Sources &, const Vec3 &, const double *);
+
+// The charges of [b, e) closer than the fit's start (r = 0 skipped), with the kernel and its slope.
+inline Sym3 close_gradient(const Sources &src, const Vec3 &p, std::int64_t b, std::int64_t e) {
+  Sym3 near{};
+  for (std::int64_t m = b; m < e; ++m) {
+    const Vec3 d{p.x - src.x[m], p.y - src.y[m], p.z - src.z[m]};
+    const double r2 = distance2(d.x, d.y, d.z);
+    if (r2 * src.inv_rc2 >= ErfcKernelFit::kLowest || r2 == 0) continue;
+    const double a = src.q[m] * src.kernel(r2, src.kernel_arg), c = 2 * src.q[m] * src.kernel_slope(r2, src.kernel_arg);
+    near += Sym3{a + c * d.x * d.x, a + c * d.y * d.y, a + c * d.z * d.z, c * d.x * d.y, c * d.x * d.z, c * d.y * d.z};
+  }
+  return near;
+}
+
+inline Sym3 gradient_lane_total(const double (*g)[kLanes], const Sym3 &near) {
+  Sym3 sum{};
+  for (int l = 0; l < kLanes; ++l) sum += Sym3{g[0][l], g[1][l], g[2][l], g[3][l], g[4][l], g[5][l]};
+  sum += near;
+  return sum;
+}
+
+// The AVX-512 gradient for a fit of `degree` (short_range_gradient_avx512.cpp; null for another degree).
+GradientCells avx512_gradient_cells(int degree);
 
 // The vector code's sums for a fit of `degree`, to call where best_isa() runs them (null for a
 // degree they are not compiled for).

@@ -1,7 +1,8 @@
 // The gradient of the short-range (erfc) field, for the field at contact points
 // (charging/contact_field.hpp): d E_a / d y_b = sum q [K(r^2) delta_ab + 2 K'(r^2) d_a d_b],
-// d = y - x_j, over the binned charges within r_c, one lane at a time. It runs
-// at each whole refresh of a charged run, beside the vector sum of the field.
+// d = y - x_j, over the binned charges within r_c of the same stencil as the field's sum. It runs
+// at each whole refresh of a charged run. The one-lane code here is the reference for the
+// AVX-512 code (short_range_gradient_avx512.cpp): the same operations, so the same bits.
 #include <algorithm>
 #include <cmath>
 
@@ -9,51 +10,75 @@
 #include "core/parallel.hpp"
 #include "core/simd.hpp"
 #include "field/short_range.hpp"
+#include "field/short_range_cells.hpp"
 
 namespace tribo {
 
-// (inlined into each of the two builds below)
-__attribute__((always_inline)) inline Sym3 ShortRangeField::gradient_sum(const Vec3 &y) const {
-  Sym3 g;
-  for (int k = 0; k < 3; ++k)
-    if (y[k] < lo_[k] - rc_ || y[k] > hi_[k] + rc_) return g;
-  int c[3];
-  for (int k = 0; k < 3; ++k)
-    c[k] = static_cast<int>(std::floor(y[k] * inv_cell_[k] - static_cast<double>(first_cell_[k])));
-  // the cells within r_c of y: r_c is 3 cells (a little less), so 3 on each side of y's cell
-  const int reach = 3;
-  for (int z = std::max(0, c[2] - reach); z <= std::min(nc_[2] - 1, c[2] + reach); ++z)
-    for (int yy = std::max(0, c[1] - reach); yy <= std::min(nc_[1] - 1, c[1] + reach); ++yy) {
-      const std::size_t row = (static_cast<std::size_t>(z) * nc_[1] + yy) * nc_[0];
-      const int x0 = std::max(0, c[0] - reach), x1 = std::min(nc_[0] - 1, c[0] + reach);
-      if (x0 > x1) continue;
-      for (std::int64_t m = start_[row + x0]; m < start_[row + x1 + 1]; ++m) {
-        const Vec3 d{y.x - sx_[m], y.y - sy_[m], y.z - sz_[m]};
-        const double r2 = norm2(d), t = r2 / rc2_;
-        if (r2 == 0 || t >= 1) continue;
-        double kv, ks;
-        if (t < ErfcKernelFit::kLowest) {
-          kv = kernel(r2);
-          ks = kernel_slope(r2);
-        } else {
-          double u;
-          const int s = ErfcKernelFit::segment(t, u);
-          kv = fit_.value(s, u);
-          ks = slope_fit_.value(s, u);
-        }
-        const double a = sq_[m] * kv, b = 2 * sq_[m] * ks;
-        g += Sym3{a + b * d.x * d.x, a + b * d.y * d.y, a + b * d.z * d.z, b * d.x * d.y, b * d.x * d.z, b * d.y * d.z};
-      }
+namespace {
+
+using namespace short_range;
+
+// Candidate m of a row goes into running sums (m - b) mod kLanes, added in a fixed order.
+[[gnu::always_inline]] inline Sym3 gradient_cells_lanes(const Sources &src, const Vec3 &p, const double u[3]) {
+  double g[6][kLanes] = {};
+  Sym3 near{};
+  Row rows[kSpan * kSpan];
+  const int n = stencil_rows(src, u, rows);
+  for (int r = 0; r < n; ++r) {
+    const std::int64_t b = rows[r].b, e = rows[r].e;
+    bool close = false;
+    for (std::int64_t m = b; m < e; ++m) {
+      const int l = static_cast<int>((m - b) % kLanes);
+      const double dx = p.x - src.x[m], dy = p.y - src.y[m], dz = p.z - src.z[m];
+      const double r2 = distance2(dx, dy, dz), t = r2 * src.inv_rc2;
+      if (t < ErfcKernelFit::kLowest) close = close || r2 > 0;
+      if (!(t < 1 && t >= ErfcKernelFit::kLowest)) continue;
+      double y;
+      const int s = ErfcKernelFit::segment(t, y);
+      const double a = src.q[m] * ErfcKernelFit::horner(src.coef, src.degree, s, y);
+      const double c = 2 * src.q[m] * ErfcKernelFit::horner(src.slope_coef, src.degree, s, y);
+      const double cx = c * dx, cy = c * dy;
+      g[0][l] += a + cx * dx;
+      g[1][l] += a + cy * dy;
+      g[2][l] += a + c * dz * dz;
+      g[3][l] += cx * dy;
+      g[4][l] += cx * dz;
+      g[5][l] += cy * dz;
     }
-  return g;
+    if (close) near += close_gradient(src, p, b, e);
+  }
+  return gradient_lane_total(g, near);
 }
 
-TRIBO_TARGET_AVX2 Sym3 ShortRangeField::gradient_fma(const Vec3 &y) const { return gradient_sum(y); }
-Sym3 ShortRangeField::gradient_plain(const Vec3 &y) const { return gradient_sum(y); }
+TRIBO_TARGET_AVX2 Sym3 gradient_cells_fma(const Sources &src, const Vec3 &p, const double u[3]) {
+  return gradient_cells_lanes(src, p, u);
+}
+Sym3 gradient_cells_plain(const Sources &src, const Vec3 &p, const double u[3]) { return gradient_cells_lanes(src, p, u); }
+
+// The vector code where the processor runs it, else the one-lane code (compiled for the
+// processor's fused multiply-adds where it has them: std::fma is otherwise a call).
+GradientCells pick_gradient(int degree, ShortRangeField::Sum path) {
+  if (path == ShortRangeField::Sum::Fastest && best_isa() >= Isa::Avx512)
+    if (const GradientCells vector = avx512_gradient_cells(degree)) return vector;
+  return best_isa() >= Isa::Avx2Fma ? &gradient_cells_fma : &gradient_cells_plain;
+}
+
+}  // namespace
 
 Sym3 ShortRangeField::gradient_around(const Vec3 &y) const {
-  static const bool fma = best_isa() >= Isa::Avx2Fma;
-  return fma ? gradient_fma(y) : gradient_plain(y);
+  for (int k = 0; k < 3; ++k)
+    if (y[k] < lo_[k] - rc_ || y[k] > hi_[k] + rc_) return {};
+  double u[3];
+  for (int k = 0; k < 3; ++k) u[k] = y[k] * inv_cell_[k] - static_cast<double>(first_cell_[k]);
+  const auto exact = [](double r2, const void *self) { return static_cast<const ShortRangeField *>(self)->kernel(r2); };
+  const auto slope = [](double r2, const void *self) {
+    return static_cast<const ShortRangeField *>(self)->kernel_slope(r2);
+  };
+  Sources src{sx_.data(), sy_.data(), sz_.data(), sq_.data(), start_.data(), {nc_[0], nc_[1], nc_[2]},
+              1 / rc2_,   gradient_coef_.data(), nullptr, gradient_degree_, exact, this};
+  src.slope_coef = gradient_slope_coef_.data();
+  src.kernel_slope = slope;
+  return pick_gradient(gradient_degree_, sum_)(src, y, u);
 }
 
 void ShortRangeField::add_gradient(const std::vector<Vec3> &x, const std::vector<ConductingPlane> &planes,

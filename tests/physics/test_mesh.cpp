@@ -363,7 +363,7 @@ TEST(Mesh, ShortRangePartAgreesWithTheErfcSumAnywhere) {
 }
 
 // Each code of the short-range sum (AVX-512, AVX2, one lane at a time: as many as this processor
-// runs) gives the same bits at every degree of the kernel's polynomials, from field.accuracy = 0.1
+// runs), and of its gradient, gives the same bits at every degree of the kernel's polynomials, from field.accuracy = 0.1
 // to 1e-10, over a charged cloud with a grounded floor (its images).
 TEST(Mesh, EveryCodeOfTheShortRangeSumGivesTheSameBitsAtEveryDegree) {
   Particles p;
@@ -380,12 +380,23 @@ TEST(Mesh, EveryCodeOfTheShortRangeSumGivesTheSameBitsAtEveryDegree) {
     std::vector<Vec3> fastest(p.size(), Vec3{});
     sr.add(p, floor, fastest);
     EXPECT_GT(norm2(fastest[0]), 0);
+    // the gradient too (AVX-512 where the processor runs it, else one lane at a time)
+    std::vector<std::size_t> all(p.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    sr.use_sum(ShortRangeField::Sum::Fastest);
+    std::vector<Sym3> grad_fastest(p.size());
+    sr.add_gradient(p.x, floor, grad_fastest, all);
+    EXPECT_NE(grad_fastest[0].xx, 0);
     for (const auto path : {ShortRangeField::Sum::Avx2, ShortRangeField::Sum::OneLaneAtATime}) {
       std::vector<Vec3> other(p.size(), Vec3{});
       sr.use_sum(path);
       sr.add(p, floor, other);
       EXPECT_EQ(std::memcmp(other.data(), fastest.data(), fastest.size() * sizeof(Vec3)), 0)
           << "accuracy " << acc << ", code " << static_cast<int>(path);
+      std::vector<Sym3> grad(p.size());
+      sr.add_gradient(p.x, floor, grad, all);
+      EXPECT_EQ(std::memcmp(grad.data(), grad_fastest.data(), grad.size() * sizeof(Sym3)), 0)
+          << "gradient, accuracy " << acc << ", code " << static_cast<int>(path);
     }
   }
   EXPECT_GE(degrees.size(), 4u);  // (several degrees, the highest needing four vectors of coefficients)
