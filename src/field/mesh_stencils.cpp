@@ -263,6 +263,8 @@ void MeshSolver::gather_gradient_of_order(const Particles &p, const std::vector<
       second_derivatives<P>(k, p.x[i][k], dd[k]);
     }
     const AxisStencil &sx = s[0], &sy = s[1], &sz = s[2];
+    // E = -grad phi: d E_a / d x_b = -sum phi d^2 W / dx_a dx_b, W the product of the three axes'
+    // weights: each row's sums along x first (phi times W_x, W_x' and W_x''), then the y and z factors
     Sym3 g;
     for (int c = 0; c < P; ++c) {
       const int nz = sz.node[c];
@@ -270,17 +272,20 @@ void MeshSolver::gather_gradient_of_order(const Particles &p, const std::vector<
       for (int b = 0; b < P; ++b) {
         if (sy.node[b] < 0) continue;
         const double *row = phi + ((nz - brick_lo_[2]) * ny + (sy.node[b] - brick_lo_[1])) * nx;
+        double w = 0, dw = 0, ddw = 0;
         for (int a = 0; a < P; ++a) {
           if (sx.node[a] < 0) continue;
           const double f = row[sx.node[a] - brick_lo_[0]];
-          // E = -grad phi: d E_a / d x_b = -sum phi d^2 W / dx_a dx_b
-          g.xx -= f * dd[0][a] * sy.w[b] * sz.w[c];
-          g.yy -= f * sx.w[a] * dd[1][b] * sz.w[c];
-          g.zz -= f * sx.w[a] * sy.w[b] * dd[2][c];
-          g.xy -= f * sx.dw[a] * sy.dw[b] * sz.w[c];
-          g.xz -= f * sx.dw[a] * sy.w[b] * sz.dw[c];
-          g.yz -= f * sx.w[a] * sy.dw[b] * sz.dw[c];
+          w += f * sx.w[a];
+          dw += f * sx.dw[a];
+          ddw += f * dd[0][a];
         }
+        g.xx -= ddw * sy.w[b] * sz.w[c];
+        g.yy -= w * dd[1][b] * sz.w[c];
+        g.zz -= w * sy.w[b] * dd[2][c];
+        g.xy -= dw * sy.dw[b] * sz.w[c];
+        g.xz -= dw * sy.w[b] * sz.dw[c];
+        g.yz -= w * sy.dw[b] * sz.dw[c];
       }
     }
     far_grad_[i] = g;
