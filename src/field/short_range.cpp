@@ -22,28 +22,15 @@ using namespace short_range;
 [[gnu::always_inline]] inline Vec3 sum_cells_lanes(const Sources &src, const Vec3 &p, const double u[3]) {
   double ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {};
   Vec3 near{};
-  const double *coef = src.coef;
-  const int degree = src.degree;
-  Row rows[kSpan * kSpan];
-  const int n = stencil_rows(src, u, rows);
-  for (int r = 0; r < n; ++r) {
-    const std::int64_t b = rows[r].b, e = rows[r].e;
-    bool close = false;
-    for (std::int64_t m = b; m < e; ++m) {
-      const int l = static_cast<int>((m - b) % kLanes);
-      const double dx = p.x - src.x[m], dy = p.y - src.y[m], dz = p.z - src.z[m];
-      const double r2 = distance2(dx, dy, dz), t = r2 * src.inv_rc2;
-      if (t < ErfcKernelFit::kLowest) close = close || r2 > 0;
-      if (!(t < 1 && t >= ErfcKernelFit::kLowest)) continue;
-      double y;
-      const int s = ErfcKernelFit::segment(t, y);
-      const double k = src.q[m] * ErfcKernelFit::horner(coef, degree, s, y);
-      ax[l] = std::fma(k, dx, ax[l]);
-      ay[l] = std::fma(k, dy, ay[l]);
-      az[l] = std::fma(k, dz, az[l]);
-    }
-    if (close) near += close_sum(src, p, b, e);
-  }
+  for_each_candidate(
+      src, p, u,
+      [&](int l, std::int64_t m, double dx, double dy, double dz, int s, double y) {
+        const double k = src.q[m] * ErfcKernelFit::horner(src.coef, src.degree, s, y);
+        ax[l] = std::fma(k, dx, ax[l]);
+        ay[l] = std::fma(k, dy, ay[l]);
+        az[l] = std::fma(k, dz, az[l]);
+      },
+      [&](std::int64_t b, std::int64_t e) { near += close_sum(src, p, b, e); });
   return lane_total(ax, ay, az, near);
 }
 

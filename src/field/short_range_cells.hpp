@@ -70,6 +70,32 @@ inline int stencil_rows(const Sources &src, const double u[3], Row rows[kSpan * 
   return n;
 }
 
+// The one-lane sums' walk over the stencil around p (the field's and the gradient's): term(l, m,
+// dx, dy, dz, s, y) for each candidate m within the fit's range [kLowest, 1) of t = r^2 / r_c^2,
+// l = (m - b) mod kLanes its running sum, s and y its segment and local coordinate; close(b, e) for
+// each row [b, e) that holds a charge closer than that (r = 0 apart).
+template <typename Term, typename Close>
+[[gnu::always_inline]] inline void for_each_candidate(const Sources &src, const Vec3 &p, const double u[3], Term &&term,
+                                                      Close &&close_row) {
+  Row rows[kSpan * kSpan];
+  const int n = stencil_rows(src, u, rows);
+  for (int r = 0; r < n; ++r) {
+    const std::int64_t b = rows[r].b, e = rows[r].e;
+    bool close = false;
+    for (std::int64_t m = b; m < e; ++m) {
+      const int l = static_cast<int>((m - b) % kLanes);
+      const double dx = p.x - src.x[m], dy = p.y - src.y[m], dz = p.z - src.z[m];
+      const double r2 = distance2(dx, dy, dz), t = r2 * src.inv_rc2;
+      if (t < ErfcKernelFit::kLowest) close = close || r2 > 0;
+      if (!(t < 1 && t >= ErfcKernelFit::kLowest)) continue;
+      double y;
+      const int s = ErfcKernelFit::segment(t, y);
+      term(l, m, dx, dy, dz, s, y);
+    }
+    if (close) close_row(b, e);
+  }
+}
+
 // The charges of [b, e) closer than the fit's start (r = 0 skipped), with the kernel itself.
 inline Vec3 close_sum(const Sources &src, const Vec3 &p, std::int64_t b, std::int64_t e) {
   Vec3 near{};

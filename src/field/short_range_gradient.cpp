@@ -22,31 +22,20 @@ using namespace short_range;
 [[gnu::always_inline]] inline Sym3 gradient_cells_lanes(const Sources &src, const Vec3 &p, const double u[3]) {
   double g[6][kLanes] = {};
   Sym3 near{};
-  Row rows[kSpan * kSpan];
-  const int n = stencil_rows(src, u, rows);
-  for (int r = 0; r < n; ++r) {
-    const std::int64_t b = rows[r].b, e = rows[r].e;
-    bool close = false;
-    for (std::int64_t m = b; m < e; ++m) {
-      const int l = static_cast<int>((m - b) % kLanes);
-      const double dx = p.x - src.x[m], dy = p.y - src.y[m], dz = p.z - src.z[m];
-      const double r2 = distance2(dx, dy, dz), t = r2 * src.inv_rc2;
-      if (t < ErfcKernelFit::kLowest) close = close || r2 > 0;
-      if (!(t < 1 && t >= ErfcKernelFit::kLowest)) continue;
-      double y;
-      const int s = ErfcKernelFit::segment(t, y);
-      const double a = src.q[m] * ErfcKernelFit::horner(src.coef, src.degree, s, y);
-      const double c = 2 * src.q[m] * ErfcKernelFit::horner(src.slope_coef, src.degree, s, y);
-      const double cx = c * dx, cy = c * dy;
-      g[0][l] += a + cx * dx;
-      g[1][l] += a + cy * dy;
-      g[2][l] += a + c * dz * dz;
-      g[3][l] += cx * dy;
-      g[4][l] += cx * dz;
-      g[5][l] += cy * dz;
-    }
-    if (close) near += close_gradient(src, p, b, e);
-  }
+  for_each_candidate(
+      src, p, u,
+      [&](int l, std::int64_t m, double dx, double dy, double dz, int s, double y) {
+        const double a = src.q[m] * ErfcKernelFit::horner(src.coef, src.degree, s, y);
+        const double c = 2 * src.q[m] * ErfcKernelFit::horner(src.slope_coef, src.degree, s, y);
+        const double cx = c * dx, cy = c * dy;
+        g[0][l] += a + cx * dx;
+        g[1][l] += a + cy * dy;
+        g[2][l] += a + c * dz * dz;
+        g[3][l] += cx * dy;
+        g[4][l] += cx * dz;
+        g[5][l] += cy * dz;
+      },
+      [&](std::int64_t b, std::int64_t e) { near += close_gradient(src, p, b, e); });
   return gradient_lane_total(g, near);
 }
 

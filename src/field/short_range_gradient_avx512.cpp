@@ -1,9 +1,9 @@
 // The short-range field's gradient in AVX-512 vectors (short_range_cells.hpp), where the processor
 // runs them: gradient_cells_lanes (short_range_gradient.cpp) kLanes candidates to a vector, the
-// segment and y found as the field's sum finds them (short_range_avx512.cpp), K and dK/d(r^2)
-// picked from registers by the segment. Each operation is the one-lane code's, so the bits are the same.
+// segment and y, and K and dK/d(r^2) picked from registers by it (short_range_avx512.hpp). Each operation is the one-lane code's, so the bits are the same.
 #include <immintrin.h>
 
+#include "field/short_range_avx512.hpp"
 #include "field/short_range_cells.hpp"
 
 namespace tribo::short_range {
@@ -11,27 +11,20 @@ namespace {
 
 #if !defined(__clang__)
 #pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // (getexp, getmant, roundscale: see short_range_avx512.cpp)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // (see short_range_avx512.hpp)
 #endif
 template <int D>
 TRIBO_TARGET_AVX512 Sym3 gradient_cells_avx512(const Sources &src, const Vec3 &p, const double u[3]) {
   static_assert(kLanes == 8);
-  constexpr int S = ErfcKernelFit::kSegments;
   __m512d klo[D + 1], khi[D + 1], slo[D + 1], shi[D + 1];
-  for (int i = 0; i <= D; ++i) {
-    klo[i] = _mm512_loadu_pd(src.coef + i * S);
-    khi[i] = _mm512_loadu_pd(src.coef + i * S + 8);
-    slo[i] = _mm512_loadu_pd(src.slope_coef + i * S);
-    shi[i] = _mm512_loadu_pd(src.slope_coef + i * S + 8);
-  }
+  load_coefficients<D>(src.coef, klo, khi);
+  load_coefficients<D>(src.slope_coef, slo, shi);
   __m512d g[6];
   for (auto &v : g) v = _mm512_setzero_pd();
   Sym3 near{};
   const __m512d px = _mm512_set1_pd(p.x), py = _mm512_set1_pd(p.y), pz = _mm512_set1_pd(p.z);
   const __m512d inv_rc2 = _mm512_set1_pd(src.inv_rc2), zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
-  const __m512d lowest = _mm512_set1_pd(ErfcKernelFit::kLowest), two = _mm512_set1_pd(2.0),
-                four = _mm512_set1_pd(4.0), minus_two = _mm512_set1_pd(-2.0), twelve = _mm512_set1_pd(12.0),
-                sixteen = _mm512_set1_pd(16.0), shift = _mm512_set1_pd(0x1p52);
+  const __m512d lowest = _mm512_set1_pd(ErfcKernelFit::kLowest), two = _mm512_set1_pd(2.0);
   const __m512d lane = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
   Row rows[kSpan * kSpan];
   const int n = stencil_rows(src, u, rows);
@@ -49,21 +42,9 @@ TRIBO_TARGET_AVX512 Sym3 gradient_cells_avx512(const Sources &src, const Vec3 &p
       const __mmask8 in = valid & above & _mm512_cmp_pd_mask(t, one, _CMP_LT_OQ);
       close |= valid & static_cast<__mmask8>(~above) & _mm512_cmp_pd_mask(r2, zero, _CMP_GT_OQ);
       if (!in) continue;
-      const __m512d o = _mm512_getexp_pd(t);
-      const __m512d mant = _mm512_getmant_pd(t, _MM_MANT_NORM_1_2, _MM_MANT_SIGN_src);
-      const __mmask8 fine = _mm512_cmp_pd_mask(o, minus_two, _CMP_GE_OQ);
-      const __m512d w = _mm512_mul_pd(_mm512_sub_pd(mant, one), _mm512_mask_blend_pd(fine, two, four));
-      const __m512d s = _mm512_roundscale_pd(w, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-      const __m512d y = _mm512_sub_pd(_mm512_mul_pd(two, _mm512_sub_pd(w, s)), one);
-      const __m512d base = _mm512_mask_blend_pd(fine, _mm512_add_pd(_mm512_mul_pd(two, o), twelve),
-                                                _mm512_add_pd(_mm512_mul_pd(four, o), sixteen));
-      const __m512i seg = _mm512_castpd_si512(_mm512_add_pd(_mm512_add_pd(base, s), shift));
-      __m512d kv = _mm512_permutex2var_pd(klo[D], seg, khi[D]);
-      __m512d ks = _mm512_permutex2var_pd(slo[D], seg, shi[D]);
-      for (int i = D - 1; i >= 0; --i) {
-        kv = _mm512_fmadd_pd(kv, y, _mm512_permutex2var_pd(klo[i], seg, khi[i]));
-        ks = _mm512_fmadd_pd(ks, y, _mm512_permutex2var_pd(slo[i], seg, shi[i]));
-      }
+      __m512d y;
+      const __m512i seg = segment_avx512(t, y);
+      const __m512d kv = horner_avx512<D>(klo, khi, seg, y), ks = horner_avx512<D>(slo, shi, seg, y);
       const __m512d q = _mm512_loadu_pd(src.q + m);
       const __m512d a = _mm512_mul_pd(q, kv), c = _mm512_mul_pd(_mm512_mul_pd(two, q), ks);
       const __m512d cx = _mm512_mul_pd(c, dx), cy = _mm512_mul_pd(c, dy);

@@ -277,6 +277,7 @@ class Simulation {
   Flow flow_;
   std::int64_t population_ = 0, particle_steps_ = 0;
   std::vector<bool> flow_warned_;  // per feeder: said it found no room (not saved)
+  bool lost_warned_ = false;       // said a grain was lost (not saved)
 };
 
 }  // namespace tribo

@@ -83,11 +83,12 @@ void Simulation::remove_leavers(std::vector<WallSlot> &slots) {
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return all[a].id < all[b].id; });
   for (std::size_t k : order) {
     const Departure &d = all[k];
-    if (d.outlet == Departure::kLost && flow_.lost_count() == 0 && comm_.root())
+    if (d.outlet == Departure::kLost && !lost_warned_ && comm_.root())
       fmt::print(stderr,
                  "warning: grain {} left the container at t = {:.6g} s through no outlet, at ({:.4g}, {:.4g}, {:.4g}) m: "
                  "it is counted as lost (departures.csv, outlet \"lost\"), and so are any others\n",
                  d.label, time_, d.x.x, d.x.y, d.x.z);
+    lost_warned_ = lost_warned_ || d.outlet == Departure::kLost;
     flow_.departures.push_back(d);
     flow_.departed_charge += d.charge + d.charge_to_ground;
     for (std::size_t w = 0; w < nw; ++w) flow_.departed_wall_charge[w] += all_walls[k * nw + w];
